@@ -1,0 +1,28 @@
+//! One 10 ms control step in the default rolling regime.
+
+use butterfly_core::{Outline, Params, Simulator};
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+fn control_step(c: &mut Criterion) {
+    let outline = Outline::butterfly(0.1095, 0.0405).unwrap();
+    let mut sim = Simulator::new(Params::default(), outline).unwrap();
+    let (q, v) = sim.rest_state(0.3, 0.0);
+    sim.set_state(q, v).unwrap();
+    let start = sim.clone();
+    let mut steps = 0;
+    c.bench_function("control_step_10ms_rolling", |b| {
+        b.iter(|| {
+            // restart every 2 s so the ball keeps rolling in the waist instead of wandering
+            if steps == 200 {
+                sim = start.clone();
+                steps = 0;
+            }
+            steps += 1;
+            sim.step(black_box(0.0), 0.01).unwrap();
+        })
+    });
+}
+
+criterion_group!(benches, control_step);
+criterion_main!(benches);

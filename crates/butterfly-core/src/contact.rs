@@ -1,0 +1,256 @@
+//! Contact between ball and plate: gap and slip-velocity Jacobians, the constraint forces of
+//! rolling (stick) and slipping, and impact impulses (physics.md sections 4-7).
+//!
+//! The plate pushes on the ball with in-plane normal force `lambda_n` along the outward normal
+//! `n` and friction `lambda_t` along the tangent `tau`, both at the contact point. Their
+//! generalized forces are `W_n^T lambda_n + W_t^T lambda_t` with `W_n = dg/dq` (envelope theorem:
+//! `dg/dc = n`) and `W_t = d v_t / d q'`, where `v_t = c' . tau + R psi'` is the slip velocity.
+
+use crate::dynamics::{Coords, Mobility};
+use crate::geometry::{ClosestPoint, Outline};
+use nalgebra::{Matrix2, Vector2, Vector4};
+
+/// Contact kinematics of the ball at one state.
+#[derive(Clone, Copy, Debug)]
+pub struct Kinematics {
+    /// The outline point closest to the ball centre.
+    pub closest: ClosestPoint,
+    /// Signed gap `g = (c - P) . n - R` [m], negative when penetrating.
+    pub gap: f64,
+    /// `W_n = dg/dq`.
+    pub w_n: Coords,
+    /// `W_t = d v_t / d q'`.
+    pub w_t: Coords,
+    /// Gap rate `g' = W_n q'` [m/s].
+    pub gap_rate: f64,
+    /// Slip velocity `v_t = W_t q'` [m/s] of the ball's material point at the contact, relative
+    /// to the plate, along `tau`.
+    pub slip_velocity: f64,
+    /// `W_n' q'`: the part of `g''` not proportional to `q''` [m/s^2].
+    pub bias_n: f64,
+    /// `W_t' q'`: the part of `v_t'` not proportional to `q''` [m/s^2].
+    pub bias_t: f64,
+}
+
+impl Kinematics {
+    /// Kinematics at `(q, v)` for a ball of effective radius `radius` [m], closest point searched
+    /// from the contact-angle hint `hint` [rad].
+    #[inline]
+    pub fn new(outline: &Outline, radius: f64, q: &Coords, v: &Coords, hint: f64) -> Self {
+        let (s, c) = q[2].sin_cos();
+        let closest = outline.closest_point_near(q[1] * s, q[1] * c, hint);
+        Self::at(closest, radius, q, v, [s, c])
+    }
+
+    /// Kinematics with the closest point found by a global search (for a ball far from the plate).
+    pub fn new_global(outline: &Outline, radius: f64, q: &Coords, v: &Coords) -> Self {
+        let (s, c) = q[2].sin_cos();
+        let closest = outline.closest_point_global(q[1] * s, q[1] * c);
+        Self::at(closest, radius, q, v, [s, c])
+    }
+
+    #[inline]
+    fn at(closest: ClosestPoint, radius: f64, q: &Coords, v: &Coords, [s, c]: [f64; 2]) -> Self {
+        let (rc, drc, dvarphi) = (q[1], v[1], v[2]);
+        let f = &closest.frame;
+        let (n, tau) = (f.normal, f.tangent);
+        let e_r = [s, c];
+        let e_phi = [c, -s];
+        let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+        let (n_r, n_phi) = (dot(n, e_r), dot(n, e_phi));
+        let (t_r, t_phi) = (dot(tau, e_r), dot(tau, e_phi));
+        let w_n = Vector4::new(0.0, n_r, rc * n_phi, 0.0);
+        let w_t = Vector4::new(0.0, t_r, rc * t_phi, radius);
+        // c' along n and tau; the second-order part of c'' is 2 R_c' varphi' e_phi - R_c varphi'^2 e_r
+        let cn = n_r * drc + n_phi * rc * dvarphi;
+        let ct = t_r * drc + t_phi * rc * dvarphi;
+        let (a_phi, a_r) = (2.0 * drc * dvarphi, -rc * dvarphi * dvarphi);
+        let rho = closest.distance;
+        let contact_point_rate = f.curvature * ct / (1.0 + rho * f.curvature);
+        Kinematics {
+            closest,
+            gap: rho - radius,
+            w_n,
+            w_t,
+            gap_rate: cn,
+            slip_velocity: ct + radius * v[3],
+            bias_n: n_r * a_r + n_phi * a_phi + contact_point_rate * ct,
+            bias_t: t_r * a_r + t_phi * a_phi - contact_point_rate * cn,
+        }
+    }
+}
+
+/// Contact forces and the accelerations they give.
+#[derive(Clone, Copy, Debug)]
+pub struct ContactSolution {
+    /// Accelerations `q''`.
+    pub accel: Coords,
+    /// In-plane normal force `lambda_n` [N] (positive pushes the ball off the plate).
+    pub normal_force: f64,
+    /// Friction force `lambda_t` [N] along `tau` on the ball.
+    pub friction_force: f64,
+    /// `false` where the slipping contact solve has no positive solution (Painleve
+    /// inconsistency): the caller must resolve it by sticking.
+    pub consistent: bool,
+}
+
+/// Rolling without slip: `g'' = 0` and `v_t' = 0`, given the accelerations `free` the same
+/// generalized forces give without contact and the mobility `mob` of the current frame motion.
+#[inline]
+pub fn solve_stick(k: &Kinematics, mob: &Mobility, free: &Coords) -> ContactSolution {
+    let (mn, mt) = (mob.apply(&k.w_n), mob.apply(&k.w_t));
+    let a = Matrix2::new(k.w_n.dot(&mn), k.w_n.dot(&mt), k.w_t.dot(&mn), k.w_t.dot(&mt));
+    let b = -Vector2::new(k.bias_n + k.w_n.dot(free), k.bias_t + k.w_t.dot(free));
+    let lambda = solve2(&a, &b);
+    ContactSolution {
+        accel: free + mn * lambda[0] + mt * lambda[1],
+        normal_force: lambda[0],
+        friction_force: lambda[1],
+        consistent: true,
+    }
+}
+
+/// Slipping in direction `direction` (sign of `v_t`): `g'' = 0`, friction
+/// `lambda_t = -mu direction lambda_n` with `mu` the kinetic coefficient times the groove factor.
+#[inline]
+pub fn solve_slip(k: &Kinematics, mob: &Mobility, free: &Coords, mu: f64, direction: f64) -> ContactSolution {
+    let sigma = -mu * direction;
+    let w_f = k.w_n + k.w_t * sigma;
+    let mf = mob.apply(&w_f);
+    let denominator = k.w_n.dot(&mf);
+    let lambda_n = -(k.bias_n + k.w_n.dot(free)) / denominator;
+    ContactSolution {
+        accel: free + mf * lambda_n,
+        normal_force: lambda_n,
+        friction_force: sigma * lambda_n,
+        consistent: denominator > 0.0,
+    }
+}
+
+/// An impact impulse and the velocity jump it gives.
+#[derive(Clone, Copy, Debug)]
+pub struct Impulse {
+    /// Velocity change `Delta q'`.
+    pub dv: Coords,
+    /// Normal impulse [N s].
+    pub normal: f64,
+    /// Tangential impulse [N s] along `tau`.
+    pub tangential: f64,
+    /// Whether the tangential impulse brought the slip velocity to zero.
+    pub sticks: bool,
+}
+
+/// Newton impact: post-impact gap rate `-e g'`; the tangential impulse stops the slip if it
+/// fits the Coulomb bound `mu_static |Lambda_t| <= ...`, else slides at `mu_kinetic`. The `mu`s
+/// include the groove factor.
+pub fn impact(k: &Kinematics, mob: &Mobility, restitution: f64, mu_static: f64, mu_kinetic: f64) -> Impulse {
+    let (mn, mt) = (mob.apply(&k.w_n), mob.apply(&k.w_t));
+    let a = Matrix2::new(k.w_n.dot(&mn), k.w_n.dot(&mt), k.w_t.dot(&mn), k.w_t.dot(&mt));
+    let target = Vector2::new(-(1.0 + restitution) * k.gap_rate, -k.slip_velocity);
+    let stick = solve2(&a, &target);
+    if stick[1].abs() <= mu_static * stick[0] {
+        return Impulse { dv: mn * stick[0] + mt * stick[1], normal: stick[0], tangential: stick[1], sticks: true };
+    }
+    let sigma = mu_kinetic * stick[1].signum();
+    let mf = mn + mt * sigma;
+    let normal = target[0] / k.w_n.dot(&mf);
+    Impulse { dv: mf * normal, normal, tangential: sigma * normal, sticks: false }
+}
+
+/// Solves a 2x2 system by Cramer's rule (the matrices here are symmetric positive definite).
+#[inline]
+fn solve2(a: &Matrix2<f64>, b: &Vector2<f64>) -> Vector2<f64> {
+    let det = a[(0, 0)] * a[(1, 1)] - a[(0, 1)] * a[(1, 0)];
+    Vector2::new((b[0] * a[(1, 1)] - a[(0, 1)] * b[1]) / det, (a[(0, 0)] * b[1] - a[(1, 0)] * b[0]) / det)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::FrameMotion;
+    use crate::params::Params;
+    use approx::assert_relative_eq;
+
+    fn setup() -> (Params, Outline, f64) {
+        let p = Params::default();
+        let r = p.effective_radius();
+        (p, Outline::butterfly(0.1095, 0.0405).unwrap(), r)
+    }
+
+    /// State in contact at contact angle `phi` moving along the outline at `rate` [rad/s] of
+    /// `phi`, rolling, frame spinning at `omega`.
+    fn rolling_state(o: &Outline, r: f64, phi: f64, rate: f64, omega: f64) -> (Coords, Coords) {
+        let h = 1e-6;
+        let (rc, varphi) = o.center_of_ball(phi, r);
+        let (rc1, varphi1) = o.center_of_ball(phi + h, r);
+        let (rc0, varphi0) = o.center_of_ball(phi - h, r);
+        let (drc, dvarphi) = ((rc1 - rc0) / (2.0 * h) * rate, (varphi1 - varphi0) / (2.0 * h) * rate);
+        let q = Vector4::new(0.3, rc, varphi, 0.0);
+        let mut v = Vector4::new(omega, drc, dvarphi, 0.0);
+        let k = Kinematics::new(o, r, &q, &v, phi);
+        v[3] = -k.slip_velocity / r;
+        (q, v)
+    }
+
+    #[test]
+    fn jacobians_match_finite_differences_of_gap_and_slip() {
+        let (_, o, r) = setup();
+        let (q, v) = rolling_state(&o, r, 0.4, 2.0, 0.5);
+        let q = q + Vector4::new(0.0, 1e-3, 0.0, 0.0);
+        let k = Kinematics::new(&o, r, &q, &v, 0.4);
+        let h = 1e-7;
+        for i in 0..4 {
+            let e = Coords::ith(i, h);
+            let gp = Kinematics::new(&o, r, &(q + e), &v, 0.4).gap;
+            let gm = Kinematics::new(&o, r, &(q - e), &v, 0.4).gap;
+            assert_relative_eq!(k.w_n[i], (gp - gm) / (2.0 * h), epsilon = 1e-7);
+            let sp = Kinematics::new(&o, r, &q, &(v + e), 0.4).slip_velocity;
+            let sm = Kinematics::new(&o, r, &q, &(v - e), 0.4).slip_velocity;
+            assert_relative_eq!(k.w_t[i], (sp - sm) / (2.0 * h), epsilon = 1e-7);
+        }
+    }
+
+    #[test]
+    fn bias_terms_match_the_time_derivative_of_gap_rate_and_slip() {
+        // g'' = W_n q'' + bias_n: differentiate along q(t) = q + v t + a t^2 / 2
+        let (_, o, r) = setup();
+        let (q, v) = rolling_state(&o, r, -0.7, 3.0, -0.4);
+        let q = q + Vector4::new(0.0, 2e-3, 0.0, 0.0);
+        let a = Vector4::new(0.5, -0.2, 1.5, 4.0);
+        let k = Kinematics::new(&o, r, &q, &v, -0.7);
+        let h = 1e-6;
+        let at = |t: f64| Kinematics::new(&o, r, &(q + v * t + a * (0.5 * t * t)), &(v + a * t), -0.7);
+        let (kp, km) = (at(h), at(-h));
+        assert_relative_eq!(k.w_n.dot(&a) + k.bias_n, (kp.gap_rate - km.gap_rate) / (2.0 * h), epsilon = 1e-7);
+        assert_relative_eq!(k.w_t.dot(&a) + k.bias_t, (kp.slip_velocity - km.slip_velocity) / (2.0 * h), epsilon = 1e-7);
+    }
+
+    #[test]
+    fn stick_solution_keeps_the_ball_on_the_outline() {
+        let (p, o, r) = setup();
+        let (q, v) = rolling_state(&o, r, 0.2, 1.0, 0.8);
+        let mob = Mobility::new(&p, &q, FrameMotion::Free);
+        let free = crate::dynamics::free_accelerations(&p, &q, &v, FrameMotion::Free, 0.01);
+        let k = Kinematics::new(&o, r, &q, &v, 0.2);
+        let sol = solve_stick(&k, &mob, &free);
+        assert!(k.gap.abs() < 1e-15 && k.slip_velocity.abs() < 1e-12);
+        assert!((k.w_n.dot(&sol.accel) + k.bias_n).abs() < 1e-12);
+        assert!((k.w_t.dot(&sol.accel) + k.bias_t).abs() < 1e-12);
+        assert!(sol.normal_force > 0.0);
+    }
+
+    #[test]
+    fn normal_impact_on_a_locked_frame_reverses_normal_speed_by_restitution() {
+        let p = Params::default();
+        let o = Outline::circle(0.1).unwrap();
+        let r = p.effective_radius();
+        let q = Vector4::new(0.0, 0.1 + r, 0.0, 0.0);
+        let v = Vector4::new(0.0, -0.5, 0.0, 0.0);
+        let k = Kinematics::new(&o, r, &q, &v, 0.0);
+        let mob = Mobility::new(&p, &q, FrameMotion::Prescribed(0.0));
+        let imp = impact(&k, &mob, 0.6, 0.5, 0.4);
+        assert!(imp.sticks);
+        assert_relative_eq!(v[1] + imp.dv[1], 0.3, max_relative = 1e-14);
+        assert_relative_eq!(imp.normal, p.ball_mass * 0.8, max_relative = 1e-14);
+    }
+}

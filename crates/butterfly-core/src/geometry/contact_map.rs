@@ -1,0 +1,226 @@
+//! Closest points, signed gaps and the report's two maps between the contact angle `phi_p` and
+//! the ball-centre angle `varphi`, solved numerically to round-off.
+//!
+//! The Newton iterations here are hand-written: they run inside every right-hand-side
+//! evaluation of the integrator and must be allocation-free, warm-started and safeguarded
+//! (step clamped, global fallback), which no general root-finding crate offers at this cost.
+
+use super::outline::{Frame, Outline};
+use std::f64::consts::PI;
+
+/// Largest Newton step on the contact angle [rad]; larger steps are clamped.
+const MAX_STEP: f64 = 0.2;
+/// Newton iterations before falling back to the global search.
+const MAX_ITER: usize = 12;
+
+/// The outline point closest to a point in the plate frame.
+#[derive(Clone, Copy, Debug)]
+pub struct ClosestPoint {
+    /// Contact angle of the closest outline point [rad], continuous with the hint given.
+    pub phi: f64,
+    /// Outline geometry at `phi`.
+    pub frame: Frame,
+    /// Signed distance along the outward normal from the outline to the point [m]
+    /// (negative inside the plate).
+    pub distance: f64,
+}
+
+/// Wraps an angle difference to `(-pi, pi]`.
+#[inline]
+pub fn wrap_angle(a: f64) -> f64 {
+    a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor()
+}
+
+impl Outline {
+    /// Closest outline point to `(x, y)` by Newton's method on `(c - P) . P' = 0` from `hint`,
+    /// with clamped steps; falls back to [`Outline::closest_point_global`] where Newton does not
+    /// converge or lands on a maximum of the distance.
+    #[inline]
+    pub fn closest_point_near(&self, x: f64, y: f64, hint: f64) -> ClosestPoint {
+        let mut phi = hint;
+        for _ in 0..MAX_ITER {
+            let f = self.frame(phi);
+            let d = [x - f.point[0], y - f.point[1]];
+            let grad = -(d[0] * f.dpoint[0] + d[1] * f.dpoint[1]);
+            let hess = f.speed * f.speed - (d[0] * f.ddpoint[0] + d[1] * f.ddpoint[1]);
+            if !(hess > 0.0) {
+                break;
+            }
+            let step = (-grad / hess).clamp(-MAX_STEP, MAX_STEP);
+            phi += step;
+            if step.abs() <= 1e-14 * (1.0 + phi.abs()) {
+                let f = self.frame(phi);
+                let distance = (x - f.point[0]) * f.normal[0] + (y - f.point[1]) * f.normal[1];
+                return ClosestPoint { phi, frame: f, distance };
+            }
+        }
+        let mut global = self.closest_point_global(x, y);
+        global.phi = hint + wrap_angle(global.phi - hint);
+        global
+    }
+
+    /// Global closest outline point: the nearest of 1024 samples, refined by safeguarded
+    /// Newton inside the bracket of its two neighbours.
+    pub fn closest_point_global(&self, x: f64, y: f64) -> ClosestPoint {
+        let samples = self.samples();
+        let mut best = (f64::INFINITY, 0usize);
+        for (i, s) in samples.iter().enumerate() {
+            let d2 = (x - s[1]).powi(2) + (y - s[2]).powi(2);
+            if d2 < best.0 {
+                best = (d2, i);
+            }
+        }
+        let h = 2.0 * PI / samples.len() as f64;
+        let (mut lo, mut hi) = (samples[best.1][0] - h, samples[best.1][0] + h);
+        let grad = |phi: f64| {
+            let f = self.frame(phi);
+            let d = [x - f.point[0], y - f.point[1]];
+            let g = -(d[0] * f.dpoint[0] + d[1] * f.dpoint[1]);
+            let hess = f.speed * f.speed - (d[0] * f.ddpoint[0] + d[1] * f.ddpoint[1]);
+            (g, hess)
+        };
+        let mut phi = samples[best.1][0];
+        for _ in 0..100 {
+            let (g, hess) = grad(phi);
+            if g > 0.0 {
+                hi = phi;
+            } else {
+                lo = phi;
+            }
+            let newton = phi - g / hess;
+            let next = if hess > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            let done = (next - phi).abs() <= 1e-14 * (1.0 + phi.abs());
+            phi = next;
+            if done {
+                break;
+            }
+        }
+        let f = self.frame(phi);
+        let distance = (x - f.point[0]) * f.normal[0] + (y - f.point[1]) * f.normal[1];
+        ClosestPoint { phi, frame: f, distance }
+    }
+
+    /// Ball-centre position `(R_c [m], varphi [rad])` of a disk of radius `radius` [m] touching
+    /// the outline at contact angle `phi` [rad]: `c = P + R n`. `varphi` is continuous with `phi`.
+    pub fn center_of_ball(&self, phi: f64, radius: f64) -> (f64, f64) {
+        let f = self.frame(phi);
+        let c = [f.point[0] + radius * f.normal[0], f.point[1] + radius * f.normal[1]];
+        let varphi = phi + wrap_angle(c[0].atan2(c[1]) - phi);
+        (c[0].hypot(c[1]), varphi)
+    }
+
+    /// `d varphi / d phi_p` along the ball-centre curve of a disk of radius `radius` [m].
+    fn center_angle_rate(&self, f: &Frame, radius: f64) -> f64 {
+        let c = [f.point[0] + radius * f.normal[0], f.point[1] + radius * f.normal[1]];
+        let scale = (1.0 + radius * f.curvature) * f.speed;
+        let dc = [scale * f.tangent[0], scale * f.tangent[1]];
+        (c[1] * dc[0] - c[0] * dc[1]) / (c[0] * c[0] + c[1] * c[1])
+    }
+
+    /// Contact angle `phi_p` [rad] at which a disk of radius `radius` [m] touching the outline
+    /// has its centre at angle `varphi` [rad]: the report's open inverse problem, solved by
+    /// Newton's method from `phi_p = varphi` with a bisection safeguard. Requires the
+    /// ball-centre curve to be star-shaped (checked by [`Outline::check_ball_fits`]).
+    pub fn contact_angle(&self, varphi: f64, radius: f64) -> f64 {
+        let residual = |phi: f64| {
+            let (_, angle) = self.center_of_ball(phi, radius);
+            angle - varphi
+        };
+        let mut phi = varphi;
+        let (mut lo, mut hi) = (varphi - 0.5 * PI, varphi + 0.5 * PI);
+        for _ in 0..200 {
+            let r = residual(phi);
+            if r > 0.0 {
+                hi = hi.min(phi);
+            } else {
+                lo = lo.max(phi);
+            }
+            let slope = self.center_angle_rate(&self.frame(phi), radius);
+            let newton = phi - r / slope;
+            let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+            let done = (next - phi).abs() <= 1e-15 * (1.0 + phi.abs());
+            phi = next;
+            if done {
+                break;
+            }
+        }
+        phi
+    }
+
+    /// Checks that a disk of radius `radius` [m] touches the outline at one point everywhere
+    /// (R times the largest concave curvature < 1) and that its centre curve is star-shaped
+    /// about the axis (so `varphi <-> phi_p` is one-to-one). Returns a message naming the cause.
+    pub fn check_ball_fits(&self, radius: f64) -> Result<(), String> {
+        let (kmin, _) = self.curvature_range();
+        if radius * (-kmin) >= 1.0 {
+            return Err(format!(
+                "the ball (effective radius R = {radius:.6e} m) does not fit the outline's tightest concave part \
+                 (radius of curvature {:.6e} m): R times the largest concave curvature must be < 1",
+                -1.0 / kmin
+            ));
+        }
+        for s in self.samples() {
+            let rate = self.center_angle_rate(&self.frame(s[0]), radius);
+            if !(rate > 0.0) {
+                return Err(format!(
+                    "the ball-centre curve of a ball with effective radius R = {radius:.6e} m is not star-shaped \
+                     about the axis near phi_p = {:.4} rad",
+                    s[0]
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn butterfly() -> Outline {
+        Outline::butterfly(0.1095, 0.0405).unwrap()
+    }
+
+    #[test]
+    fn waist_centre_is_radius_plus_ball() {
+        let o = butterfly();
+        let (rc, varphi) = o.center_of_ball(0.0, 0.0108468);
+        assert_relative_eq!(rc, 0.069 + 0.0108468, max_relative = 1e-15);
+        assert_eq!(varphi, 0.0);
+    }
+
+    #[test]
+    fn reference_start_point_maps_to_its_centre() {
+        // waist_oscillation_locked_frame.csv: phi_p = 0.3 rad -> R_c, varphi on its first row
+        let r = (16.55e-3f64.powi(2) - (12.5e-3f64).powi(2)).sqrt();
+        let (rc, varphi) = butterfly().center_of_ball(0.3, r);
+        assert_relative_eq!(rc, 8.555273747750698e-02, max_relative = 1e-13);
+        assert_relative_eq!(varphi, 2.346270056904517e-01, max_relative = 1e-13);
+    }
+
+    #[test]
+    fn global_closest_point_of_a_far_point() {
+        let o = Outline::circle(0.1).unwrap();
+        let cp = o.closest_point_global(0.3, -0.4);
+        assert_relative_eq!(cp.distance, 0.4, max_relative = 1e-14);
+        assert_relative_eq!(wrap_angle(cp.phi - 0.3f64.atan2(-0.4)), 0.0, epsilon = 1e-13);
+    }
+
+    #[test]
+    fn ball_fit_check_refuses_large_balls() {
+        let o = butterfly();
+        assert!(o.check_ball_fits(0.0108).is_ok());
+        let msg = o.check_ball_fits(0.06).unwrap_err();
+        assert!(msg.contains("concave"), "{msg}");
+    }
+
+    #[test]
+    fn wrap_angle_range() {
+        for a in [-10.0, -PI, -1.0, 0.0, 1.0, PI, 7.0] {
+            let w = wrap_angle(a);
+            assert!(w >= -PI && w < PI);
+            assert_relative_eq!((a - w) / (2.0 * PI), ((a - w) / (2.0 * PI)).round(), epsilon = 1e-12);
+        }
+    }
+}

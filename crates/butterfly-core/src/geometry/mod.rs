@@ -1,0 +1,7 @@
+//! Plate geometry: outlines, closest points, gaps and the contact-angle maps.
+
+mod contact_map;
+mod outline;
+
+pub use contact_map::{wrap_angle, ClosestPoint};
+pub use outline::{Frame, Outline, Radius, Shape};

@@ -1,0 +1,337 @@
+//! Plate outlines in polar form `delta(phi_p)` and their differential geometry.
+//!
+//! Angles are measured in the plate frame from the plate's y axis towards its x axis, so the
+//! outline point is `P(phi_p) = delta(phi_p) (sin phi_p, cos phi_p)` and increasing `phi_p`
+//! traverses the outline clockwise. The outward normal is `n = k x tau`.
+
+use crate::error::Error;
+use std::f64::consts::PI;
+
+/// Number of outline samples used to validate an outline and to seed global searches.
+pub(crate) const SAMPLES: usize = 1024;
+
+/// A closed plate outline given by its polar radius `delta(phi_p)` [m].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// `delta = sum_k cos[k] cos(k phi_p) + sin[k] sin(k phi_p)` [m]; `sin[0]` is ignored.
+    Fourier {
+        /// Cosine coefficients [m], index = harmonic number.
+        cos: Vec<f64>,
+        /// Sine coefficients [m], index = harmonic number.
+        sin: Vec<f64>,
+    },
+    /// Centred ellipse with semi-axis `semi_x` along the plate's x axis, `semi_y` along y [m].
+    Ellipse {
+        /// Semi-axis along the plate x axis [m].
+        semi_x: f64,
+        /// Semi-axis along the plate y axis [m].
+        semi_y: f64,
+    },
+}
+
+/// Radius and its first two derivatives with respect to `phi_p` at one angle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Radius {
+    /// `delta` [m].
+    pub r: f64,
+    /// `d delta / d phi_p` [m/rad].
+    pub dr: f64,
+    /// `d^2 delta / d phi_p^2` [m/rad^2].
+    pub ddr: f64,
+}
+
+/// Outline point, tangent and normal at one contact angle, in the plate frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    /// Outline point `P(phi_p)` [m].
+    pub point: [f64; 2],
+    /// `dP/dphi_p` [m/rad].
+    pub dpoint: [f64; 2],
+    /// `d^2P/dphi_p^2` [m/rad^2].
+    pub ddpoint: [f64; 2],
+    /// Unit tangent `tau`, pointing the way `phi_p` increases (clockwise).
+    pub tangent: [f64; 2],
+    /// Outward unit normal `n = k x tau`.
+    pub normal: [f64; 2],
+    /// Signed curvature [1/m], positive where the outline is convex seen from outside.
+    pub curvature: f64,
+    /// Speed of the outline parametrisation `|dP/dphi_p|` [m/rad].
+    pub speed: f64,
+}
+
+/// A validated plate outline: its shape and samples of it used by global searches.
+#[derive(Clone, Debug)]
+pub struct Outline {
+    shape: Shape,
+    /// `(phi_p, x, y)` at `SAMPLES` equally spaced angles on `[0, 2 pi)`.
+    samples: Vec<[f64; 3]>,
+    min_radius: f64,
+    max_radius: f64,
+    min_curvature: f64,
+    max_curvature: f64,
+}
+
+impl Outline {
+    /// The Butterfly robot's outline `delta = a - b cos(2 phi_p)` (defaults a = 0.1095 m,
+    /// b = 0.0405 m, physics.md eq. 2.14).
+    pub fn butterfly(a: f64, b: f64) -> Result<Self, Error> {
+        check_finite("a", a)?;
+        check_finite("b", b)?;
+        Self::new(Shape::Fourier { cos: vec![a, 0.0, -b], sin: vec![0.0; 3] })
+    }
+
+    /// A circle of radius `radius` [m] centred on the axis.
+    pub fn circle(radius: f64) -> Result<Self, Error> {
+        check_finite("radius", radius)?;
+        Self::new(Shape::Fourier { cos: vec![radius], sin: vec![0.0] })
+    }
+
+    /// A centred ellipse with semi-axes `semi_x` (plate x) and `semi_y` (plate y) [m].
+    pub fn ellipse(semi_x: f64, semi_y: f64) -> Result<Self, Error> {
+        for (name, v) in [("semi_x", semi_x), ("semi_y", semi_y)] {
+            check_finite(name, v)?;
+            if v <= 0.0 {
+                return Err(Error::parameter(name, v, "> 0 m"));
+            }
+        }
+        Self::new(Shape::Ellipse { semi_x, semi_y })
+    }
+
+    /// A Fourier-series outline `delta = sum_k cos[k] cos(k phi) + sin[k] sin(k phi)` [m].
+    pub fn fourier(cos: Vec<f64>, sin: Vec<f64>) -> Result<Self, Error> {
+        if cos.is_empty() {
+            return Err(Error::parameter_msg("cos", "needs at least the constant term cos[0]"));
+        }
+        if cos.len() > 64 || sin.len() > 64 {
+            return Err(Error::parameter_msg("cos/sin", "at most 64 harmonics are supported"));
+        }
+        for (k, &v) in cos.iter().chain(sin.iter()).enumerate() {
+            if !v.is_finite() {
+                return Err(Error::parameter_msg("cos/sin", &format!("coefficient {k} is {v}, must be finite")));
+            }
+        }
+        let n = cos.len().max(sin.len());
+        let mut cos = cos;
+        let mut sin = sin;
+        cos.resize(n, 0.0);
+        sin.resize(n, 0.0);
+        sin[0] = 0.0;
+        Self::new(Shape::Fourier { cos, sin })
+    }
+
+    fn new(shape: Shape) -> Result<Self, Error> {
+        let mut outline = Outline {
+            shape,
+            samples: Vec::with_capacity(SAMPLES),
+            min_radius: f64::INFINITY,
+            max_radius: f64::NEG_INFINITY,
+            min_curvature: f64::INFINITY,
+            max_curvature: f64::NEG_INFINITY,
+        };
+        for i in 0..SAMPLES {
+            let phi = 2.0 * PI * i as f64 / SAMPLES as f64;
+            let rad = outline.radius(phi);
+            if !(rad.r > 0.0) {
+                return Err(Error::parameter_msg(
+                    "plate",
+                    &format!("outline radius must be > 0 m everywhere, is {:.6e} m at phi_p = {phi:.4} rad", rad.r),
+                ));
+            }
+            outline.min_radius = outline.min_radius.min(rad.r);
+            outline.max_radius = outline.max_radius.max(rad.r);
+            outline.samples.push([phi, rad.r * phi.sin(), rad.r * phi.cos()]);
+        }
+        let (lo, hi) = outline.curvature_extrema();
+        outline.min_curvature = lo;
+        outline.max_curvature = hi;
+        Ok(outline)
+    }
+
+    /// The outline's shape description.
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// Smallest and largest polar radius over the outline [m] (sampled at 1024 angles).
+    pub fn radius_range(&self) -> (f64, f64) {
+        (self.min_radius, self.max_radius)
+    }
+
+    /// Most negative (most concave) and largest curvature over the outline [1/m].
+    pub fn curvature_range(&self) -> (f64, f64) {
+        (self.min_curvature, self.max_curvature)
+    }
+
+    pub(crate) fn samples(&self) -> &[[f64; 3]] {
+        &self.samples
+    }
+
+    /// `delta(phi_p)` and its first two derivatives.
+    #[inline]
+    pub fn radius(&self, phi: f64) -> Radius {
+        match &self.shape {
+            Shape::Fourier { cos, sin } => fourier_radius(cos, sin, phi),
+            Shape::Ellipse { semi_x, semi_y } => ellipse_radius(*semi_x, *semi_y, phi),
+        }
+    }
+
+    /// Point, tangent, normal and curvature at contact angle `phi_p` [rad].
+    #[inline]
+    pub fn frame(&self, phi: f64) -> Frame {
+        let Radius { r, dr, ddr } = self.radius(phi);
+        let (s, c) = phi.sin_cos();
+        let point = [r * s, r * c];
+        let dpoint = [dr * s + r * c, dr * c - r * s];
+        let ddpoint = [(ddr - r) * s + 2.0 * dr * c, (ddr - r) * c - 2.0 * dr * s];
+        let speed2 = r * r + dr * dr;
+        let speed = speed2.sqrt();
+        let tangent = [dpoint[0] / speed, dpoint[1] / speed];
+        let normal = [-tangent[1], tangent[0]];
+        let curvature = (r * r + 2.0 * dr * dr - r * ddr) / (speed2 * speed);
+        Frame { point, dpoint, ddpoint, tangent, normal, curvature, speed }
+    }
+
+    /// Signed curvature at `phi_p` [1/m], positive where convex seen from outside.
+    pub fn curvature(&self, phi: f64) -> f64 {
+        self.frame(phi).curvature
+    }
+
+    /// Extrema of the curvature: dense sampling refined by golden-section search.
+    fn curvature_extrema(&self) -> (f64, f64) {
+        const N: usize = 4096;
+        let h = 2.0 * PI / N as f64;
+        let kappa: Vec<f64> = (0..N).map(|i| self.curvature(i as f64 * h)).collect();
+        let argmin = (0..N).min_by(|&a, &b| kappa[a].total_cmp(&kappa[b])).unwrap_or(0);
+        let argmax = (0..N).max_by(|&a, &b| kappa[a].total_cmp(&kappa[b])).unwrap_or(0);
+        let lo = golden_min(|x| self.curvature(x), argmin as f64 * h, h);
+        let hi = -golden_min(|x| -self.curvature(x), argmax as f64 * h, h);
+        (lo.min(kappa[argmin]), hi.max(kappa[argmax]))
+    }
+}
+
+fn check_finite(name: &'static str, v: f64) -> Result<(), Error> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::parameter(name, v, "a finite number"))
+    }
+}
+
+/// Minimum of `f` on `[x - h, x + h]` by golden-section search (60 iterations, to round-off).
+fn golden_min(f: impl Fn(f64) -> f64, x: f64, h: f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (x - h, x + h);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c), f(d));
+    for _ in 0..60 {
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d);
+        }
+    }
+    fc.min(fd)
+}
+
+/// Fourier radius by the Chebyshev recurrence for `cos(k phi)`, `sin(k phi)`: one `sin_cos`
+/// whatever the number of harmonics.
+#[inline]
+fn fourier_radius(cos: &[f64], sin: &[f64], phi: f64) -> Radius {
+    let (s1, c1) = phi.sin_cos();
+    let (mut ck, mut sk) = (1.0, 0.0);
+    let (mut r, mut dr, mut ddr) = (0.0, 0.0, 0.0);
+    for (k, (&a, &b)) in cos.iter().zip(sin.iter()).enumerate() {
+        let kf = k as f64;
+        r += a * ck + b * sk;
+        dr += kf * (b * ck - a * sk);
+        ddr -= kf * kf * (a * ck + b * sk);
+        let next_c = ck * c1 - sk * s1;
+        sk = sk * c1 + ck * s1;
+        ck = next_c;
+    }
+    Radius { r, dr, ddr }
+}
+
+/// Ellipse `x^2/a^2 + y^2/b^2 = 1` in polar form `r = (sin^2/a^2 + cos^2/b^2)^(-1/2)`.
+#[inline]
+fn ellipse_radius(a: f64, b: f64, phi: f64) -> Radius {
+    let (s, c) = phi.sin_cos();
+    let (ia, ib) = (1.0 / (a * a), 1.0 / (b * b));
+    let w = s * s * ia + c * c * ib;
+    let dw = 2.0 * s * c * (ia - ib);
+    let ddw = 2.0 * (c * c - s * s) * (ia - ib);
+    let r = w.powf(-0.5);
+    let dr = -0.5 * w.powf(-1.5) * dw;
+    let ddr = 0.75 * w.powf(-2.5) * dw * dw - 0.5 * w.powf(-1.5) * ddw;
+    Radius { r, dr, ddr }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn butterfly_facts_of_physics_md() {
+        let o = Outline::butterfly(0.1095, 0.0405).unwrap();
+        let (rmin, rmax) = o.radius_range();
+        assert_relative_eq!(rmin, 0.069, epsilon = 1e-12);
+        assert_relative_eq!(rmax, 0.150, epsilon = 1e-12);
+        let (kmin, kmax) = o.curvature_range();
+        // smallest concave radius 51.19 mm at the waist, convex 72.1 mm at the lobes
+        assert!((-1.0 / kmin - 51.19e-3).abs() < 0.005e-3, "concave radius {}", -1.0 / kmin);
+        assert!((1.0 / kmax - 72.1e-3).abs() < 0.05e-3, "convex radius {}", 1.0 / kmax);
+        // the waist curvature in closed form: r'' = 4b, r' = 0 at phi = 0
+        let (r, ddr) = (0.069, 4.0 * 0.0405);
+        assert_relative_eq!(o.curvature(0.0), (r * r - r * ddr) / (r * r * r), max_relative = 1e-13);
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let shapes = [
+            Outline::butterfly(0.1095, 0.0405).unwrap(),
+            Outline::ellipse(0.12, 0.08).unwrap(),
+            Outline::fourier(vec![0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215], vec![0.0, 0.003])
+                .unwrap(),
+        ];
+        let h = 1e-5;
+        for o in &shapes {
+            for i in 0..50 {
+                let phi = -3.0 + 0.13 * i as f64;
+                let (m, c, p) = (o.radius(phi - h), o.radius(phi), o.radius(phi + h));
+                assert_relative_eq!(c.dr, (p.r - m.r) / (2.0 * h), epsilon = 1e-9);
+                assert_relative_eq!(c.ddr, (p.dr - m.dr) / (2.0 * h), epsilon = 1e-8);
+            }
+        }
+    }
+
+    #[test]
+    fn circle_curvature_is_inverse_radius_and_normal_is_radial() {
+        let o = Outline::circle(0.1).unwrap();
+        for i in 0..20 {
+            let phi = 0.4 * i as f64;
+            let f = o.frame(phi);
+            assert_relative_eq!(f.curvature, 10.0, max_relative = 1e-14);
+            assert_relative_eq!(f.normal[0], phi.sin(), epsilon = 1e-15);
+            assert_relative_eq!(f.normal[1], phi.cos(), epsilon = 1e-15);
+        }
+    }
+
+    #[test]
+    fn rejects_outlines_through_the_axis() {
+        let err = Outline::butterfly(0.04, 0.05).unwrap_err();
+        assert!(err.to_string().contains("radius must be > 0"), "{err}");
+        assert!(Outline::circle(-1.0).is_err());
+        assert!(Outline::ellipse(0.0, 1.0).is_err());
+        assert!(Outline::fourier(vec![], vec![]).is_err());
+        assert!(Outline::circle(f64::NAN).is_err());
+    }
+}

@@ -1,0 +1,299 @@
+//! The hybrid system: contact modes (flight, stick, slip) and frame modes (free, stuck, driven),
+//! their accelerations, event functions, projection onto the constraint manifold and the
+//! transitions between modes (physics.md section 7).
+
+use crate::contact::{self, ContactSolution, Kinematics};
+use crate::dynamics::{self, Coords, FrameMotion, Mobility};
+use crate::geometry::{wrap_angle, Outline};
+use crate::params::{FrameDrive, Params};
+
+/// Slip speed [m/s] below which a slipping ball counts as having stopped slipping, and the
+/// hysteresis of the slip-end event.
+pub(crate) const SLIP_HYSTERESIS: f64 = 1e-12;
+/// Frame speed hysteresis of the frame-stops event [rad/s].
+const FRAME_HYSTERESIS: f64 = 1e-12;
+/// A ball this deep [m] in the plate while separating is not an impact (round-off of lift-off).
+const LIFT_OFF_DEPTH: f64 = 1e-12;
+
+/// Contact state of the ball.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactMode {
+    /// No contact.
+    Flight,
+    /// Rolling without slip.
+    Stick,
+    /// Slipping; the value is the sign of the slip velocity (+1 or -1).
+    Slip(f64),
+}
+
+/// State of the frame bearing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FrameMode {
+    /// Turning freely; the value is the sign Coulomb friction opposes (0 without Coulomb friction).
+    Free(f64),
+    /// Held at rest by bearing stiction.
+    Stuck,
+    /// Speed prescribed by the velocity drive.
+    Driven,
+}
+
+/// Both modes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Modes {
+    /// Ball-plate contact.
+    pub contact: ContactMode,
+    /// Frame bearing.
+    pub frame: FrameMode,
+}
+
+/// What drives the frame during one call to `step`.
+#[derive(Clone, Copy, Debug)]
+pub struct Drive {
+    /// Motor torque [N m] (torque drive).
+    pub torque: f64,
+    /// Frame angular acceleration [rad/s^2] (velocity drive).
+    pub alpha: f64,
+}
+
+/// Accelerations and forces at one state in given modes.
+#[derive(Clone, Copy, Debug)]
+pub struct Eval {
+    /// `q''`.
+    pub accel: Coords,
+    /// Contact forces (zero in flight).
+    pub forces: ContactSolution,
+    /// Contact kinematics (present in contact modes).
+    pub kin: Option<Kinematics>,
+    /// Stuck: the bearing torque that holds the frame; driven: the motor torque; free: the
+    /// bearing friction torque [N m].
+    pub frame_torque: f64,
+}
+
+/// Kinds of event, as recorded and counted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EventKind {
+    /// The ball hit the plate (bouncing off or captured into contact).
+    Impact,
+    /// The ball left the plate (normal force reached zero).
+    LiftOff,
+    /// Rolling turned into slipping (friction reached its bound).
+    SlipStart,
+    /// Slipping turned into rolling.
+    StickStart,
+    /// Slipping reversed direction.
+    SlipReversal,
+    /// The frame stopped and is held by bearing stiction.
+    FrameStick,
+    /// The frame broke free of stiction.
+    FrameRelease,
+    /// A slipping contact had no consistent force solution and was resolved by sticking.
+    Inconsistent,
+}
+
+/// The robot: parameters, outline and derived constants.
+#[derive(Clone, Debug)]
+pub struct Model {
+    /// Parameters.
+    pub params: Params,
+    /// The plate outline.
+    pub outline: Outline,
+    /// Effective rolling radius [m].
+    pub radius: f64,
+    /// Static friction coefficient times the groove factor [-].
+    pub mu_static: f64,
+    /// Kinetic friction coefficient times the groove factor [-].
+    pub mu_kinetic: f64,
+}
+
+impl Model {
+    /// Frame motion and the torque on a free frame (motor and bearing friction) [N m].
+    #[inline]
+    fn frame_motion(&self, frame: FrameMode, drive: &Drive, v: &Coords) -> (FrameMotion, f64) {
+        match frame {
+            FrameMode::Free(dir) => {
+                let p = &self.params;
+                (FrameMotion::Free, drive.torque - p.frame_viscous * v[0] - p.frame_coulomb * dir)
+            }
+            FrameMode::Stuck => (FrameMotion::Prescribed(0.0), 0.0),
+            FrameMode::Driven => (FrameMotion::Prescribed(drive.alpha), 0.0),
+        }
+    }
+
+    /// Mobility of the frame motion of `frame` at `q` (for projections and impulses).
+    fn mobility(&self, q: &Coords, frame: FrameMode) -> Mobility {
+        let motion = if frame == FrameMode::Driven || frame == FrameMode::Stuck {
+            FrameMotion::Prescribed(0.0)
+        } else {
+            FrameMotion::Free
+        };
+        Mobility::new(&self.params, q, motion)
+    }
+
+    /// Accelerations and contact forces at `(q, v)`.
+    #[inline]
+    pub fn evaluate(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> Eval {
+        let p = &self.params;
+        let (motion, torque) = self.frame_motion(modes.frame, drive, v);
+        let free = dynamics::free_accelerations(p, q, v, motion, torque);
+        let mob = Mobility::new(p, q, motion);
+        let (forces, kin) = match modes.contact {
+            ContactMode::Flight => {
+                (ContactSolution { accel: free, normal_force: 0.0, friction_force: 0.0, consistent: true }, None)
+            }
+            ContactMode::Stick => {
+                let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+                (contact::solve_stick(&k, &mob, &free), Some(k))
+            }
+            ContactMode::Slip(dir) => {
+                let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+                (contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir), Some(k))
+            }
+        };
+        let frame_torque = match modes.frame {
+            FrameMode::Free(_) => torque - drive.torque,
+            FrameMode::Stuck => dynamics::frame_torque(p, q, v, &forces.accel) - drive.torque,
+            FrameMode::Driven => {
+                dynamics::frame_torque(p, q, v, &forces.accel) + p.frame_viscous * v[0] + p.frame_coulomb * v[0].signum()
+            }
+        };
+        Eval { accel: forces.accel, forces, kin, frame_torque }
+    }
+
+    /// Contact kinematics of a ball in flight (global search once it is far from the hint's point).
+    pub fn flight_kinematics(&self, q: &Coords, v: &Coords, hint: f64) -> Kinematics {
+        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+        if k.gap > self.radius {
+            Kinematics::new_global(&self.outline, self.radius, q, v)
+        } else {
+            k
+        }
+    }
+
+    /// Event functions: an event happens where one goes from `>= 0` to `< 0`.
+    /// Index 0 and 1: contact; 2: frame. Unused entries are `+inf`.
+    pub fn events(&self, v: &Coords, modes: Modes, eval: &Eval, flight: Option<&Kinematics>) -> [f64; 3] {
+        let mut e = [f64::INFINITY; 3];
+        let f = &eval.forces;
+        match modes.contact {
+            ContactMode::Flight => {
+                if let Some(k) = flight {
+                    let separating = k.gap_rate >= 0.0 && k.gap >= -LIFT_OFF_DEPTH;
+                    e[0] = if separating { k.gap.abs() } else { k.gap };
+                }
+            }
+            ContactMode::Stick => {
+                e[0] = f.normal_force;
+                e[1] = self.mu_static * f.normal_force - f.friction_force.abs();
+            }
+            ContactMode::Slip(dir) => {
+                e[0] = if f.consistent { f.normal_force } else { -1.0 };
+                let vt = eval.kin.map_or(0.0, |k| k.slip_velocity);
+                e[1] = dir * vt + SLIP_HYSTERESIS;
+            }
+        }
+        let tau_c = self.params.frame_coulomb;
+        match modes.frame {
+            FrameMode::Free(dir) if dir != 0.0 => e[2] = dir * v[0] + FRAME_HYSTERESIS,
+            FrameMode::Stuck => e[2] = tau_c - eval.frame_torque.abs(),
+            _ => {}
+        }
+        e
+    }
+
+    /// Moves the ball centre along the normal onto the offset curve (zero gap); returns the
+    /// contact kinematics there.
+    pub fn project_position(&self, q: &mut Coords, v: &Coords, hint: f64) -> Kinematics {
+        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+        let n = k.closest.frame.normal;
+        let (s, c) = q[2].sin_cos();
+        let centre = [q[1] * s - k.gap * n[0], q[1] * c - k.gap * n[1]];
+        q[1] = centre[0].hypot(centre[1]);
+        q[2] += wrap_angle(centre[0].atan2(centre[1]) - q[2]);
+        Kinematics::new(&self.outline, self.radius, q, v, k.closest.phi)
+    }
+
+    /// Puts a contact state back on the constraint manifold: the centre onto the offset curve,
+    /// then the constrained velocity components (normal; and slip, when rolling) removed in
+    /// the metric of the mass matrix. Returns the new contact angle.
+    pub fn project(&self, q: &mut Coords, v: &mut Coords, modes: Modes, hint: f64) -> f64 {
+        if modes.contact == ContactMode::Flight {
+            return hint;
+        }
+        let k = self.project_position(q, v, hint);
+        let mob = self.mobility(q, modes.frame);
+        let mn = mob.apply(&k.w_n);
+        if modes.contact == ContactMode::Stick {
+            let mt = mob.apply(&k.w_t);
+            let (a, b, d) = (k.w_n.dot(&mn), k.w_n.dot(&mt), k.w_t.dot(&mt));
+            let det = a * d - b * b;
+            let ln = (d * k.gap_rate - b * k.slip_velocity) / det;
+            let lt = (a * k.slip_velocity - b * k.gap_rate) / det;
+            *v -= mn * ln + mt * lt;
+        } else {
+            *v -= mn * (k.gap_rate / k.w_n.dot(&mn));
+        }
+        k.closest.phi
+    }
+
+    /// Contact mode of a ball touching the plate with zero normal velocity: `slip_velocity`
+    /// [m/s] decides between rolling and slipping; rolling must fit the friction cone and both
+    /// need a pushing normal force, else the ball flies.
+    pub fn classify_contact(&self, q: &Coords, v: &Coords, frame: FrameMode, drive: &Drive, hint: f64) -> ContactMode {
+        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+        let slip = |dir: f64| {
+            let e = self.evaluate(q, v, Modes { contact: ContactMode::Slip(dir), frame }, drive, hint);
+            if e.forces.consistent && e.forces.normal_force < 0.0 {
+                ContactMode::Flight
+            } else {
+                ContactMode::Slip(dir)
+            }
+        };
+        if k.slip_velocity.abs() > SLIP_HYSTERESIS {
+            return slip(k.slip_velocity.signum());
+        }
+        let e = self.evaluate(q, v, Modes { contact: ContactMode::Stick, frame }, drive, hint);
+        let f = e.forces;
+        if f.normal_force < 0.0 {
+            ContactMode::Flight
+        } else if f.friction_force.abs() <= self.mu_static * f.normal_force {
+            ContactMode::Stick
+        } else {
+            slip(-f.friction_force.signum())
+        }
+    }
+
+    /// Bearing mode of a frame in torque drive: moving, or at rest and held if the torque
+    /// needed to hold it fits the stiction limit.
+    pub fn classify_frame(&self, q: &Coords, v: &Coords, contact: ContactMode, drive: &Drive, hint: f64) -> FrameMode {
+        let p = &self.params;
+        if p.frame_drive == FrameDrive::Velocity {
+            return FrameMode::Driven;
+        }
+        if p.frame_coulomb == 0.0 {
+            return FrameMode::Free(0.0);
+        }
+        if v[0] != 0.0 {
+            return FrameMode::Free(v[0].signum());
+        }
+        let e = self.evaluate(q, v, Modes { contact, frame: FrameMode::Stuck }, drive, hint);
+        if e.frame_torque.abs() <= p.frame_coulomb {
+            FrameMode::Stuck
+        } else {
+            FrameMode::Free(-e.frame_torque.signum())
+        }
+    }
+
+    /// Resolves an impact at a state with zero gap and closing normal velocity: applies the
+    /// impulse to `v` and returns whether the ball was captured (plastic impact, stays in
+    /// contact) rather than bouncing off.
+    pub fn impact(&self, q: &Coords, v: &mut Coords, frame: FrameMode, hint: f64) -> bool {
+        let p = &self.params;
+        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+        let mob = self.mobility(q, if frame == FrameMode::Driven { frame } else { FrameMode::Free(0.0) });
+        let rebound = -p.restitution * k.gap_rate;
+        let e = if rebound >= p.capture_speed { p.restitution } else { 0.0 };
+        let imp = contact::impact(&k, &mob, e, self.mu_static, self.mu_kinetic);
+        *v += imp.dv;
+        e == 0.0
+    }
+}

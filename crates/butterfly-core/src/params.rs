@@ -1,0 +1,192 @@
+//! Physical and numerical parameters, with defaults and their sources (physics.md section 2).
+
+use crate::error::Error;
+
+/// How the motor drives the frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameDrive {
+    /// The command is the motor torque `u` [N m]; the frame is free with bearing friction.
+    Torque,
+    /// The command is the frame's angular velocity [rad/s]. Over one step the speed ramps
+    /// linearly from its current value to the command (constant angular acceleration), so a
+    /// constant command holds a constant speed and 0 locks the frame.
+    Velocity,
+}
+
+/// Parameters of the robot and of the integrator, all SI. Build with `Params::default()` and
+/// change fields, then call [`Params::validate`] (the simulator does so on construction).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    /// Ball mass `m_b` [kg] (default 3.0e-3, literature values used by the robot's builders).
+    pub ball_mass: f64,
+    /// Ball radius `R_b` [m] (default 16.55e-3, report appendix D).
+    pub ball_radius: f64,
+    /// Distance between the two plates `d` [m] (default 25e-3, report appendix D).
+    pub plate_distance: f64,
+    /// Ball moment of inertia `J_b` [kg m^2] (default (2/3) m_b R_b^2 = 5.478e-7 for the default
+    /// mass and radius: a thin hollow sphere, the literature's 5.48e-7 before rounding).
+    pub ball_inertia: f64,
+    /// Frame moment of inertia about the motor axis `J_f` [kg m^2] (default 1.581e-3, literature;
+    /// 8.80e-4 was identified on one real robot).
+    pub frame_inertia: f64,
+    /// Gravitational acceleration `g` [m/s^2] (default 9.81).
+    pub gravity: f64,
+    /// Static ball-plate friction coefficient `mu_s` [-] (default 0.5; not published, chosen).
+    pub friction_static: f64,
+    /// Kinetic ball-plate friction coefficient `mu_k` [-] (default 0.4; not published, chosen;
+    /// must not exceed `friction_static`).
+    pub friction_kinetic: f64,
+    /// Newton coefficient of restitution of ball-plate impacts `e` [-] (default 0.5; chosen).
+    pub restitution: f64,
+    /// Viscous frame bearing friction [N m s/rad] (default 0).
+    pub frame_viscous: f64,
+    /// Coulomb frame bearing friction, also the stiction limit [N m] (default 0.002, thesis code).
+    pub frame_coulomb: f64,
+    /// How the command drives the frame (default torque).
+    pub frame_drive: FrameDrive,
+    /// Largest integrator sub-step [s] (default 1e-3): fixed-step RK4, shortened to land on
+    /// events and on the end of each call to `step`.
+    pub time_step: f64,
+    /// Event times are located to this width [s] (default 1e-12).
+    pub event_tolerance: f64,
+    /// Impacts whose rebound normal speed would be below this are plastic and the ball stays in
+    /// contact [m/s] (default 1e-2): this ends bouncing in finite time (no Zeno chatter).
+    pub capture_speed: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            ball_mass: 3.0e-3,
+            ball_radius: 16.55e-3,
+            plate_distance: 25e-3,
+            ball_inertia: 2.0 / 3.0 * 3.0e-3 * 16.55e-3 * 16.55e-3,
+            frame_inertia: 1.581e-3,
+            gravity: 9.81,
+            friction_static: 0.5,
+            friction_kinetic: 0.4,
+            restitution: 0.5,
+            frame_viscous: 0.0,
+            frame_coulomb: 0.002,
+            frame_drive: FrameDrive::Torque,
+            time_step: 1e-3,
+            event_tolerance: 1e-12,
+            capture_speed: 1e-2,
+        }
+    }
+}
+
+impl Params {
+    /// Effective rolling radius `R = sqrt(R_b^2 - (d/2)^2)` [m] of the ball in the groove.
+    pub fn effective_radius(&self) -> f64 {
+        (self.ball_radius * self.ball_radius - 0.25 * self.plate_distance * self.plate_distance).sqrt()
+    }
+
+    /// Groove factor `R_b / R` [-]: the real edge forces add up to `lambda_n R_b / R`.
+    pub fn groove_factor(&self) -> f64 {
+        self.ball_radius / self.effective_radius()
+    }
+
+    /// `k = J_b / (m_b R^2)` [-], the ball's rolling inertia ratio.
+    pub fn inertia_ratio(&self) -> f64 {
+        let r = self.effective_radius();
+        self.ball_inertia / (self.ball_mass * r * r)
+    }
+
+    /// Checks every field; the error names the field and its valid range.
+    pub fn validate(&self) -> Result<(), Error> {
+        let positive = [
+            ("ball_mass", self.ball_mass, "> 0 kg"),
+            ("ball_radius", self.ball_radius, "> 0 m"),
+            ("ball_inertia", self.ball_inertia, "> 0 kg m^2"),
+            ("frame_inertia", self.frame_inertia, "> 0 kg m^2"),
+            ("time_step", self.time_step, "> 0 s and <= 0.1 s"),
+            ("event_tolerance", self.event_tolerance, "> 0 s and <= 1e-6 s"),
+        ];
+        for (name, v, range) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::parameter(name, v, range));
+            }
+        }
+        let non_negative = [
+            ("plate_distance", self.plate_distance, ">= 0 m and < 2 ball_radius"),
+            ("gravity", self.gravity, ">= 0 m/s^2"),
+            ("friction_static", self.friction_static, ">= 0"),
+            ("friction_kinetic", self.friction_kinetic, ">= 0 and <= friction_static"),
+            ("restitution", self.restitution, "in [0, 1]"),
+            ("frame_viscous", self.frame_viscous, ">= 0 N m s/rad"),
+            ("frame_coulomb", self.frame_coulomb, ">= 0 N m"),
+            ("capture_speed", self.capture_speed, ">= 0 m/s"),
+        ];
+        for (name, v, range) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::parameter(name, v, range));
+            }
+        }
+        if self.plate_distance >= 2.0 * self.ball_radius {
+            return Err(Error::parameter(
+                "plate_distance",
+                self.plate_distance,
+                &format!("< 2 ball_radius = {} m (the ball must reach between the plates)", 2.0 * self.ball_radius),
+            ));
+        }
+        if self.friction_kinetic > self.friction_static {
+            return Err(Error::parameter(
+                "friction_kinetic",
+                self.friction_kinetic,
+                &format!("<= friction_static = {}", self.friction_static),
+            ));
+        }
+        if self.restitution > 1.0 {
+            return Err(Error::parameter("restitution", self.restitution, "in [0, 1]"));
+        }
+        if self.time_step > 0.1 {
+            return Err(Error::parameter("time_step", self.time_step, "> 0 s and <= 0.1 s"));
+        }
+        if self.event_tolerance > 1e-6 {
+            return Err(Error::parameter("event_tolerance", self.event_tolerance, "> 0 s and <= 1e-6 s"));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn defaults_give_the_effective_radius_and_inertia_ratio_of_physics_md() {
+        let p = Params::default();
+        p.validate().unwrap();
+        assert_relative_eq!(p.effective_radius(), 10.8468e-3, max_relative = 1e-5);
+        assert_relative_eq!(p.inertia_ratio(), 1.552, max_relative = 1e-3);
+        assert_relative_eq!(p.ball_inertia, 2.0 / 3.0 * p.ball_mass * p.ball_radius.powi(2), max_relative = 1e-3);
+    }
+
+    #[test]
+    fn each_invalid_field_is_named() {
+        let cases: Vec<(&str, Box<dyn Fn(&mut Params)>)> = vec![
+            ("ball_mass", Box::new(|p| p.ball_mass = 0.0)),
+            ("ball_inertia", Box::new(|p| p.ball_inertia = -1.0)),
+            ("frame_inertia", Box::new(|p| p.frame_inertia = f64::NAN)),
+            ("friction_static", Box::new(|p| p.friction_static = -0.1)),
+            ("friction_kinetic", Box::new(|p| p.friction_kinetic = 0.9)),
+            ("restitution", Box::new(|p| p.restitution = 1.5)),
+            ("plate_distance", Box::new(|p| p.plate_distance = 0.04)),
+            ("time_step", Box::new(|p| p.time_step = 0.0)),
+            ("capture_speed", Box::new(|p| p.capture_speed = f64::INFINITY)),
+        ];
+        for (name, mutate) in cases {
+            let mut p = Params::default();
+            mutate(&mut p);
+            match p.validate() {
+                Err(Error::InvalidParameter { name: n, message }) => {
+                    assert_eq!(n, name);
+                    assert!(message.contains("must be"), "{message}");
+                }
+                other => panic!("{name}: expected InvalidParameter, got {other:?}"),
+            }
+        }
+    }
+}

@@ -1,0 +1,382 @@
+//! The simulator: state, the event-driven step, and the quantities users read off it.
+
+use crate::contact::{self, Kinematics};
+use crate::dynamics::{self, Coords, FrameMotion};
+use crate::error::Error;
+use crate::geometry::Outline;
+use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
+use crate::integrator::{locate_event, rk4};
+use crate::params::{FrameDrive, Params};
+
+/// `set_state` treats a gap within this [m] as contact (and projects it away).
+pub const CONTACT_TOLERANCE: f64 = 1e-9;
+/// `set_state` treats a normal speed within this [m/s] at contact as resting contact.
+pub const CONTACT_SPEED_TOLERANCE: f64 = 1e-9;
+/// Longest duration of one call to `step` [s].
+pub const MAX_DURATION: f64 = 1e3;
+/// Most events one call to `step` may contain before it is refused as non-terminating.
+pub const MAX_EVENTS_PER_STEP: usize = 10_000;
+
+/// An event located in time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Event {
+    /// Simulated time of the event [s].
+    pub time: f64,
+    /// What happened.
+    pub kind: EventKind,
+}
+
+/// A state at the end of an integrator step, with what was computed there.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    q: Coords,
+    v: Coords,
+    eval: Eval,
+    flight: Option<Kinematics>,
+    events: [f64; 3],
+    hint: f64,
+}
+
+/// Event-driven simulator of the Butterfly robot's unconstrained polar model.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    model: Model,
+    modes: Modes,
+    time: f64,
+    drive: Drive,
+    point: Point,
+    counts: [u64; 8],
+    events: Vec<Event>,
+}
+
+impl Simulator {
+    /// A simulator with validated parameters and outline, the ball at rest in the waist
+    /// (`varphi = 0`) and the frame at `theta = 0`.
+    pub fn new(params: Params, outline: Outline) -> Result<Self, Error> {
+        params.validate()?;
+        let radius = params.effective_radius();
+        outline.check_ball_fits(radius).map_err(|m| Error::parameter_msg("plate", &m))?;
+        let groove = params.groove_factor();
+        let model = Model {
+            mu_static: params.friction_static * groove,
+            mu_kinetic: params.friction_kinetic * groove,
+            params,
+            outline,
+            radius,
+        };
+        let drive = Drive { torque: 0.0, alpha: 0.0 };
+        let zero = Coords::zeros();
+        let modes = Modes { contact: ContactMode::Flight, frame: FrameMode::Free(0.0) };
+        let eval = model.evaluate(&zero, &zero, modes, &drive, 0.0);
+        let point = Point { q: zero, v: zero, eval, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
+        let mut sim = Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new() };
+        let (q, v) = sim.rest_state(0.0, 0.0);
+        sim.set_state(q, v)?;
+        Ok(sim)
+    }
+
+    /// The model (parameters, outline, derived constants).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Ball at rest in contact with its centre at angle `varphi` [rad], frame at `theta` [rad]
+    /// and at rest: `(q, q')`.
+    pub fn rest_state(&self, varphi: f64, theta: f64) -> (Coords, Coords) {
+        let m = &self.model;
+        let phi = m.outline.contact_angle(varphi, m.radius);
+        let (rc, _) = m.outline.center_of_ball(phi, m.radius);
+        (Coords::new(theta, rc, varphi, 0.0), Coords::zeros())
+    }
+
+    /// Sets the state `q = (theta, R_c, varphi, psi)`, `q'`, and works out the modes: a gap
+    /// within 1e-9 m is contact (projected to zero), a closing normal speed there is an impact
+    /// resolved at once; a slip speed within 1e-12 m/s is rolling.
+    pub fn set_state(&mut self, q: Coords, v: Coords) -> Result<(), Error> {
+        if q.iter().chain(v.iter()).any(|x| !x.is_finite()) {
+            return Err(Error::InvalidState(format!("q and qd must be finite, got q = {:?}, qd = {:?}", q.as_slice(), v.as_slice())));
+        }
+        if !(q[1] > 0.0) {
+            return Err(Error::InvalidState(format!("R_c = q[1] must be > 0 m, got {}", q[1])));
+        }
+        let m = &self.model;
+        let k = Kinematics::new_global(&m.outline, m.radius, &q, &v);
+        if k.gap < -CONTACT_TOLERANCE {
+            return Err(Error::InvalidState(format!(
+                "the ball penetrates the plate: gap {:.3e} m < -{CONTACT_TOLERANCE:.0e} m at contact angle {:.4} rad",
+                k.gap, k.closest.phi
+            )));
+        }
+        let (mut q, mut v) = (q, v);
+        let mut hint = k.closest.phi;
+        self.drive = Drive { torque: 0.0, alpha: 0.0 };
+        let mut frame = match m.params.frame_drive {
+            FrameDrive::Velocity => FrameMode::Driven,
+            FrameDrive::Torque => FrameMode::Free(0.0),
+        };
+        let mut contact = ContactMode::Flight;
+        if k.gap <= CONTACT_TOLERANCE {
+            let k = m.project_position(&mut q, &v, hint);
+            hint = k.closest.phi;
+            if k.gap_rate < -CONTACT_SPEED_TOLERANCE {
+                self.modes = Modes { contact, frame };
+                self.point.q = q;
+                self.point.v = v;
+                self.point.hint = hint;
+                self.impact();
+                return Ok(());
+            }
+            if k.gap_rate <= CONTACT_SPEED_TOLERANCE {
+                hint = m.project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame }, hint);
+                contact = m.classify_contact(&q, &v, frame, &self.drive, hint);
+            }
+        }
+        frame = m.classify_frame(&q, &v, contact, &self.drive, hint);
+        self.modes = Modes { contact, frame };
+        hint = m.project(&mut q, &mut v, self.modes, hint);
+        self.point = self.point_at(q, v, hint);
+        Ok(())
+    }
+
+    /// The state `(q, q')`.
+    pub fn state(&self) -> (Coords, Coords) {
+        (self.point.q, self.point.v)
+    }
+
+    /// Advances the simulation by `duration` [s] under `command`: motor torque [N m] in torque
+    /// drive, frame angular velocity [rad/s] reached at the end of the step in velocity drive.
+    pub fn step(&mut self, command: f64, duration: f64) -> Result<(), Error> {
+        if !command.is_finite() {
+            return Err(Error::parameter("command", command, "a finite number"));
+        }
+        if !(duration > 0.0 && duration <= MAX_DURATION) {
+            return Err(Error::parameter("duration", duration, &format!("> 0 s and <= {MAX_DURATION} s")));
+        }
+        let velocity_drive = self.model.params.frame_drive == FrameDrive::Velocity;
+        self.drive = if velocity_drive {
+            Drive { torque: 0.0, alpha: (command - self.point.v[0]) / duration }
+        } else {
+            Drive { torque: command, alpha: 0.0 }
+        };
+        self.events.clear();
+        let t0 = self.time;
+        let h_max = self.model.params.time_step;
+        let mut elapsed = 0.0;
+        self.point = self.point_at(self.point.q, self.point.v, self.point.hint);
+        while elapsed < duration {
+            let mut h = (duration - elapsed).min(h_max);
+            if duration - elapsed - h < 0.01 * h_max {
+                h = duration - elapsed;
+            }
+            let end = self.trial(&self.point, h);
+            if end.events.iter().all(|&e| e >= 0.0) {
+                self.point = end;
+                elapsed = if h == duration - elapsed { duration } else { elapsed + h };
+                self.time = t0 + elapsed;
+                continue;
+            }
+            let triggered = |p: &Point| (0..3).filter(|&i| end.events[i] < 0.0).map(|i| p.events[i]).fold(f64::INFINITY, f64::min);
+            let start = self.point;
+            let tau = locate_event(triggered(&start), triggered(&end), h, self.model.params.event_tolerance, |t| {
+                triggered(&self.trial(&start, t))
+            });
+            let at = self.trial(&start, tau);
+            let index = (0..3).filter(|&i| end.events[i] < 0.0).min_by(|&a, &b| at.events[a].total_cmp(&at.events[b])).unwrap_or(0);
+            self.point = at;
+            elapsed += tau;
+            self.time = t0 + elapsed;
+            if self.events.len() >= MAX_EVENTS_PER_STEP {
+                return Err(Error::Simulation(format!(
+                    "more than {MAX_EVENTS_PER_STEP} events within one step at t = {:.6} s (mode {:?})",
+                    self.time, self.modes
+                )));
+            }
+            self.transition(index);
+        }
+        self.time = t0 + duration;
+        if velocity_drive {
+            self.point.v[0] = command;
+            self.point = self.point_at(self.point.q, self.point.v, self.point.hint);
+        }
+        Ok(())
+    }
+
+    fn point_at(&self, q: Coords, v: Coords, hint: f64) -> Point {
+        let m = &self.model;
+        let eval = m.evaluate(&q, &v, self.modes, &self.drive, hint);
+        let (flight, hint) = match eval.kin {
+            Some(k) => (None, k.closest.phi),
+            None => {
+                let k = m.flight_kinematics(&q, &v, hint);
+                (Some(k), k.closest.phi)
+            }
+        };
+        let events = m.events(&v, self.modes, &eval, flight.as_ref());
+        Point { q, v, eval, flight, events, hint }
+    }
+
+    /// One RK4 step of length `h` from `start` in the current modes, projected onto the
+    /// constraint manifold.
+    fn trial(&self, start: &Point, h: f64) -> Point {
+        if h == 0.0 {
+            return *start;
+        }
+        let m = &self.model;
+        let (modes, drive, hint) = (self.modes, &self.drive, start.hint);
+        let (mut q, mut v) = rk4(&start.q, &start.v, &start.eval.accel, h, |q, v| m.evaluate(q, v, modes, drive, hint).accel);
+        let hint = m.project(&mut q, &mut v, modes, hint);
+        self.point_at(q, v, hint)
+    }
+
+    fn record(&mut self, kind: EventKind) {
+        self.counts[kind as usize] += 1;
+        self.events.push(Event { time: self.time, kind });
+    }
+
+    /// Handles event `index` of the current point: 0 and 1 contact, 2 frame.
+    fn transition(&mut self, index: usize) {
+        let (mut q, mut v, hint) = (self.point.q, self.point.v, self.point.hint);
+        let m = &self.model;
+        match (index, self.modes.contact) {
+            (0, ContactMode::Flight) => return self.impact(),
+            (0, ContactMode::Slip(_)) if !self.point.eval.forces.consistent => {
+                let k = m.project_position(&mut q, &v, hint);
+                let mob = dynamics::Mobility::new(&m.params, &q, FrameMotion::Free);
+                v += contact::impact(&k, &mob, 0.0, f64::INFINITY, m.mu_kinetic).dv;
+                self.modes.contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
+                self.record(EventKind::Inconsistent);
+            }
+            (0, _) => {
+                self.modes.contact = ContactMode::Flight;
+                self.record(EventKind::LiftOff);
+            }
+            (1, ContactMode::Stick) => {
+                self.modes.contact = ContactMode::Slip(-self.point.eval.forces.friction_force.signum());
+                self.record(EventKind::SlipStart);
+            }
+            (1, ContactMode::Slip(dir)) => {
+                let stick = Modes { contact: ContactMode::Stick, frame: self.modes.frame };
+                let hint = m.project(&mut q, &mut v, stick, hint);
+                let next = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
+                self.modes.contact = next;
+                match next {
+                    ContactMode::Stick => self.record(EventKind::StickStart),
+                    ContactMode::Slip(d) if d != dir => self.record(EventKind::SlipReversal),
+                    ContactMode::Flight => self.record(EventKind::LiftOff),
+                    ContactMode::Slip(_) => {}
+                }
+            }
+            _ => {
+                let was_stuck = self.modes.frame == FrameMode::Stuck;
+                if let FrameMode::Free(_) = self.modes.frame {
+                    v[0] = 0.0;
+                }
+                self.modes.frame = if was_stuck {
+                    FrameMode::Free(-self.point.eval.frame_torque.signum())
+                } else {
+                    m.classify_frame(&q, &v, self.modes.contact, &self.drive, hint)
+                };
+                match (was_stuck, self.modes.frame) {
+                    (true, _) => self.record(EventKind::FrameRelease),
+                    (false, FrameMode::Stuck) => self.record(EventKind::FrameStick),
+                    _ => {}
+                }
+            }
+        }
+        let hint = self.model.project(&mut q, &mut v, self.modes, hint);
+        self.point = self.point_at(q, v, hint);
+    }
+
+    /// Impact at the current point: restitution or capture, then the modes after it.
+    fn impact(&mut self) {
+        let (mut q, mut v, hint) = (self.point.q, self.point.v, self.point.hint);
+        let m = &self.model;
+        let hint = m.project_position(&mut q, &v, hint).closest.phi;
+        let captured = m.impact(&q, &mut v, self.modes.frame, hint);
+        let mut contact = ContactMode::Flight;
+        if captured {
+            let normal = Modes { contact: ContactMode::Slip(1.0), frame: self.modes.frame };
+            let hint = m.project(&mut q, &mut v, normal, hint);
+            contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
+        }
+        let frame = if self.modes.frame == FrameMode::Driven {
+            FrameMode::Driven
+        } else {
+            m.classify_frame(&q, &v, contact, &self.drive, hint)
+        };
+        self.modes = Modes { contact, frame };
+        self.record(EventKind::Impact);
+        let hint = self.model.project(&mut q, &mut v, self.modes, hint);
+        self.point = self.point_at(q, v, hint);
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Contact and frame modes.
+    pub fn modes(&self) -> Modes {
+        self.modes
+    }
+
+    fn kinematics(&self) -> Kinematics {
+        self.point.eval.kin.or(self.point.flight).expect("a point has contact or flight kinematics")
+    }
+
+    /// Signed gap between ball and plate [m] (0 in contact, to round-off).
+    pub fn gap(&self) -> f64 {
+        self.kinematics().gap
+    }
+
+    /// Contact angle `phi_p` of the outline point closest to the ball centre [rad].
+    pub fn contact_angle(&self) -> f64 {
+        self.point.hint
+    }
+
+    /// In-plane normal force `lambda_n` on the ball [N] (0 in flight); the two plate edges
+    /// together push with `lambda_n R_b / R`. Under the last command given.
+    pub fn normal_force(&self) -> f64 {
+        self.point.eval.forces.normal_force
+    }
+
+    /// Friction force `lambda_t` on the ball along the tangent `tau` [N] (0 in flight).
+    pub fn friction_force(&self) -> f64 {
+        self.point.eval.forces.friction_force
+    }
+
+    /// Slip velocity `v_t` [m/s] of the ball's material point at the closest outline point,
+    /// relative to the plate, along `tau` (0 while rolling, to round-off).
+    pub fn slip_velocity(&self) -> f64 {
+        self.kinematics().slip_velocity
+    }
+
+    /// Stuck frame: bearing torque holding it; velocity drive: motor torque; free frame: bearing
+    /// friction torque [N m].
+    pub fn frame_torque(&self) -> f64 {
+        self.point.eval.frame_torque
+    }
+
+    /// Kinetic plus potential energy of ball and frame [J] (potential zero at axis height).
+    pub fn energy(&self) -> f64 {
+        let (p, q, v) = (&self.model.params, &self.point.q, &self.point.v);
+        dynamics::kinetic_energy(p, q, v) + dynamics::potential_energy(p, q)
+    }
+
+    /// Accelerations `q''` of the unconstrained model (no contact, free frame, no bearing
+    /// friction) under motor torque `torque` [N m].
+    pub fn free_accelerations(&self, q: &Coords, v: &Coords, torque: f64) -> Coords {
+        dynamics::free_accelerations(&self.model.params, q, v, FrameMotion::Free, torque)
+    }
+
+    /// How many events of `kind` happened since construction.
+    pub fn count(&self, kind: EventKind) -> u64 {
+        self.counts[kind as usize]
+    }
+
+    /// The events of the last call to `step`, in time order.
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+}
+

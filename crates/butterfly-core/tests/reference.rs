@@ -1,0 +1,39 @@
+//! Rolling trajectories against an independent reduced model (shared/reference/*.csv, DOP853
+//! at rtol 1e-12): the polar coordinates must agree to about 1e-8.
+
+mod common;
+use butterfly_core::{ContactMode, FrameDrive};
+use common::*;
+
+fn compare(name: &str, command: f64) -> (f64, f64) {
+    let rows = reference(name);
+    let mut sim = sim(frictionless_frame(FrameDrive::Velocity));
+    sim.set_state(rows[0].1, rows[0].2).unwrap();
+    let (mut worst_q, mut worst_v) = (0.0f64, 0.0f64);
+    for pair in rows.windows(2) {
+        sim.step(command, pair[1].0 - pair[0].0).unwrap();
+        assert_eq!(sim.modes().contact, ContactMode::Stick, "{name}: left rolling at t = {}", pair[1].0);
+        let (q, v) = sim.state();
+        for i in 0..4 {
+            worst_q = worst_q.max((q[i] - pair[1].1[i]).abs());
+            worst_v = worst_v.max((v[i] - pair[1].2[i]).abs());
+        }
+    }
+    (worst_q, worst_v)
+}
+
+#[test]
+fn waist_oscillation_with_the_frame_locked_matches_the_reference() {
+    let (q, v) = compare("waist_oscillation_locked_frame.csv", 0.0);
+    eprintln!("locked frame: worst |dq| = {q:.3e}, worst |dqd| = {v:.3e}");
+    assert!(q < 1e-8, "worst coordinate error {q:.3e}");
+    assert!(v < 1e-7, "worst rate error {v:.3e}");
+}
+
+#[test]
+fn frame_turning_at_constant_speed_matches_the_reference() {
+    let (q, v) = compare("waist_start_frame_turning.csv", 0.5);
+    eprintln!("turning frame: worst |dq| = {q:.3e}, worst |dqd| = {v:.3e}");
+    assert!(q < 1e-8, "worst coordinate error {q:.3e}");
+    assert!(v < 1e-7, "worst rate error {v:.3e}");
+}
