@@ -2,12 +2,14 @@
 //! at rtol 1e-12): the polar coordinates must agree to about 1e-8.
 
 mod common;
-use butterfly_core::{ContactMode, FrameDrive};
+use butterfly_core::{ContactMode, FrameDrive, Params};
 use common::*;
 
 fn compare(name: &str, command: f64) -> (f64, f64) {
     let rows = reference(name);
-    let mut sim = sim(frictionless_frame(FrameDrive::Velocity));
+    // the reference rolls without slip whatever the friction force: give the contact ample friction
+    let params = Params { friction_static: 10.0, friction_kinetic: 10.0, ..frictionless_frame(FrameDrive::Velocity) };
+    let mut sim = sim(params);
     sim.set_state(rows[0].1, rows[0].2).unwrap();
     let (mut worst_q, mut worst_v) = (0.0f64, 0.0f64);
     for pair in rows.windows(2) {
