@@ -30,6 +30,8 @@ pub struct Kinematics {
     pub bias_n: f64,
     /// `W_t' q'`: the part of `v_t'` not proportional to `q''` [m/s^2].
     pub bias_t: f64,
+    /// Rate of the contact angle `phi_p'` [rad/s] (of the closest point, as the ball moves).
+    pub contact_angle_rate: f64,
 }
 
 impl Kinematics {
@@ -40,6 +42,12 @@ impl Kinematics {
         let (s, c) = q[2].sin_cos();
         let closest = outline.closest_point_near(q[1] * s, q[1] * c, hint);
         Self::at(closest, radius, q, v, [s, c])
+    }
+
+    /// Kinematics given the closest outline point.
+    #[inline]
+    pub fn with_closest(closest: ClosestPoint, radius: f64, q: &Coords, v: &Coords) -> Self {
+        Self::at(closest, radius, q, v, q[2].sin_cos().into())
     }
 
     /// Kinematics with the closest point found by a global search (for a ball far from the plate).
@@ -76,6 +84,7 @@ impl Kinematics {
             slip_velocity: ct + radius * v[3],
             bias_n: n_r * a_r + n_phi * a_phi + contact_point_rate * ct,
             bias_t: t_r * a_r + t_phi * a_phi - contact_point_rate * cn,
+            contact_angle_rate: ct / ((1.0 + rho * f.curvature) * f.speed),
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::contact::{self, ContactSolution, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion, Mobility};
-use crate::geometry::{wrap_angle, Outline};
+use crate::geometry::{wrap_angle, ClosestPoint, Outline};
 use crate::params::{FrameDrive, Params};
 
 /// Slip speed [m/s] below which a slipping ball counts as having stopped slipping, and the
@@ -64,9 +64,6 @@ pub struct Eval {
     pub forces: ContactSolution,
     /// Contact kinematics (present in contact modes).
     pub kin: Option<Kinematics>,
-    /// Stuck: the bearing torque that holds the frame; driven: the motor torque; free: the
-    /// bearing friction torque [N m].
-    pub frame_torque: f64,
 }
 
 /// Kinds of event, as recorded and counted.
@@ -132,6 +129,17 @@ impl Model {
     /// Accelerations and contact forces at `(q, v)`.
     #[inline]
     pub fn evaluate(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> Eval {
+        self.evaluate_with(q, v, modes, drive, || Kinematics::new(&self.outline, self.radius, q, v, hint))
+    }
+
+    /// [`Model::evaluate`] where the closest outline point is known (after a projection).
+    #[inline]
+    pub fn evaluate_known(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, closest: ClosestPoint) -> Eval {
+        self.evaluate_with(q, v, modes, drive, || Kinematics::with_closest(closest, self.radius, q, v))
+    }
+
+    #[inline]
+    fn evaluate_with(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, kinematics: impl FnOnce() -> Kinematics) -> Eval {
         let p = &self.params;
         let (motion, torque) = self.frame_motion(modes.frame, drive, v);
         let free = dynamics::free_accelerations(p, q, v, motion, torque);
@@ -141,22 +149,28 @@ impl Model {
                 (ContactSolution { accel: free, normal_force: 0.0, friction_force: 0.0, consistent: true }, None)
             }
             ContactMode::Stick => {
-                let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+                let k = kinematics();
                 (contact::solve_stick(&k, &mob, &free), Some(k))
             }
             ContactMode::Slip(dir) => {
-                let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+                let k = kinematics();
                 (contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir), Some(k))
             }
         };
-        let frame_torque = match modes.frame {
-            FrameMode::Free(_) => torque - drive.torque,
-            FrameMode::Stuck => dynamics::frame_torque(p, q, v, &forces.accel) - drive.torque,
+        Eval { accel: forces.accel, forces, kin }
+    }
+
+    /// Stuck: the bearing torque that holds the frame; driven: the motor torque; free: the
+    /// bearing friction torque [N m]; at `(q, v)` with accelerations `accel`.
+    pub fn frame_torque(&self, q: &Coords, v: &Coords, frame: FrameMode, drive: &Drive, accel: &Coords) -> f64 {
+        let p = &self.params;
+        match frame {
+            FrameMode::Free(_) => self.frame_motion(frame, drive, v).1 - drive.torque,
+            FrameMode::Stuck => dynamics::frame_torque(p, q, v, accel) - drive.torque,
             FrameMode::Driven => {
-                dynamics::frame_torque(p, q, v, &forces.accel) + p.frame_viscous * v[0] + p.frame_coulomb * v[0].signum()
+                dynamics::frame_torque(p, q, v, accel) + p.frame_viscous * v[0] + p.frame_coulomb * v[0].signum()
             }
-        };
-        Eval { accel: forces.accel, forces, kin, frame_torque }
+        }
     }
 
     /// Contact kinematics of a ball in flight (global search once it is far from the hint's point).
@@ -171,7 +185,7 @@ impl Model {
 
     /// Event functions: an event happens where one goes from `>= 0` to `< 0`.
     /// Index 0 and 1: contact; 2: frame. Unused entries are `+inf`.
-    pub fn events(&self, v: &Coords, modes: Modes, eval: &Eval, flight: Option<&Kinematics>) -> [f64; 3] {
+    pub fn events(&self, v: &Coords, modes: Modes, eval: &Eval, frame_torque: f64, flight: Option<&Kinematics>) -> [f64; 3] {
         let mut e = [f64::INFINITY; 3];
         let f = &eval.forces;
         match modes.contact {
@@ -194,7 +208,7 @@ impl Model {
         let tau_c = self.params.frame_coulomb;
         match modes.frame {
             FrameMode::Free(dir) if dir != 0.0 => e[2] = dir * v[0] + FRAME_HYSTERESIS,
-            FrameMode::Stuck => e[2] = tau_c - eval.frame_torque.abs(),
+            FrameMode::Stuck => e[2] = tau_c - frame_torque.abs(),
             _ => {}
         }
         e
@@ -209,15 +223,16 @@ impl Model {
         let centre = [q[1] * s - k.gap * n[0], q[1] * c - k.gap * n[1]];
         q[1] = centre[0].hypot(centre[1]);
         q[2] += wrap_angle(centre[0].atan2(centre[1]) - q[2]);
-        Kinematics::new(&self.outline, self.radius, q, v, k.closest.phi)
+        // moved along the normal, the centre keeps its closest outline point
+        Kinematics::with_closest(ClosestPoint { distance: self.radius, ..k.closest }, self.radius, q, v)
     }
 
     /// Puts a contact state back on the constraint manifold: the centre onto the offset curve,
     /// then the constrained velocity components (normal; and slip, when rolling) removed in
-    /// the metric of the mass matrix. Returns the new contact angle.
-    pub fn project(&self, q: &mut Coords, v: &mut Coords, modes: Modes, hint: f64) -> f64 {
+    /// the metric of the mass matrix. Returns the closest outline point (`None` in flight).
+    pub fn project(&self, q: &mut Coords, v: &mut Coords, modes: Modes, hint: f64) -> Option<ClosestPoint> {
         if modes.contact == ContactMode::Flight {
-            return hint;
+            return None;
         }
         let k = self.project_position(q, v, hint);
         let mob = self.mobility(q, modes.frame);
@@ -232,7 +247,7 @@ impl Model {
         } else {
             *v -= mn * (k.gap_rate / k.w_n.dot(&mn));
         }
-        k.closest.phi
+        Some(k.closest)
     }
 
     /// Contact mode of a ball touching the plate with zero normal velocity: `slip_velocity`
@@ -276,10 +291,11 @@ impl Model {
             return FrameMode::Free(v[0].signum());
         }
         let e = self.evaluate(q, v, Modes { contact, frame: FrameMode::Stuck }, drive, hint);
-        if e.frame_torque.abs() <= p.frame_coulomb {
+        let holding = self.frame_torque(q, v, FrameMode::Stuck, drive, &e.accel);
+        if holding.abs() <= p.frame_coulomb {
             FrameMode::Stuck
         } else {
-            FrameMode::Free(-e.frame_torque.signum())
+            FrameMode::Free(-holding.signum())
         }
     }
 

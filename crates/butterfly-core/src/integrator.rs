@@ -8,16 +8,17 @@
 
 use crate::dynamics::Coords;
 
-/// One RK4 step of length `h` [s] from `(q, v)` whose acceleration `a0` is known.
+/// One RK4 step of length `h` [s] from `(q, v)` whose acceleration `a0` is known; `accel`
+/// takes the stage's time offset [s] and state.
 #[inline]
-pub fn rk4(q: &Coords, v: &Coords, a0: &Coords, h: f64, mut accel: impl FnMut(&Coords, &Coords) -> Coords) -> (Coords, Coords) {
+pub fn rk4(q: &Coords, v: &Coords, a0: &Coords, h: f64, mut accel: impl FnMut(f64, &Coords, &Coords) -> Coords) -> (Coords, Coords) {
     let half = 0.5 * h;
     let (q2, v2) = (q + v * half, v + a0 * half);
-    let a2 = accel(&q2, &v2);
+    let a2 = accel(half, &q2, &v2);
     let (q3, v3) = (q + v2 * half, v + a2 * half);
-    let a3 = accel(&q3, &v3);
+    let a3 = accel(half, &q3, &v3);
     let (q4, v4) = (q + v3 * h, v + a3 * h);
-    let a4 = accel(&q4, &v4);
+    let a4 = accel(h, &q4, &v4);
     let sixth = h / 6.0;
     (q + (v + (v2 + v3) * 2.0 + v4) * sixth, v + (a0 + (a2 + a3) * 2.0 + a4) * sixth)
 }
@@ -66,11 +67,11 @@ mod tests {
 
     #[test]
     fn rk4_is_fourth_order_on_the_harmonic_oscillator() {
-        let accel = |q: &Coords, _: &Coords| -q;
+        let accel = |_: f64, q: &Coords, _: &Coords| -q;
         let run = |h: f64| {
             let (mut q, mut v) = (Vector4::new(1.0, 0.0, 0.0, 0.0), Vector4::zeros());
             for _ in 0..(1.0 / h).round() as usize {
-                let a0 = accel(&q, &v);
+                let a0 = accel(0.0, &q, &v);
                 (q, v) = rk4(&q, &v, &a0, h, accel);
             }
             (q[0] - 1f64.cos()).abs()

@@ -3,7 +3,7 @@
 use crate::contact::{self, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion};
 use crate::error::Error;
-use crate::geometry::Outline;
+use crate::geometry::{ClosestPoint, Outline};
 use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
 use crate::integrator::{locate_event, rk4};
 use crate::params::{FrameDrive, Params};
@@ -32,6 +32,7 @@ struct Point {
     q: Coords,
     v: Coords,
     eval: Eval,
+    frame_torque: f64,
     flight: Option<Kinematics>,
     events: [f64; 3],
     hint: f64,
@@ -68,7 +69,7 @@ impl Simulator {
         let zero = Coords::zeros();
         let modes = Modes { contact: ContactMode::Flight, frame: FrameMode::Free(0.0) };
         let eval = model.evaluate(&zero, &zero, modes, &drive, 0.0);
-        let point = Point { q: zero, v: zero, eval, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
+        let point = Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
         let mut sim = Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new() };
         let (q, v) = sim.rest_state(0.0, 0.0);
         sim.set_state(q, v)?;
@@ -127,14 +128,14 @@ impl Simulator {
                 return Ok(());
             }
             if k.gap_rate <= CONTACT_SPEED_TOLERANCE {
-                hint = m.project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame }, hint);
+                hint = m.project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame }, hint).map_or(hint, |c| c.phi);
                 contact = m.classify_contact(&q, &v, frame, &self.drive, hint);
             }
         }
         frame = m.classify_frame(&q, &v, contact, &self.drive, hint);
         self.modes = Modes { contact, frame };
-        hint = m.project(&mut q, &mut v, self.modes, hint);
-        self.point = self.point_at(q, v, hint);
+        let known = m.project(&mut q, &mut v, self.modes, hint);
+        self.point = self.point_at(q, v, hint, known);
         Ok(())
     }
 
@@ -162,7 +163,7 @@ impl Simulator {
         let t0 = self.time;
         let h_max = self.model.params.time_step;
         let mut elapsed = 0.0;
-        self.point = self.point_at(self.point.q, self.point.v, self.point.hint);
+        self.point = self.point_at(self.point.q, self.point.v, self.point.hint, None);
         while elapsed < duration {
             let mut h = (duration - elapsed).min(h_max);
             if duration - elapsed - h < 0.01 * h_max {
@@ -196,14 +197,18 @@ impl Simulator {
         self.time = t0 + duration;
         if velocity_drive {
             self.point.v[0] = command;
-            self.point = self.point_at(self.point.q, self.point.v, self.point.hint);
+            self.point = self.point_at(self.point.q, self.point.v, self.point.hint, None);
         }
         Ok(())
     }
 
-    fn point_at(&self, q: Coords, v: Coords, hint: f64) -> Point {
+    /// The point at `(q, v)`, its closest outline point searched from `hint` unless `known`.
+    fn point_at(&self, q: Coords, v: Coords, hint: f64, known: Option<ClosestPoint>) -> Point {
         let m = &self.model;
-        let eval = m.evaluate(&q, &v, self.modes, &self.drive, hint);
+        let eval = match known {
+            Some(c) => m.evaluate_known(&q, &v, self.modes, &self.drive, c),
+            None => m.evaluate(&q, &v, self.modes, &self.drive, hint),
+        };
         let (flight, hint) = match eval.kin {
             Some(k) => (None, k.closest.phi),
             None => {
@@ -211,8 +216,9 @@ impl Simulator {
                 (Some(k), k.closest.phi)
             }
         };
-        let events = m.events(&v, self.modes, &eval, flight.as_ref());
-        Point { q, v, eval, flight, events, hint }
+        let frame_torque = m.frame_torque(&q, &v, self.modes.frame, &self.drive, &eval.accel);
+        let events = m.events(&v, self.modes, &eval, frame_torque, flight.as_ref());
+        Point { q, v, eval, frame_torque, flight, events, hint }
     }
 
     /// One RK4 step of length `h` from `start` in the current modes, projected onto the
@@ -223,9 +229,12 @@ impl Simulator {
         }
         let m = &self.model;
         let (modes, drive, hint) = (self.modes, &self.drive, start.hint);
-        let (mut q, mut v) = rk4(&start.q, &start.v, &start.eval.accel, h, |q, v| m.evaluate(q, v, modes, drive, hint).accel);
-        let hint = m.project(&mut q, &mut v, modes, hint);
-        self.point_at(q, v, hint)
+        // warm-start each stage's closest-point search where the contact point is predicted to be
+        let rate = start.eval.kin.map_or(0.0, |k| k.contact_angle_rate);
+        let (mut q, mut v) =
+            rk4(&start.q, &start.v, &start.eval.accel, h, |t, q, v| m.evaluate(q, v, modes, drive, hint + rate * t).accel);
+        let known = m.project(&mut q, &mut v, modes, hint + rate * h);
+        self.point_at(q, v, hint, known)
     }
 
     fn record(&mut self, kind: EventKind) {
@@ -256,7 +265,7 @@ impl Simulator {
             }
             (1, ContactMode::Slip(dir)) => {
                 let stick = Modes { contact: ContactMode::Stick, frame: self.modes.frame };
-                let hint = m.project(&mut q, &mut v, stick, hint);
+                let hint = m.project(&mut q, &mut v, stick, hint).map_or(hint, |c| c.phi);
                 let next = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
                 self.modes.contact = next;
                 match next {
@@ -272,7 +281,7 @@ impl Simulator {
                     v[0] = 0.0;
                 }
                 self.modes.frame = if was_stuck {
-                    FrameMode::Free(-self.point.eval.frame_torque.signum())
+                    FrameMode::Free(-self.point.frame_torque.signum())
                 } else {
                     m.classify_frame(&q, &v, self.modes.contact, &self.drive, hint)
                 };
@@ -283,8 +292,8 @@ impl Simulator {
                 }
             }
         }
-        let hint = self.model.project(&mut q, &mut v, self.modes, hint);
-        self.point = self.point_at(q, v, hint);
+        let known = self.model.project(&mut q, &mut v, self.modes, hint);
+        self.point = self.point_at(q, v, hint, known);
     }
 
     /// Impact at the current point: restitution or capture, then the modes after it.
@@ -296,7 +305,7 @@ impl Simulator {
         let mut contact = ContactMode::Flight;
         if captured {
             let normal = Modes { contact: ContactMode::Slip(1.0), frame: self.modes.frame };
-            let hint = m.project(&mut q, &mut v, normal, hint);
+            let hint = m.project(&mut q, &mut v, normal, hint).map_or(hint, |c| c.phi);
             contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
         }
         let frame = if self.modes.frame == FrameMode::Driven {
@@ -306,8 +315,8 @@ impl Simulator {
         };
         self.modes = Modes { contact, frame };
         self.record(EventKind::Impact);
-        let hint = self.model.project(&mut q, &mut v, self.modes, hint);
-        self.point = self.point_at(q, v, hint);
+        let known = self.model.project(&mut q, &mut v, self.modes, hint);
+        self.point = self.point_at(q, v, hint, known);
     }
 
     /// Simulated time [s].
@@ -354,7 +363,7 @@ impl Simulator {
     /// Stuck frame: bearing torque holding it; velocity drive: motor torque; free frame: bearing
     /// friction torque [N m].
     pub fn frame_torque(&self) -> f64 {
-        self.point.eval.frame_torque
+        self.point.frame_torque
     }
 
     /// Kinetic plus potential energy of ball and frame [J] (potential zero at axis height).

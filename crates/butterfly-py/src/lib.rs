@@ -1,1 +1,20 @@
-//! placeholder
+//! Python bindings of `butterfly-core`: type conversion and validation at the boundary only.
+//! The physics lives in the core crate; this crate never computes any.
+#![warn(missing_docs)]
+
+mod convert;
+mod params;
+mod plate;
+mod simulator;
+
+use pyo3::prelude::*;
+
+/// The native module `butterfly_gym._native`.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<params::PyParams>()?;
+    m.add_class::<plate::PyPlate>()?;
+    m.add_class::<simulator::PySimulator>()?;
+    m.add("SimulationError", m.py().get_type::<convert::SimulationError>())?;
+    Ok(())
+}

@@ -31,6 +31,19 @@ pub fn wrap_angle(a: f64) -> f64 {
     a - 2.0 * PI * ((a + PI) / (2.0 * PI)).floor()
 }
 
+/// `(sin, cos)` of `phi + step` from those of `phi`: for small steps by the Taylor series of
+/// `sin step`, `cos step` (terms to step^8, exact to round-off below 1e-2 rad), else by libm.
+#[inline]
+fn rotate(s: f64, c: f64, step: f64) -> (f64, f64) {
+    let (ds, dc) = if step.abs() < 1e-2 {
+        let t2 = step * step;
+        (step * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0))), 1.0 - t2 / 2.0 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0))))
+    } else {
+        step.sin_cos()
+    };
+    (s * dc + c * ds, c * dc - s * ds)
+}
+
 impl Outline {
     /// Closest outline point to `(x, y)` by Newton's method on `(c - P) . P' = 0` from `hint`,
     /// with clamped steps; falls back to [`Outline::closest_point_global`] where Newton does not
@@ -38,8 +51,9 @@ impl Outline {
     #[inline]
     pub fn closest_point_near(&self, x: f64, y: f64, hint: f64) -> ClosestPoint {
         let mut phi = hint;
+        let (mut s, mut c) = hint.sin_cos();
         for _ in 0..MAX_ITER {
-            let f = self.frame(phi);
+            let f = self.frame_sin_cos(phi, s, c);
             let d = [x - f.point[0], y - f.point[1]];
             let grad = -(d[0] * f.dpoint[0] + d[1] * f.dpoint[1]);
             let hess = f.speed * f.speed - (d[0] * f.ddpoint[0] + d[1] * f.ddpoint[1]);
@@ -48,8 +62,10 @@ impl Outline {
             }
             let step = (-grad / hess).clamp(-MAX_STEP, MAX_STEP);
             phi += step;
-            if step.abs() <= 1e-14 * (1.0 + phi.abs()) {
-                let f = self.frame(phi);
+            (s, c) = rotate(s, c, step);
+            // quadratic convergence: after a step this small the error is below 1e-16 rad
+            if step.abs() <= 1e-9 {
+                let f = self.frame_sin_cos(phi, s, c);
                 let distance = (x - f.point[0]) * f.normal[0] + (y - f.point[1]) * f.normal[1];
                 return ClosestPoint { phi, frame: f, distance };
             }
@@ -213,6 +229,15 @@ mod tests {
         assert!(o.check_ball_fits(0.0108).is_ok());
         let msg = o.check_ball_fits(0.06).unwrap_err();
         assert!(msg.contains("concave"), "{msg}");
+    }
+
+    #[test]
+    fn rotation_matches_libm() {
+        for (phi, step) in [(0.3, 1e-3), (-2.0, 9e-3), (1.0, -5e-3), (4.0, 0.15), (0.1, 1e-12)] {
+            let (s, c) = rotate(f64::sin(phi), f64::cos(phi), step);
+            assert_relative_eq!(s, (phi + step).sin(), epsilon = 4e-16);
+            assert_relative_eq!(c, (phi + step).cos(), epsilon = 4e-16);
+        }
     }
 
     #[test]

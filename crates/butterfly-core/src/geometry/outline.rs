@@ -169,17 +169,29 @@ impl Outline {
     /// `delta(phi_p)` and its first two derivatives.
     #[inline]
     pub fn radius(&self, phi: f64) -> Radius {
+        let (s, c) = phi.sin_cos();
+        self.radius_sin_cos(phi, s, c)
+    }
+
+    #[inline]
+    fn radius_sin_cos(&self, _phi: f64, s: f64, c: f64) -> Radius {
         match &self.shape {
-            Shape::Fourier { cos, sin } => fourier_radius(cos, sin, phi),
-            Shape::Ellipse { semi_x, semi_y } => ellipse_radius(*semi_x, *semi_y, phi),
+            Shape::Fourier { cos, sin } => fourier_radius(cos, sin, s, c),
+            Shape::Ellipse { semi_x, semi_y } => ellipse_radius(*semi_x, *semi_y, s, c),
         }
     }
 
     /// Point, tangent, normal and curvature at contact angle `phi_p` [rad].
     #[inline]
     pub fn frame(&self, phi: f64) -> Frame {
-        let Radius { r, dr, ddr } = self.radius(phi);
         let (s, c) = phi.sin_cos();
+        self.frame_sin_cos(phi, s, c)
+    }
+
+    /// [`Outline::frame`] given `(sin phi, cos phi)`.
+    #[inline]
+    pub(crate) fn frame_sin_cos(&self, phi: f64, s: f64, c: f64) -> Frame {
+        let Radius { r, dr, ddr } = self.radius_sin_cos(phi, s, c);
         let point = [r * s, r * c];
         let dpoint = [dr * s + r * c, dr * c - r * s];
         let ddpoint = [(ddr - r) * s + 2.0 * dr * c, (ddr - r) * c - 2.0 * dr * s];
@@ -244,8 +256,7 @@ fn golden_min(f: impl Fn(f64) -> f64, x: f64, h: f64) -> f64 {
 /// Fourier radius by the Chebyshev recurrence for `cos(k phi)`, `sin(k phi)`: one `sin_cos`
 /// whatever the number of harmonics.
 #[inline]
-fn fourier_radius(cos: &[f64], sin: &[f64], phi: f64) -> Radius {
-    let (s1, c1) = phi.sin_cos();
+fn fourier_radius(cos: &[f64], sin: &[f64], s1: f64, c1: f64) -> Radius {
     let (mut ck, mut sk) = (1.0, 0.0);
     let (mut r, mut dr, mut ddr) = (0.0, 0.0, 0.0);
     for (k, (&a, &b)) in cos.iter().zip(sin.iter()).enumerate() {
@@ -262,8 +273,7 @@ fn fourier_radius(cos: &[f64], sin: &[f64], phi: f64) -> Radius {
 
 /// Ellipse `x^2/a^2 + y^2/b^2 = 1` in polar form `r = (sin^2/a^2 + cos^2/b^2)^(-1/2)`.
 #[inline]
-fn ellipse_radius(a: f64, b: f64, phi: f64) -> Radius {
-    let (s, c) = phi.sin_cos();
+fn ellipse_radius(a: f64, b: f64, s: f64, c: f64) -> Radius {
     let (ia, ib) = (1.0 / (a * a), 1.0 / (b * b));
     let w = s * s * ia + c * c * ib;
     let dw = 2.0 * s * c * (ia - ib);

@@ -1,0 +1,54 @@
+//! Conversions between Python values and core types, and core errors as Python exceptions.
+
+use butterfly_core::Error;
+use nalgebra::Vector4;
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    _native,
+    SimulationError,
+    PyRuntimeError,
+    "The simulation met a condition it cannot integrate through (for example an unbounded number of events in one step)."
+);
+
+/// A core error as the Python exception a user expects: bad input is a `ValueError`.
+pub fn to_py(err: Error) -> PyErr {
+    match err {
+        Error::InvalidParameter { message, .. } => PyValueError::new_err(message),
+        Error::InvalidState(m) => PyValueError::new_err(format!("invalid state: {m}")),
+        Error::Simulation(m) => SimulationError::new_err(m),
+    }
+}
+
+/// A length-4 vector from any sequence of 4 numbers; the error names the argument.
+pub fn vector4(name: &str, values: Vec<f64>) -> PyResult<Vector4<f64>> {
+    if values.len() != 4 {
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape (4,) = (theta, R_c, varphi, psi) or their rates, got {} values",
+            values.len()
+        )));
+    }
+    Ok(Vector4::from_column_slice(&values))
+}
+
+/// A vector as a new numpy float64 array of shape (4,).
+pub fn array4<'py>(py: Python<'py>, v: &Vector4<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v.as_slice())
+}
+
+/// A 4x4 matrix as a new numpy float64 array of shape (4, 4), row-major.
+pub fn array44<'py>(py: Python<'py>, m: &nalgebra::Matrix4<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows: Vec<Vec<f64>> = (0..4).map(|i| (0..4).map(|j| m[(i, j)]).collect()).collect();
+    Ok(PyArray2::from_vec2(py, &rows)?)
+}
+
+/// Refuses a non-finite number, naming the argument.
+pub fn finite(name: &str, value: f64) -> PyResult<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(PyValueError::new_err(format!("{name} must be a finite number, got {value}")))
+    }
+}

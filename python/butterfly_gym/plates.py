@@ -1,0 +1,41 @@
+"""Plate outlines ``delta(phi_p)`` [m] in the plate frame, ``phi_p`` from the plate's y axis towards x.
+
+Each function returns a validated :class:`butterfly_gym.Plate`; an outline that reaches the axis
+(``delta <= 0``) is refused with ``ValueError``, and a ball too large for its concave parts is
+refused when a :class:`butterfly_gym.Simulator` is built with it.
+"""
+
+from collections.abc import Sequence
+
+from butterfly_gym._native import Plate
+
+__all__ = ["Butterfly", "Circle", "Ellipse", "Fourier", "Measured", "MEASURED_COS"]
+
+#: Cosine coefficients [m] of the outline measured on a real robot:
+#: 0.1148 - 0.04023 cos 2p - 0.001535 cos 4p + 0.001152 cos 6p + 0.0008215 cos 8p.
+MEASURED_COS = (0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215)
+
+
+def Butterfly(a: float = 0.1095, b: float = 0.0405) -> Plate:  # noqa: N802 (reads as a shape)
+    """The robot's outline ``delta = a - b cos(2 phi_p)`` [m] (report eq. 2.14)."""
+    return Plate.butterfly(a, b)
+
+
+def Circle(radius: float) -> Plate:  # noqa: N802
+    """A circle of radius ``radius`` [m] about the axis."""
+    return Plate.circle(radius)
+
+
+def Ellipse(a: float, b: float) -> Plate:  # noqa: N802
+    """A centred ellipse with semi-axes ``a`` along the plate x axis and ``b`` along y [m]."""
+    return Plate.ellipse(a, b)
+
+
+def Fourier(cos: Sequence[float], sin: Sequence[float] = ()) -> Plate:  # noqa: N802
+    """``delta = sum_k cos[k] cos(k phi_p) + sin[k] sin(k phi_p)`` [m]; ``sin[0]`` is ignored."""
+    return Plate.fourier(list(cos), list(sin))
+
+
+def Measured() -> Plate:  # noqa: N802
+    """The outline measured on a real robot (:data:`MEASURED_COS`)."""
+    return Plate.fourier(list(MEASURED_COS), [])
