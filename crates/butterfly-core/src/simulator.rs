@@ -24,6 +24,10 @@ pub struct Event {
     pub time: f64,
     /// What happened.
     pub kind: EventKind,
+    /// Coordinates at the event (after any impulse).
+    pub q: Coords,
+    /// Rates at the event (after any impulse).
+    pub v: Coords,
 }
 
 /// A state at the end of an integrator step, with what was computed there.
@@ -237,9 +241,9 @@ impl Simulator {
         self.point_at(q, v, hint, known)
     }
 
-    fn record(&mut self, kind: EventKind) {
+    fn record(&mut self, kind: EventKind, q: Coords, v: Coords) {
         self.counts[kind as usize] += 1;
-        self.events.push(Event { time: self.time, kind });
+        self.events.push(Event { time: self.time, kind, q, v });
     }
 
     /// Handles event `index` of the current point: 0 and 1 contact, 2 frame.
@@ -253,15 +257,15 @@ impl Simulator {
                 let mob = dynamics::Mobility::new(&m.params, &q, FrameMotion::Free);
                 v += contact::impact(&k, &mob, 0.0, f64::INFINITY, m.mu_kinetic).dv;
                 self.modes.contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
-                self.record(EventKind::Inconsistent);
+                self.record(EventKind::Inconsistent, q, v);
             }
             (0, _) => {
                 self.modes.contact = ContactMode::Flight;
-                self.record(EventKind::LiftOff);
+                self.record(EventKind::LiftOff, q, v);
             }
             (1, ContactMode::Stick) => {
                 self.modes.contact = ContactMode::Slip(-self.point.eval.forces.friction_force.signum());
-                self.record(EventKind::SlipStart);
+                self.record(EventKind::SlipStart, q, v);
             }
             (1, ContactMode::Slip(dir)) => {
                 let stick = Modes { contact: ContactMode::Stick, frame: self.modes.frame };
@@ -269,9 +273,9 @@ impl Simulator {
                 let next = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
                 self.modes.contact = next;
                 match next {
-                    ContactMode::Stick => self.record(EventKind::StickStart),
-                    ContactMode::Slip(d) if d != dir => self.record(EventKind::SlipReversal),
-                    ContactMode::Flight => self.record(EventKind::LiftOff),
+                    ContactMode::Stick => self.record(EventKind::StickStart, q, v),
+                    ContactMode::Slip(d) if d != dir => self.record(EventKind::SlipReversal, q, v),
+                    ContactMode::Flight => self.record(EventKind::LiftOff, q, v),
                     ContactMode::Slip(_) => {}
                 }
             }
@@ -286,8 +290,8 @@ impl Simulator {
                     m.classify_frame(&q, &v, self.modes.contact, &self.drive, hint)
                 };
                 match (was_stuck, self.modes.frame) {
-                    (true, _) => self.record(EventKind::FrameRelease),
-                    (false, FrameMode::Stuck) => self.record(EventKind::FrameStick),
+                    (true, _) => self.record(EventKind::FrameRelease, q, v),
+                    (false, FrameMode::Stuck) => self.record(EventKind::FrameStick, q, v),
                     _ => {}
                 }
             }
@@ -314,9 +318,14 @@ impl Simulator {
             m.classify_frame(&q, &v, contact, &self.drive, hint)
         };
         self.modes = Modes { contact, frame };
-        self.record(EventKind::Impact);
+        self.record(EventKind::Impact, q, v);
         let known = self.model.project(&mut q, &mut v, self.modes, hint);
         self.point = self.point_at(q, v, hint, known);
+    }
+
+    /// Accelerations `q''` at the current state in the current modes, under the last command.
+    pub fn accelerations(&self) -> Coords {
+        self.point.eval.accel
     }
 
     /// Simulated time [s].

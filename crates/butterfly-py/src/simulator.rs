@@ -164,10 +164,16 @@ impl PySimulator {
         Ok(array4(py, &dynamics::gravity_vector(&self.params.inner, &vector4("q", q)?)))
     }
 
-    /// Events of the last `step`: list of `(time [s], kind)`.
+    /// Events of the last `step`, in time order: list of `(time [s], kind, q, qd)` with the
+    /// state at the event (after any impulse).
     #[getter]
-    fn last_events(&self) -> Vec<(f64, &'static str)> {
-        self.sim.events().iter().map(|e| (e.time, kind_name(e.kind))).collect()
+    fn last_events<'py>(&self, py: Python<'py>) -> Vec<(f64, &'static str, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        self.sim.events().iter().map(|e| (e.time, kind_name(e.kind), array4(py, &e.q), array4(py, &e.v))).collect()
+    }
+
+    /// Accelerations `q''` at the current state in the current modes, under the last command.
+    fn accelerations<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        array4(py, &self.sim.accelerations())
     }
 
     /// Counts of each kind of event since construction.
