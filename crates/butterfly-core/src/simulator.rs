@@ -115,6 +115,7 @@ impl Simulator {
         let (mut q, mut v) = (q, v);
         let mut hint = k.closest.phi;
         self.drive = Drive { torque: 0.0, alpha: 0.0 };
+        self.events.clear();
         let mut frame = match m.params.frame_drive {
             FrameDrive::Velocity => FrameMode::Driven,
             FrameDrive::Torque => FrameMode::Free(0.0),
@@ -392,7 +393,7 @@ impl Simulator {
         self.counts[kind as usize]
     }
 
-    /// The events of the last call to `step`, in time order.
+    /// The events of the last call to `step` (or of `set_state`, which clears them), in time order.
     pub fn events(&self) -> &[Event] {
         &self.events
     }

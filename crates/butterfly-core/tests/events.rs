@@ -1,0 +1,96 @@
+//! Event location against finely resolved references, and bit-for-bit determinism.
+
+mod common;
+use butterfly_core::{EventKind, FrameDrive, Outline, Params, Simulator};
+use common::*;
+use nalgebra::Vector4;
+
+/// A bouncing, rolling, slipping, lifting-off run on the default plate under a torque that
+/// flings the ball off: impacts, captures into rolling, slip and lift-off.
+fn eventful_run(params: Params, control: f64) -> (Vec<(f64, EventKind)>, Simulator) {
+    let mut sim = sim(params);
+    sim.set_state(Vector4::new(0.0, 0.069 + 0.0108468 + 0.01, 0.05, 0.0), Vector4::new(0.0, 0.0, 0.0, 5.0)).unwrap();
+    let mut events = Vec::new();
+    let mut t = 0.0;
+    while t < 1.5 {
+        let torque = if t < 0.6 { 0.0 } else { 0.08 };
+        sim.step(torque, control).unwrap();
+        events.extend(sim.events().iter().map(|e| (e.time, e.kind)));
+        t += control;
+    }
+    (events, sim)
+}
+
+#[test]
+fn event_times_agree_with_a_run_at_a_hundredth_of_the_step() {
+    let coarse = Params { frame_coulomb: 0.0, ..Params::default() };
+    let fine = Params { time_step: 1e-5, ..coarse.clone() };
+    let (a, _) = eventful_run(coarse, 0.01);
+    let (b, _) = eventful_run(fine, 0.01);
+    let kinds: Vec<_> = a.iter().map(|e| e.1).collect();
+    assert_eq!(kinds, b.iter().map(|e| e.1).collect::<Vec<_>>(), "the same sequence of events");
+    for kind in [EventKind::Impact, EventKind::SlipStart, EventKind::LiftOff] {
+        assert!(kinds.contains(&kind), "the run has a {kind:?}: {kinds:?}");
+    }
+    let worst = a.iter().zip(&b).map(|(x, y)| (x.0 - y.0).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-9, "event times differ by up to {worst} s");
+}
+
+#[test]
+fn impact_time_of_a_dropped_ball_is_exact() {
+    // free fall from height h above the top of a circle: t = sqrt(2 h / g)
+    let p = frictionless_frame(FrameDrive::Velocity);
+    let (g, r) = (p.gravity, p.effective_radius());
+    let mut sim = Simulator::new(p, Outline::circle(0.1).unwrap()).unwrap();
+    for h in [1e-3, 0.01, 0.05] {
+        sim.set_state(Vector4::new(0.0, 0.1 + r + h, 0.0, 0.0), Vector4::zeros()).unwrap();
+        let start = sim.time();
+        while sim.events().is_empty() {
+            sim.step(0.0, 0.013).unwrap();
+        }
+        let t = sim.events()[0].time - start;
+        assert!((t - (2.0 * h / g).sqrt()).abs() < 1e-12, "h = {h}: impact after {t} s");
+    }
+}
+
+#[test]
+fn same_inputs_give_bit_identical_trajectories() {
+    let p = Params::default();
+    let (a, sa) = eventful_run(p.clone(), 0.01);
+    let (b, sb) = eventful_run(p, 0.01);
+    assert_eq!(a, b);
+    let ((qa, va), (qb, vb)) = (sa.state(), sb.state());
+    assert_eq!(qa.as_slice(), qb.as_slice());
+    assert_eq!(va.as_slice(), vb.as_slice());
+}
+
+#[test]
+fn a_clone_continues_bit_identically() {
+    let mut sim = sim(Params::default());
+    let (q, v) = sim.rest_state(0.2, 0.0);
+    sim.set_state(q, v).unwrap();
+    for _ in 0..50 {
+        sim.step(0.02, 0.01).unwrap();
+    }
+    let mut twin = sim.clone();
+    for i in 0..100 {
+        let torque = 0.05 * (i as f64 * 0.1).sin();
+        sim.step(torque, 0.01).unwrap();
+        twin.step(torque, 0.01).unwrap();
+        assert_eq!(sim.state().0.as_slice(), twin.state().0.as_slice(), "step {i}");
+        assert_eq!(sim.state().1.as_slice(), twin.state().1.as_slice(), "step {i}");
+    }
+}
+
+#[test]
+fn frame_stiction_holds_under_small_torque_and_releases_above_the_limit() {
+    let p = Params { frame_coulomb: 0.002, ..Params::default() };
+    let mut sim = sim(p);
+    sim.set_state(sim.rest_state(0.0, 0.0).0, Vector4::zeros()).unwrap();
+    sim.step(0.001, 0.5).unwrap();
+    assert_eq!(sim.modes().frame, butterfly_core::FrameMode::Stuck, "0.001 N m < 0.002 N m stiction");
+    assert_eq!(sim.state().1[0], 0.0, "a stuck frame does not creep");
+    assert!((sim.frame_torque() + 0.001).abs() < 1e-6, "bearing holds {} N m", sim.frame_torque());
+    sim.step(0.01, 0.05).unwrap();
+    assert!(sim.count(EventKind::FrameRelease) >= 1 && sim.state().1[0] > 0.0, "0.01 N m breaks it free");
+}
