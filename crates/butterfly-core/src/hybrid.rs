@@ -4,6 +4,7 @@
 
 use crate::contact::{self, ContactSolution, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion, Mobility};
+use crate::flight::FrameLaw;
 use crate::geometry::{wrap_angle, ClosestPoint, Outline};
 use crate::params::{FrameDrive, Params};
 
@@ -113,6 +114,20 @@ impl Model {
             }
             FrameMode::Stuck => (FrameMotion::Prescribed(0.0), 0.0),
             FrameMode::Driven => (FrameMotion::Prescribed(drive.alpha), 0.0),
+        }
+    }
+
+    /// How the frame moves while the ball flies, for exact flight propagation.
+    pub fn flight_law(&self, frame: FrameMode, drive: &Drive) -> FrameLaw {
+        let p = &self.params;
+        match frame {
+            FrameMode::Free(dir) => FrameLaw::Free {
+                torque: drive.torque - p.frame_coulomb * dir,
+                viscous: p.frame_viscous,
+                inertia: p.frame_inertia,
+            },
+            FrameMode::Stuck => FrameLaw::Accel(0.0),
+            FrameMode::Driven => FrameLaw::Accel(drive.alpha),
         }
     }
 

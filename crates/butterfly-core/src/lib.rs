@@ -10,6 +10,7 @@
 pub mod contact;
 pub mod dynamics;
 pub mod error;
+pub mod flight;
 pub mod geometry;
 pub mod hybrid;
 pub mod integrator;

@@ -3,6 +3,7 @@
 use crate::contact::{self, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion};
 use crate::error::Error;
+use crate::flight;
 use crate::geometry::{ClosestPoint, Outline};
 use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
 use crate::integrator::{locate_event, rk4};
@@ -226,14 +227,19 @@ impl Simulator {
         Point { q, v, eval, frame_torque, flight, events, hint }
     }
 
-    /// One RK4 step of length `h` from `start` in the current modes, projected onto the
-    /// constraint manifold.
+    /// The state `h` [s] after `start` in the current modes: in contact one RK4 step projected
+    /// onto the constraint manifold, in flight the exact solution.
     fn trial(&self, start: &Point, h: f64) -> Point {
         if h == 0.0 {
             return *start;
         }
         let m = &self.model;
         let (modes, drive, hint) = (self.modes, &self.drive, start.hint);
+        if modes.contact == ContactMode::Flight {
+            let law = m.flight_law(modes.frame, drive);
+            let (q, v) = flight::propagate(&start.q, &start.v, h, m.params.gravity, law);
+            return self.point_at(q, v, hint, None);
+        }
         // warm-start each stage's closest-point search where the contact point is predicted to be
         let rate = start.eval.kin.map_or(0.0, |k| k.contact_angle_rate);
         let (mut q, mut v) =

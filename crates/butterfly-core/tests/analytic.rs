@@ -155,10 +155,10 @@ fn free_flight_is_a_parabola_with_constant_spin_and_the_frame_obeys_its_torque()
     let (x0, y0, vx0, vy0) = inertial(&q0, &v0);
     let (q, v) = sim.state();
     let (x, y, ..) = inertial(&q, &v);
-    assert!((x - (x0 + vx0 * t)).abs() < 1e-11, "x {x}");
-    assert!((y - (y0 + vy0 * t - 0.5 * g * t * t)).abs() < 1e-11, "y {y}");
-    assert!((v[0] + v[3] - (v0[0] + v0[3])).abs() < 1e-12, "absolute spin changed");
-    assert!((q[0] - (q0[0] + v0[0] * t + 0.5 * u / jf * t * t)).abs() < 1e-12, "theta {}", q[0]);
+    assert!((x - (x0 + vx0 * t)).abs() < 1e-15, "x {x}");
+    assert!((y - (y0 + vy0 * t - 0.5 * g * t * t)).abs() < 1e-15, "y {y}");
+    assert!((v[0] + v[3] - (v0[0] + v0[3])).abs() < 1e-13, "absolute spin changed");
+    assert!((q[0] - (q0[0] + v0[0] * t + 0.5 * u / jf * t * t)).abs() < 1e-14, "theta {}", q[0]);
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! Shared helpers of the integration tests.
-#![allow(dead_code)]
+#![allow(dead_code)] // each test crate uses a different subset
 
 use butterfly_core::{FrameDrive, Outline, Params, Simulator};
 use nalgebra::Vector4;

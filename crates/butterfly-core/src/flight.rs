@@ -1,0 +1,97 @@
+//! Exact propagation in flight: without contact the ball's centre follows a parabola in the
+//! inertial frame, its absolute spin is constant, and the frame turns under a constant torque
+//! with viscous bearing friction. No integrator error, so flight conserves energy to round-off.
+
+use crate::dynamics::Coords;
+use crate::geometry::wrap_angle;
+
+/// How the frame moves while the ball flies.
+#[derive(Clone, Copy, Debug)]
+pub enum FrameLaw {
+    /// `J_f theta'' = torque - viscous theta'` (free frame; `torque` includes Coulomb friction).
+    Free {
+        /// Constant torque on the frame [N m].
+        torque: f64,
+        /// Viscous coefficient [N m s/rad].
+        viscous: f64,
+        /// Frame inertia [kg m^2].
+        inertia: f64,
+    },
+    /// Constant angular acceleration [rad/s^2] (velocity drive; 0 when held).
+    Accel(f64),
+}
+
+/// Frame angle and rate after time `t` [s] from `(theta, omega)`.
+fn frame_after(law: FrameLaw, theta: f64, omega: f64, t: f64) -> (f64, f64) {
+    match law {
+        FrameLaw::Accel(alpha) => (theta + omega * t + 0.5 * alpha * t * t, omega + alpha * t),
+        FrameLaw::Free { torque, viscous, inertia } => {
+            let rate = viscous / inertia;
+            if rate * t < 1e-8 {
+                // series of the exponential solution; the terms left out are below round-off
+                let alpha = (torque - viscous * omega) / inertia;
+                let rt = rate * t;
+                (theta + omega * t + 0.5 * alpha * t * t * (1.0 - rt / 3.0), omega + alpha * t * (1.0 - 0.5 * rt))
+            } else {
+                let terminal = torque / viscous;
+                let decay = (-rate * t).exp_m1();
+                (theta + terminal * t - (omega - terminal) * decay / rate, terminal + (omega - terminal) * (1.0 + decay))
+            }
+        }
+    }
+}
+
+/// State after flying for `t` [s] from `(q, v)` under gravity `g` [m/s^2].
+pub fn propagate(q: &Coords, v: &Coords, t: f64, g: f64, law: FrameLaw) -> (Coords, Coords) {
+    let (rc, beta) = (q[1], q[2] - q[0]);
+    let (drc, dbeta) = (v[1], v[2] - v[0]);
+    let (s, c) = beta.sin_cos();
+    let (x, y) = (rc * s, rc * c);
+    let (vx, vy) = (drc * s + rc * dbeta * c, drc * c - rc * dbeta * s);
+    let (x1, y1) = (x + vx * t, y + vy * t - 0.5 * g * t * t);
+    let (vx1, vy1) = (vx, vy - g * t);
+    let (theta, omega) = frame_after(law, q[0], v[0], t);
+    let spin = v[0] + v[3];
+    let r2 = x1 * x1 + y1 * y1;
+    let rc1 = r2.sqrt();
+    let beta1 = beta + wrap_angle(x1.atan2(y1) - beta);
+    let drc1 = (x1 * vx1 + y1 * vy1) / rc1;
+    let dbeta1 = (y1 * vx1 - x1 * vy1) / r2;
+    (
+        Coords::new(theta, rc1, beta1 + theta, q[0] + q[3] + spin * t - theta),
+        Coords::new(omega, drc1, dbeta1 + omega, spin - omega),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn viscous_frame_matches_its_exponential_solution_and_its_series() {
+        let law = FrameLaw::Free { torque: 0.01, viscous: 2e-3, inertia: 1.5e-3 };
+        let (theta, omega) = frame_after(law, 0.3, -1.0, 0.7);
+        let rate: f64 = 2e-3 / 1.5e-3;
+        let terminal = 5.0;
+        assert_relative_eq!(omega, terminal + (-1.0 - terminal) * (-rate * 0.7).exp(), max_relative = 1e-14);
+        assert_relative_eq!(theta, 0.3 + terminal * 0.7 + (-1.0 - terminal) * (1.0 - (-rate * 0.7).exp()) / rate, max_relative = 1e-14);
+        let tiny = FrameLaw::Free { torque: 0.01, viscous: 1e-12, inertia: 1.5e-3 };
+        let (a, b) = frame_after(tiny, 0.3, -1.0, 0.01);
+        let (c, d) = frame_after(FrameLaw::Accel((0.01 + 1e-12) / 1.5e-3), 0.3, -1.0, 0.01);
+        assert_relative_eq!(a, c, max_relative = 1e-12);
+        assert_relative_eq!(b, d, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn flight_round_trip_keeps_energy_of_the_ball() {
+        let (q, v) = (Coords::new(0.4, 0.1, 0.2, 1.0), Coords::new(2.0, 6.0, 13.0, -3.0));
+        let (q1, v1) = propagate(&q, &v, 0.05, 9.81, FrameLaw::Accel(0.0));
+        let energy = |q: &Coords, v: &Coords| {
+            let w = v[2] - v[0];
+            0.5 * (v[1] * v[1] + q[1] * q[1] * w * w) + 9.81 * q[1] * (q[2] - q[0]).cos()
+        };
+        assert_relative_eq!(energy(&q, &v), energy(&q1, &v1), max_relative = 1e-14);
+        assert_eq!(v1[0] + v1[3], v[0] + v[3]);
+    }
+}

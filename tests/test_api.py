@@ -1,0 +1,184 @@
+"""The Python API: names, types, shapes, and a clear exception for every kind of bad input."""
+
+import copy
+import math
+import pickle
+import threading
+
+import numpy as np
+import pytest
+
+import butterfly_gym as bg
+from butterfly_gym import plates
+
+
+def test_state_is_float64_arrays_of_shape_4(sim):
+    q, qd = sim.get_state()
+    for a in (q, qd):
+        assert isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == (4,)
+    assert sim.mode == "stick" and sim.frame_mode in ("free", "stuck")
+    assert sim.time == 0.0
+
+
+def test_rest_state_is_in_contact_at_rest_at_the_requested_angle(sim):
+    q, qd = sim.rest_state(varphi=0.4, theta=0.1)
+    assert q[2] == 0.4 and q[0] == 0.1 and not qd.any()
+    sim.set_state(q, qd)
+    assert abs(sim.gap()) < 1e-15
+    phi = sim.contact_angle()
+    rc, varphi = sim.plate.center_of_ball(phi, sim.params.effective_radius)
+    assert rc == pytest.approx(q[1], abs=1e-15) and varphi == pytest.approx(0.4, abs=1e-14)
+
+
+def test_step_advances_time_and_reports_events(sim):
+    sim.step(0.0, 0.25)
+    assert sim.time == pytest.approx(0.25, abs=1e-15)
+    assert isinstance(sim.last_events, list)
+    assert set(sim.event_counts) == {
+        "impact", "lift_off", "slip_start", "stick_start", "slip_reversal", "frame_stick", "frame_release", "inconsistent",
+    }
+    assert math.isfinite(sim.energy()) and sim.normal_force() > 0.0
+
+
+def test_dropped_ball_event_carries_the_state(sim):
+    r = sim.params.effective_radius
+    sim.set_state([0.0, 0.069 + r + 0.01, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0])
+    assert sim.mode == "flight" and sim.gap() == pytest.approx(0.01, abs=1e-12)
+    while not sim.last_events:
+        sim.step(0.0, 0.01)
+    time, kind, q, qd = sim.last_events[0]
+    assert kind == "impact" and q.shape == (4,) and qd[1] > 0.0
+    assert time == pytest.approx(math.sqrt(2 * 0.01 / 9.81), abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("ball_mass", 0.0),
+        ("ball_mass", -1.0),
+        ("ball_radius", math.nan),
+        ("ball_inertia", 0.0),
+        ("frame_inertia", -1e-3),
+        ("friction_static", -0.1),
+        ("friction_kinetic", 2.0),
+        ("restitution", 1.5),
+        ("restitution", -0.1),
+        ("plate_distance", 0.04),
+        ("time_step", 0.0),
+        ("time_step", 1.0),
+        ("event_tolerance", 0.0),
+        ("capture_speed", math.inf),
+        ("frame_coulomb", -1.0),
+        ("frame_viscous", -1.0),
+        ("gravity", -9.81),
+    ],
+)
+def test_invalid_parameter_is_a_value_error_naming_it(field, value):
+    with pytest.raises(ValueError, match=field) as info:
+        bg.Params(**{field: value})
+    assert "must be" in str(info.value)
+
+
+def test_params_are_immutable_validated_copies():
+    p = bg.Params(ball_mass=4e-3)
+    assert p.ball_mass == 4e-3 and p.ball_radius == 16.55e-3
+    q = p.replace(friction_static=0.9)
+    assert q.friction_static == 0.9 and p.friction_static == 0.5
+    with pytest.raises(AttributeError):
+        p.ball_mass = 1.0  # type: ignore[misc]
+    with pytest.raises(TypeError, match='unexpected field "ball_mas"'):
+        bg.Params(ball_mas=1.0)
+    with pytest.raises(TypeError, match="real number"):
+        bg.Params(ball_mass="heavy")
+    with pytest.raises(ValueError, match="frame_drive"):
+        bg.Params(frame_drive="position")
+    assert pickle.loads(pickle.dumps(q)) == q
+    assert set(p.to_dict()) == set(bg.Params.fields())
+    default = bg.Params()
+    assert default.effective_radius == pytest.approx(10.8468e-3, rel=1e-5)
+    assert default.inertia_ratio == pytest.approx(1.552, rel=1e-3)
+
+
+def test_plate_queries_and_refusals():
+    b = plates.Butterfly()
+    assert b.radius(0.0) == pytest.approx(0.069) and b.radius(math.pi / 2) == pytest.approx(0.150)
+    lo, hi = b.radius_range
+    assert lo == pytest.approx(0.069) and hi == pytest.approx(0.150)
+    phi, dist = b.closest_point(0.0, 0.09)
+    assert phi == pytest.approx(0.0, abs=1e-12) and dist == pytest.approx(0.09 - 0.069, abs=1e-14)
+    # from high above the waist the lobes' shoulders are nearer than the waist's floor
+    phi, dist = b.closest_point(0.0, 0.2)
+    assert abs(phi) > 0.3 and dist < 0.2 - 0.069
+    with pytest.raises(ValueError, match="radius must be > 0"):
+        plates.Butterfly(a=0.03, b=0.05)
+    with pytest.raises(ValueError, match="semi_x"):
+        plates.Ellipse(0.0, 0.1)
+    with pytest.raises(ValueError, match="cos"):
+        plates.Fourier([])
+    with pytest.raises(ValueError, match="phi_p"):
+        b.radius(math.nan)
+    with pytest.raises(ValueError, match="concave"):
+        b.contact_angle(0.0, 0.06)
+    for plate in (b, plates.Circle(0.1), plates.Ellipse(0.12, 0.09), plates.Measured()):
+        back = pickle.loads(pickle.dumps(plate))
+        assert repr(back) == repr(plate) and back.radius(0.7) == plate.radius(0.7)
+
+
+def test_a_ball_too_large_for_the_waist_is_refused():
+    sharp = plates.Butterfly(a=0.1, b=0.06)
+    with pytest.raises(ValueError, match="plate.*concave"):
+        bg.Simulator(plate=sharp)
+
+
+@pytest.mark.parametrize(
+    ("q", "qd", "message"),
+    [
+        ([0.0, math.nan, 0.0, 0.0], [0.0] * 4, "finite"),
+        ([0.0, 0.1, 0.0, 0.0], [math.inf, 0.0, 0.0, 0.0], "finite"),
+        ([0.0, 0.05, 0.0, 0.0], [0.0] * 4, "penetrates"),
+        ([0.0, -0.1, 0.0, 0.0], [0.0] * 4, "R_c"),
+        ([0.0, 0.1, 0.0], [0.0] * 4, r"shape \(4,\)"),
+        ([0.0, 0.1, 0.0, 0.0], [0.0] * 5, r"qd must have shape \(4,\)"),
+    ],
+)
+def test_bad_states_are_value_errors_and_leave_the_state_alone(sim, q, qd, message):
+    before = [a.copy() for a in sim.get_state()]
+    with pytest.raises(ValueError, match=message):
+        sim.set_state(q, qd)
+    for a, b in zip(before, sim.get_state()):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_states_of_the_wrong_type_are_type_errors(sim):
+    with pytest.raises(TypeError):
+        sim.set_state("theta", [0.0] * 4)
+    with pytest.raises(TypeError):
+        sim.set_state(np.zeros((2, 2)), [0.0] * 4)
+
+
+@pytest.mark.parametrize(("command", "duration", "name"), [(math.nan, 0.01, "command"), (0.0, 0.0, "duration"), (0.0, -1.0, "duration"), (0.0, math.inf, "duration"), (0.0, 1e4, "duration")])
+def test_bad_step_arguments_are_value_errors(sim, command, duration, name):
+    with pytest.raises(ValueError, match=name):
+        sim.step(command, duration)
+    assert sim.time == 0.0
+
+
+def test_copies_are_independent_and_bit_identical(sim):
+    sim.step(0.01, 0.1)
+    twin = copy.deepcopy(sim)
+    sim.step(0.02, 0.3)
+    twin.step(0.02, 0.3)
+    for a, b in zip(sim.get_state(), twin.get_state()):
+        np.testing.assert_array_equal(a, b)
+    sim.step(0.0, 0.1)
+    assert sim.time != twin.time
+
+
+def test_step_releases_the_gil():
+    sims = [bg.Simulator() for _ in range(2)]
+    threads = [threading.Thread(target=lambda s=s: [s.step(0.0, 0.01) for _ in range(200)]) for s in sims]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=60)
+    assert all(s.time == pytest.approx(2.0) for s in sims)
