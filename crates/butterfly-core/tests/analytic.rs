@@ -38,7 +38,7 @@ fn small_oscillation_in_the_waist_has_the_rolling_period() {
     let (d0, dd0) = (a - b, 4.0 * b);
     let kappa = (d0 * d0 - d0 * dd0) / (d0 * d0 * d0);
     let period = 2.0 * PI * ((1.0 + k) * (-1.0 / kappa - r) / p.gravity).sqrt();
-    let (q, v) = sim.rest_state(1e-3, 0.0);
+    let (q, v) = sim.rest_state(2e-4, 0.0);
     sim.set_state(q, v).unwrap();
     let dt = 1e-4;
     let mut crossings = Vec::new();
@@ -52,7 +52,8 @@ fn small_oscillation_in_the_waist_has_the_rolling_period() {
         last = now;
     }
     let measured = (crossings[20] - crossings[0]) / 10.0;
-    assert!((measured / period - 1.0).abs() < 1e-5, "period {measured} s, analytic {period} s");
+    eprintln!("waist period: {measured:.9} s, analytic {period:.9} s, relative error {:.1e}", measured / period - 1.0);
+    assert!((measured / period - 1.0).abs() < 1e-6, "period {measured} s, analytic {period} s");
 }
 
 #[test]
@@ -65,6 +66,7 @@ fn ball_rolling_off_a_circle_separates_where_cos_alpha_is_2_over_3_plus_k() {
     let lift = run_until(&mut sim, 0.0, 0.01, 5.0, EventKind::LiftOff);
     // energy with the correct no-slip condition: v^2 (1 + k) = 2 g (r + R)(cos a0 - cos a)
     let expected = (2.0 * alpha0.cos() / (3.0 + k)).acos();
+    eprintln!("rolling separation: {:.9} rad, analytic {expected:.9} rad", lift.q[2]);
     assert!((lift.q[2] - expected).abs() < 1e-6, "separated at {} rad, analytic {expected} rad", lift.q[2]);
     assert_eq!(sim.count(EventKind::LiftOff), 1, "one separation, no flicker");
 }
@@ -79,6 +81,7 @@ fn frictionless_ball_separates_where_cos_alpha_is_2_over_3() {
     assert!(matches!(sim.modes().contact, ContactMode::Slip(_)), "without friction the ball slides");
     let lift = run_until(&mut sim, 0.0, 0.01, 5.0, EventKind::LiftOff);
     let expected = (2.0 * alpha0.cos() / 3.0).acos();
+    eprintln!("frictionless separation: {:.9} rad, analytic {expected:.9} rad", lift.q[2]);
     assert!((lift.q[2] - expected).abs() < 1e-6, "separated at {} rad, analytic {expected} rad", lift.q[2]);
     assert_eq!(lift.v[3], 0.0, "no friction, no spin");
 }
@@ -112,6 +115,7 @@ fn sliding_ball_starts_rolling_at_the_coulomb_time_and_speed() {
     let stick = run_until(&mut sim, 0.0, 1e-3, 1.0, EventKind::StickStart);
     let t_star = v0 * k / (mu * p.gravity * (1.0 + k));
     let v_star = v0 / (1.0 + k);
+    eprintln!("slip to roll: t = {:.9} s (analytic {t_star:.9}), v = {:.9} m/s (analytic {v_star:.9})", stick.time, stick.q[1] * stick.v[2]);
     assert!((stick.time / t_star - 1.0).abs() < 1e-4, "rolls from {} s, analytic {t_star} s", stick.time);
     assert!((stick.q[1] * stick.v[2] / v_star - 1.0).abs() < 1e-4, "speed {}, analytic {v_star}", stick.q[1] * stick.v[2]);
 }
@@ -127,6 +131,7 @@ fn dropped_ball_rebounds_to_e_squared_h_and_comes_to_rest() {
     assert!((hit.time / (2.0 * h / g).sqrt() - 1.0).abs() < 1e-9, "impact at {} s", hit.time);
     // free-flight apex above the contact height after the bounce
     let apex = hit.q[1] + hit.v[1] * hit.v[1] / (2.0 * g) - (plate + r);
+    eprintln!("rebound: {apex:.12} m, analytic e^2 h = {:.12} m", e * e * h);
     assert!((apex / (e * e * h) - 1.0).abs() < 1e-9, "rebound {apex} m, analytic {} m", e * e * h);
     for _ in 0..200 {
         sim.step(0.0, 0.01).unwrap();
@@ -183,26 +188,45 @@ fn pure_rolling_conserves_energy_for_60_s_and_stays_on_the_manifold() {
         swing = (swing.0.min(varphi), swing.1.max(varphi));
     }
     assert!(swing.1 - swing.0 > 0.3, "the ball moved over {swing:?} rad");
+    eprintln!("60 s rolling: energy drift {:.1e} (relative), gap {gap:.1e} m, slip {slip:.1e} m/s", drift / e0.abs());
     assert!(drift / e0.abs() < 1e-6, "relative energy drift {}", drift / e0.abs());
     assert!(gap < 1e-9, "constraint drift {gap} m");
     assert!(slip < 1e-9, "slip speed {slip} m/s while rolling");
 }
 
 #[test]
-fn free_frame_conserves_energy_through_rolling_lift_off_and_flight() {
-    // friction this large makes the slip before lift-off last too short to dissipate
-    let p = Params { friction_static: 1e12, friction_kinetic: 1e12, ..frictionless_frame(FrameDrive::Torque) };
-    let mut sim = sim(p);
+fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipates() {
+    // with the ball on top the free frame is an inverted pendulum: the ball rolls, slips
+    // briefly as the normal force vanishes, lifts off and flies
+    let p = Params { friction_static: 1e3, friction_kinetic: 1e3, ..frictionless_frame(FrameDrive::Torque) };
+    let mut sim = sim(p.clone());
     let (q, v) = sim.rest_state(0.23, 0.0);
     sim.set_state(q, v).unwrap();
     let e0 = sim.energy();
-    let mut drift = 0.0f64;
+    let (mut rolling, mut flying, mut kinetic) = (0.0f64, 0.0f64, 0.0f64);
+    let mut at_lift_off: Option<f64> = None;
     while sim.time() < 10.0 {
+        let before = sim.energy();
         sim.step(0.0, 0.01).unwrap();
-        drift = drift.max((sim.energy() - e0).abs());
+        match (sim.modes().contact, sim.events().is_empty(), at_lift_off) {
+            (ContactMode::Stick, true, None) => rolling = rolling.max((sim.energy() - e0).abs()),
+            (ContactMode::Flight, true, Some(e)) => {
+                flying = flying.max((sim.energy() - e).abs());
+                let (q, v) = sim.state();
+                kinetic = kinetic.max(butterfly_core::dynamics::kinetic_energy(&p, &q, &v));
+            }
+            (ContactMode::Flight, false, None) => {
+                assert!(sim.energy() <= before, "energy rose across slip and lift-off");
+                at_lift_off = Some(sim.energy());
+            }
+            other => panic!("unexpected sequence at t = {} s: {other:?}", sim.time()),
+        }
     }
-    assert!(sim.count(EventKind::LiftOff) >= 1 && sim.modes().contact == ContactMode::Flight, "the ball falls off");
-    assert!(drift / e0.abs() < 1e-6, "relative energy drift {}", drift / e0.abs());
+    assert!(at_lift_off.is_some(), "the ball falls off");
+    // falling for seconds, kinetic and potential energy grow to joules: compare with those
+    eprintln!("free frame: drift while rolling {:.1e} of E, in flight {:.1e} of the kinetic energy", rolling / e0.abs(), flying / kinetic);
+    assert!(rolling / e0.abs() < 1e-9, "relative drift while rolling {}", rolling / e0.abs());
+    assert!(flying / kinetic < 1e-12, "drift in flight {flying} J of {kinetic} J kinetic");
 }
 
 /// Arc length of the ball-centre curve from contact angle `a` to `b` [rad], by composite
@@ -244,5 +268,6 @@ fn rolling_turns_the_ball_by_the_centre_arc_length_over_a_lap() {
             worst = worst.max((sim.state().0[3] + s_c / r - psi0).abs());
         }
     }
+    eprintln!("rolling kinematics over {:.2} rad of varphi: |psi + s_c/R - const| <= {worst:.1e} rad", sim.state().0[2]);
     assert!(worst < 1e-8, "psi + s_c / R drifted by {worst} rad over a lap");
 }
