@@ -17,7 +17,7 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
     gap=st.floats(-1e-3, 0.05),
     rates=st.lists(st.floats(-20.0, 20.0), min_size=4, max_size=4),
     torques=st.lists(st.floats(-0.5, 0.5), min_size=1, max_size=20),
-    friction=st.floats(0.0, 2.0),
+    friction=st.floats(0.0, 100.0),
     restitution=st.floats(0.0, 1.0),
     drive=st.sampled_from(["torque", "velocity"]),
 )

@@ -44,8 +44,8 @@ pub struct Params {
     pub frame_coulomb: f64,
     /// How the command drives the frame (default torque).
     pub frame_drive: FrameDrive,
-    /// Largest integrator sub-step [s] (default 1e-3): fixed-step RK4, shortened to land on
-    /// events and on the end of each call to `step`.
+    /// Largest integrator sub-step in contact [s] (default 2.5e-3): fixed-step fifth-order
+    /// Dormand-Prince, shortened to land on events and on the end of each call to `step`.
     pub time_step: f64,
     /// Event times are located to this width [s] (default 1e-12).
     pub event_tolerance: f64,
@@ -69,7 +69,7 @@ impl Default for Params {
             frame_viscous: 0.0,
             frame_coulomb: 0.002,
             frame_drive: FrameDrive::Torque,
-            time_step: 1e-3,
+            time_step: 2.5e-3,
             event_tolerance: 1e-12,
             capture_speed: 1e-2,
         }

@@ -6,7 +6,7 @@ use crate::error::Error;
 use crate::flight;
 use crate::geometry::{ClosestPoint, Outline};
 use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
-use crate::integrator::{locate_event, rk4};
+use crate::integrator::{dopri5, locate_event};
 use crate::params::{FrameDrive, Params};
 
 /// `set_state` treats a gap within this [m] as contact (and projects it away).
@@ -41,6 +41,8 @@ struct Point {
     flight: Option<Kinematics>,
     events: [f64; 3],
     hint: f64,
+    /// Estimated contact-angle acceleration [rad/s^2] (difference of rates over the last step).
+    contact_accel: f64,
 }
 
 /// Event-driven simulator of the Butterfly robot's unconstrained polar model.
@@ -74,7 +76,8 @@ impl Simulator {
         let zero = Coords::zeros();
         let modes = Modes { contact: ContactMode::Flight, frame: FrameMode::Free(0.0) };
         let eval = model.evaluate(&zero, &zero, modes, &drive, 0.0);
-        let point = Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
+        let point =
+            Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0, contact_accel: 0.0 };
         let mut sim = Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new() };
         let (q, v) = sim.rest_state(0.0, 0.0);
         sim.set_state(q, v)?;
@@ -171,11 +174,18 @@ impl Simulator {
         let mut elapsed = 0.0;
         self.point = self.point_at(self.point.q, self.point.v, self.point.hint, None);
         while elapsed < duration {
-            let mut h = (duration - elapsed).min(h_max);
-            if duration - elapsed - h < 0.01 * h_max {
+            let h_mode = h_max.min(self.slip_step_limit());
+            let mut h = (duration - elapsed).min(h_mode);
+            if duration - elapsed - h < 0.01 * h_mode {
                 h = duration - elapsed;
             }
             let end = self.trial(&self.point, h);
+            if end.q.iter().chain(end.v.iter()).any(|x| !x.is_finite()) {
+                return Err(Error::Simulation(format!(
+                    "the state became non-finite at t = {:.6} s in mode {:?}",
+                    self.time, self.modes
+                )));
+            }
             if end.events.iter().all(|&e| e >= 0.0) {
                 self.point = end;
                 elapsed = if h == duration - elapsed { duration } else { elapsed + h };
@@ -224,10 +234,25 @@ impl Simulator {
         };
         let frame_torque = m.frame_torque(&q, &v, self.modes.frame, &self.drive, &eval.accel);
         let events = m.events(&v, self.modes, &eval, frame_torque, flight.as_ref());
-        Point { q, v, eval, frame_torque, flight, events, hint }
+        Point { q, v, eval, frame_torque, flight, events, hint, contact_accel: 0.0 }
     }
 
-    /// The state `h` [s] after `start` in the current modes: in contact one RK4 step projected
+    /// Longest stable step while slipping [s]: kinetic friction `mu lambda_n` feeds back on
+    /// itself through the normal force, whose centripetal part changes with the tangential
+    /// speed, at a rate of about `mu kappa |c'|` [1/s]; explicit steps must stay below its inverse.
+    fn slip_step_limit(&self) -> f64 {
+        if !matches!(self.modes.contact, ContactMode::Slip(_)) {
+            return f64::INFINITY;
+        }
+        let m = &self.model;
+        let (kmin, kmax) = m.outline.curvature_range();
+        let kappa = kmax.max(-kmin).max(1.0 / (m.outline.radius_range().0 + m.radius));
+        let (q, v) = (&self.point.q, &self.point.v);
+        let speed = v[1].hypot(q[1] * v[2]) + m.radius * v[3].abs() + 1e-3;
+        0.25 / (m.mu_kinetic * kappa * speed)
+    }
+
+    /// The state `h` [s] after `start` in the current modes: in contact one Dormand-Prince step projected
     /// onto the constraint manifold, in flight the exact solution.
     fn trial(&self, start: &Point, h: f64) -> Point {
         if h == 0.0 {
@@ -242,10 +267,13 @@ impl Simulator {
         }
         // warm-start each stage's closest-point search where the contact point is predicted to be
         let rate = start.eval.kin.map_or(0.0, |k| k.contact_angle_rate);
+        let predict = |t: f64| hint + t * (rate + 0.5 * start.contact_accel * t);
         let (mut q, mut v) =
-            rk4(&start.q, &start.v, &start.eval.accel, h, |t, q, v| m.evaluate(q, v, modes, drive, hint + rate * t).accel);
-        let known = m.project(&mut q, &mut v, modes, hint + rate * h);
-        self.point_at(q, v, hint, known)
+            dopri5(&start.q, &start.v, &start.eval.accel, h, |t, q, v| m.evaluate(q, v, modes, drive, predict(t)).accel);
+        let known = m.project(&mut q, &mut v, modes, predict(h));
+        let mut end = self.point_at(q, v, hint, known);
+        end.contact_accel = (end.eval.kin.map_or(0.0, |k| k.contact_angle_rate) - rate) / h;
+        end
     }
 
     fn record(&mut self, kind: EventKind, q: Coords, v: Coords) {

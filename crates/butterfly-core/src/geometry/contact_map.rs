@@ -63,8 +63,8 @@ impl Outline {
             let step = (-grad / hess).clamp(-MAX_STEP, MAX_STEP);
             phi += step;
             (s, c) = rotate(s, c, step);
-            // quadratic convergence: after a step this small the error is below 1e-16 rad
-            if step.abs() <= 1e-9 {
+            // quadratic convergence: after a step this small the error is at round-off
+            if step.abs() <= 1e-8 {
                 let f = self.frame_sin_cos(phi, s, c);
                 let distance = (x - f.point[0]) * f.normal[0] + (y - f.point[1]) * f.normal[1];
                 return ClosestPoint { phi, frame: f, distance };
