@@ -1,17 +1,17 @@
-//! One 10 ms control step in the default rolling regime.
+//! One 10 ms control step in the default rolling regime, at the default sub-step and at 5 ms.
 
 use butterfly_core::{Outline, Params, Simulator};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 
-fn control_step(c: &mut Criterion) {
+fn bench_rolling(c: &mut Criterion, name: &str, params: Params) {
     let outline = Outline::butterfly(0.1095, 0.0405).unwrap();
-    let mut sim = Simulator::new(Params::default(), outline).unwrap();
+    let mut sim = Simulator::new(params, outline).unwrap();
     let (q, v) = sim.rest_state(0.3, 0.0);
     sim.set_state(q, v).unwrap();
     let start = sim.clone();
     let mut steps = 0;
-    c.bench_function("control_step_10ms_rolling", |b| {
+    c.bench_function(name, |b| {
         b.iter(|| {
             // restart every 2 s so the ball keeps rolling in the waist instead of wandering
             if steps == 200 {
@@ -22,6 +22,11 @@ fn control_step(c: &mut Criterion) {
             sim.step(black_box(0.0), 0.01).unwrap();
         })
     });
+}
+
+fn control_step(c: &mut Criterion) {
+    bench_rolling(c, "control_step_10ms_rolling", Params::default());
+    bench_rolling(c, "control_step_10ms_rolling_time_step_5ms", Params { time_step: 5e-3, ..Params::default() });
 }
 
 criterion_group!(benches, control_step);

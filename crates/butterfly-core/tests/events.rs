@@ -24,6 +24,7 @@ fn eventful_run(params: Params, control: f64) -> (Vec<(f64, EventKind)>, Simulat
 #[test]
 fn event_times_agree_with_a_run_at_a_hundredth_of_the_step() {
     let coarse = Params { frame_coulomb: 0.0, ..Params::default() };
+    let coarse_step = coarse.time_step;
     let fine = Params { time_step: 1e-5, ..coarse.clone() };
     let (a, _) = eventful_run(coarse, 0.01);
     let (b, _) = eventful_run(fine, 0.01);
@@ -33,7 +34,7 @@ fn event_times_agree_with_a_run_at_a_hundredth_of_the_step() {
         assert!(kinds.contains(&kind), "the run has a {kind:?}: {kinds:?}");
     }
     let worst = a.iter().zip(&b).map(|(x, y)| (x.0 - y.0).abs()).fold(0.0, f64::max);
-    eprintln!("{} events at time_step 1e-3 s vs 1e-5 s: times differ by <= {worst:.1e} s", a.len());
+    eprintln!("{} events at time_step {coarse_step:.1e} s vs 1e-5 s: times differ by <= {worst:.1e} s", a.len());
     assert!(worst < 1e-9, "event times differ by up to {worst} s");
 }
 

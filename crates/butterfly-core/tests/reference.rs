@@ -5,8 +5,9 @@ mod common;
 use butterfly_core::{ContactMode, FrameDrive, Params};
 use common::*;
 
+/// Steps of 10 ms (the default control period, four 2.5 ms sub-steps), compared every 10 ms.
 fn compare(name: &str, command: f64) -> (f64, f64) {
-    let rows = reference(name);
+    let rows: Vec<_> = reference(name).into_iter().step_by(10).collect();
     // the reference rolls without slip whatever the friction force: give the contact ample friction
     let params = Params { friction_static: 10.0, friction_kinetic: 10.0, ..frictionless_frame(FrameDrive::Velocity) };
     let mut sim = sim(params);

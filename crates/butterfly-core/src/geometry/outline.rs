@@ -197,9 +197,10 @@ impl Outline {
         let ddpoint = [(ddr - r) * s + 2.0 * dr * c, (ddr - r) * c - 2.0 * dr * s];
         let speed2 = r * r + dr * dr;
         let speed = speed2.sqrt();
-        let tangent = [dpoint[0] / speed, dpoint[1] / speed];
+        let inv = 1.0 / speed;
+        let tangent = [dpoint[0] * inv, dpoint[1] * inv];
         let normal = [-tangent[1], tangent[0]];
-        let curvature = (r * r + 2.0 * dr * dr - r * ddr) / (speed2 * speed);
+        let curvature = (r * r + 2.0 * dr * dr - r * ddr) * (inv * inv * inv);
         Frame { point, dpoint, ddpoint, tangent, normal, curvature, speed }
     }
 
