@@ -231,7 +231,11 @@ mod tests {
         let at = |t: f64| Kinematics::new(&o, r, &(q + v * t + a * (0.5 * t * t)), &(v + a * t), -0.7);
         let (kp, km) = (at(h), at(-h));
         assert_relative_eq!(k.w_n.dot(&a) + k.bias_n, (kp.gap_rate - km.gap_rate) / (2.0 * h), epsilon = 1e-7);
-        assert_relative_eq!(k.w_t.dot(&a) + k.bias_t, (kp.slip_velocity - km.slip_velocity) / (2.0 * h), epsilon = 1e-7);
+        assert_relative_eq!(
+            k.w_t.dot(&a) + k.bias_t,
+            (kp.slip_velocity - km.slip_velocity) / (2.0 * h),
+            epsilon = 1e-7
+        );
     }
 
     #[test]

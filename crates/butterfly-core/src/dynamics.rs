@@ -29,10 +29,22 @@ pub fn mass_matrix(p: &Params, q: &Coords) -> Matrix4<f64> {
     let (m, jb, jf) = (p.ball_mass, p.ball_inertia, p.frame_inertia);
     let mr2 = m * q[1] * q[1];
     Matrix4::new(
-        jf + jb + mr2, 0.0, -mr2, jb, //
-        0.0, m, 0.0, 0.0, //
-        -mr2, 0.0, mr2, 0.0, //
-        jb, 0.0, 0.0, jb,
+        jf + jb + mr2,
+        0.0,
+        -mr2,
+        jb, //
+        0.0,
+        m,
+        0.0,
+        0.0, //
+        -mr2,
+        0.0,
+        mr2,
+        0.0, //
+        jb,
+        0.0,
+        0.0,
+        jb,
     )
 }
 
@@ -42,10 +54,22 @@ pub fn coriolis_matrix(p: &Params, q: &Coords, v: &Coords) -> Matrix4<f64> {
     let (rc, drc) = (q[1], v[1]);
     let w = v[2] - v[0];
     m * Matrix4::new(
-        rc * drc, -rc * w, -rc * drc, 0.0, //
-        rc * w, 0.0, -rc * w, 0.0, //
-        -rc * drc, rc * w, rc * drc, 0.0, //
-        0.0, 0.0, 0.0, 0.0,
+        rc * drc,
+        -rc * w,
+        -rc * drc,
+        0.0, //
+        rc * w,
+        0.0,
+        -rc * w,
+        0.0, //
+        -rc * drc,
+        rc * w,
+        rc * drc,
+        0.0, //
+        0.0,
+        0.0,
+        0.0,
+        0.0,
     )
 }
 
@@ -190,7 +214,12 @@ mod tests {
             let lhs = mass_matrix(&p, &q) * a + coriolis_matrix(&p, &q, &v) * v + gravity_vector(&p, &q);
             let fd = lagrange_residual(&p, &q, &v, &a);
             for k in 0..4 {
-                assert!((lhs[k] - fd[k]).abs() < 1e-9 + 1e-6 * lhs[k].abs(), "state {i} row {k}: {} vs {}", lhs[k], fd[k]);
+                assert!(
+                    (lhs[k] - fd[k]).abs() < 1e-9 + 1e-6 * lhs[k].abs(),
+                    "state {i} row {k}: {} vs {}",
+                    lhs[k],
+                    fd[k]
+                );
             }
             let closed = bias(&p, &q, &v);
             let matrices = coriolis_matrix(&p, &q, &v) * v + gravity_vector(&p, &q);

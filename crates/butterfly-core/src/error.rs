@@ -22,7 +22,10 @@ pub enum Error {
 impl Error {
     /// A parameter with a value outside `valid` (written as the valid range, with unit).
     pub fn parameter(name: &str, value: f64, valid: &str) -> Self {
-        Error::InvalidParameter { name: name.to_string(), message: format!("{name} = {value} is invalid: must be {valid}") }
+        Error::InvalidParameter {
+            name: name.to_string(),
+            message: format!("{name} = {value} is invalid: must be {valid}"),
+        }
     }
 
     /// A parameter refused for a reason given in full by `message`.

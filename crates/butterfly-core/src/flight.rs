@@ -35,7 +35,10 @@ fn frame_after(law: FrameLaw, theta: f64, omega: f64, t: f64) -> (f64, f64) {
             } else {
                 let terminal = torque / viscous;
                 let decay = (-rate * t).exp_m1();
-                (theta + terminal * t - (omega - terminal) * decay / rate, terminal + (omega - terminal) * (1.0 + decay))
+                (
+                    theta + terminal * t - (omega - terminal) * decay / rate,
+                    terminal + (omega - terminal) * (1.0 + decay),
+                )
             }
         }
     }
@@ -75,7 +78,11 @@ mod tests {
         let rate: f64 = 2e-3 / 1.5e-3;
         let terminal = 5.0;
         assert_relative_eq!(omega, terminal + (-1.0 - terminal) * (-rate * 0.7).exp(), max_relative = 1e-14);
-        assert_relative_eq!(theta, 0.3 + terminal * 0.7 + (-1.0 - terminal) * (1.0 - (-rate * 0.7).exp()) / rate, max_relative = 1e-14);
+        assert_relative_eq!(
+            theta,
+            0.3 + terminal * 0.7 + (-1.0 - terminal) * (1.0 - (-rate * 0.7).exp()) / rate,
+            max_relative = 1e-14
+        );
         let tiny = FrameLaw::Free { torque: 0.01, viscous: 1e-12, inertia: 1.5e-3 };
         let (a, b) = frame_after(tiny, 0.3, -1.0, 0.01);
         let (c, d) = frame_after(FrameLaw::Accel((0.01 + 1e-12) / 1.5e-3), 0.3, -1.0, 0.01);

@@ -154,7 +154,14 @@ impl Model {
     }
 
     #[inline]
-    fn evaluate_with(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, kinematics: impl FnOnce() -> Kinematics) -> Eval {
+    fn evaluate_with(
+        &self,
+        q: &Coords,
+        v: &Coords,
+        modes: Modes,
+        drive: &Drive,
+        kinematics: impl FnOnce() -> Kinematics,
+    ) -> Eval {
         let p = &self.params;
         let (motion, torque) = self.frame_motion(modes.frame, drive, v);
         let free = dynamics::free_accelerations(p, q, v, motion, torque);
@@ -200,7 +207,14 @@ impl Model {
 
     /// Event functions: an event happens where one goes from `>= 0` to `< 0`.
     /// Index 0 and 1: contact; 2: frame. Unused entries are `+inf`.
-    pub fn events(&self, v: &Coords, modes: Modes, eval: &Eval, frame_torque: f64, flight: Option<&Kinematics>) -> [f64; 3] {
+    pub fn events(
+        &self,
+        v: &Coords,
+        modes: Modes,
+        eval: &Eval,
+        frame_torque: f64,
+        flight: Option<&Kinematics>,
+    ) -> [f64; 3] {
         let mut e = [f64::INFINITY; 3];
         let f = &eval.forces;
         match modes.contact {

@@ -14,7 +14,13 @@ use crate::dynamics::Coords;
 /// whose acceleration `a0` is known: five new evaluations of `accel`, which takes the stage's
 /// time offset [s] and state (the embedded error estimate is not used).
 #[inline]
-pub fn dopri5(q: &Coords, v: &Coords, a0: &Coords, h: f64, mut accel: impl FnMut(f64, &Coords, &Coords) -> Coords) -> (Coords, Coords) {
+pub fn dopri5(
+    q: &Coords,
+    v: &Coords,
+    a0: &Coords,
+    h: f64,
+    mut accel: impl FnMut(f64, &Coords, &Coords) -> Coords,
+) -> (Coords, Coords) {
     const C: [f64; 6] = [0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
     const A: [[f64; 6]; 6] = [
         [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
@@ -59,7 +65,11 @@ pub fn locate_event(f0: f64, fh: f64, h: f64, tolerance: f64, mut f: impl FnMut(
         let secant = hi - fhi * (hi - lo) / (fhi - flo);
         // keep the trial point inside the bracket and away from its ends
         let margin = 0.01 * (hi - lo);
-        let t = if secant.is_finite() { secant.clamp(lo + margin.min(0.5 * tolerance), hi - margin.min(0.5 * tolerance)) } else { 0.5 * (lo + hi) };
+        let t = if secant.is_finite() {
+            secant.clamp(lo + margin.min(0.5 * tolerance), hi - margin.min(0.5 * tolerance))
+        } else {
+            0.5 * (lo + hi)
+        };
         let ft = f(t);
         if ft < 0.0 {
             hi = t;

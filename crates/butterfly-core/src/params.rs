@@ -166,7 +166,8 @@ mod tests {
 
     #[test]
     fn each_invalid_field_is_named() {
-        let cases: Vec<(&str, Box<dyn Fn(&mut Params)>)> = vec![
+        type Mutation = Box<dyn Fn(&mut Params)>;
+        let cases: Vec<(&str, Mutation)> = vec![
             ("ball_mass", Box::new(|p| p.ball_mass = 0.0)),
             ("ball_inertia", Box::new(|p| p.ball_inertia = -1.0)),
             ("frame_inertia", Box::new(|p| p.frame_inertia = f64::NAN)),

@@ -76,8 +76,16 @@ impl Simulator {
         let zero = Coords::zeros();
         let modes = Modes { contact: ContactMode::Flight, frame: FrameMode::Free(0.0) };
         let eval = model.evaluate(&zero, &zero, modes, &drive, 0.0);
-        let point =
-            Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0, contact_accel: 0.0 };
+        let point = Point {
+            q: zero,
+            v: zero,
+            eval,
+            frame_torque: 0.0,
+            flight: None,
+            events: [f64::INFINITY; 3],
+            hint: 0.0,
+            contact_accel: 0.0,
+        };
         let mut sim = Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new() };
         let (q, v) = sim.rest_state(0.0, 0.0);
         sim.set_state(q, v)?;
@@ -103,9 +111,13 @@ impl Simulator {
     /// resolved at once; a slip speed within 1e-12 m/s is rolling.
     pub fn set_state(&mut self, q: Coords, v: Coords) -> Result<(), Error> {
         if q.iter().chain(v.iter()).any(|x| !x.is_finite()) {
-            return Err(Error::InvalidState(format!("q and qd must be finite, got q = {:?}, qd = {:?}", q.as_slice(), v.as_slice())));
+            return Err(Error::InvalidState(format!(
+                "q and qd must be finite, got q = {:?}, qd = {:?}",
+                q.as_slice(),
+                v.as_slice()
+            )));
         }
-        if !(q[1] > 0.0) {
+        if q[1].is_nan() || q[1] <= 0.0 {
             return Err(Error::InvalidState(format!("R_c = q[1] must be > 0 m, got {}", q[1])));
         }
         let m = &self.model;
@@ -137,7 +149,9 @@ impl Simulator {
                 return Ok(());
             }
             if k.gap_rate <= CONTACT_SPEED_TOLERANCE {
-                hint = m.project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame }, hint).map_or(hint, |c| c.phi);
+                hint = m
+                    .project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame }, hint)
+                    .map_or(hint, |c| c.phi);
                 contact = m.classify_contact(&q, &v, frame, &self.drive, hint);
             }
         }
@@ -192,13 +206,17 @@ impl Simulator {
                 self.time = t0 + elapsed;
                 continue;
             }
-            let triggered = |p: &Point| (0..3).filter(|&i| end.events[i] < 0.0).map(|i| p.events[i]).fold(f64::INFINITY, f64::min);
+            let triggered =
+                |p: &Point| (0..3).filter(|&i| end.events[i] < 0.0).map(|i| p.events[i]).fold(f64::INFINITY, f64::min);
             let start = self.point;
             let tau = locate_event(triggered(&start), triggered(&end), h, self.model.params.event_tolerance, |t| {
                 triggered(&self.trial(&start, t))
             });
             let at = self.trial(&start, tau);
-            let index = (0..3).filter(|&i| end.events[i] < 0.0).min_by(|&a, &b| at.events[a].total_cmp(&at.events[b])).unwrap_or(0);
+            let index = (0..3)
+                .filter(|&i| end.events[i] < 0.0)
+                .min_by(|&a, &b| at.events[a].total_cmp(&at.events[b]))
+                .unwrap_or(0);
             self.point = at;
             elapsed += tau;
             self.time = t0 + elapsed;
@@ -268,8 +286,9 @@ impl Simulator {
         // warm-start each stage's closest-point search where the contact point is predicted to be
         let rate = start.eval.kin.map_or(0.0, |k| k.contact_angle_rate);
         let predict = |t: f64| hint + t * (rate + 0.5 * start.contact_accel * t);
-        let (mut q, mut v) =
-            dopri5(&start.q, &start.v, &start.eval.accel, h, |t, q, v| m.evaluate(q, v, modes, drive, predict(t)).accel);
+        let (mut q, mut v) = dopri5(&start.q, &start.v, &start.eval.accel, h, |t, q, v| {
+            m.evaluate(q, v, modes, drive, predict(t)).accel
+        });
         let known = m.project(&mut q, &mut v, modes, predict(h));
         let mut end = self.point_at(q, v, hint, known);
         end.contact_accel = (end.eval.kin.map_or(0.0, |k| k.contact_angle_rate) - rate) / h;
@@ -432,4 +451,3 @@ impl Simulator {
         &self.events
     }
 }
-

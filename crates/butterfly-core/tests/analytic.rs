@@ -115,9 +115,17 @@ fn sliding_ball_starts_rolling_at_the_coulomb_time_and_speed() {
     let stick = run_until(&mut sim, 0.0, 1e-3, 1.0, EventKind::StickStart);
     let t_star = v0 * k / (mu * p.gravity * (1.0 + k));
     let v_star = v0 / (1.0 + k);
-    eprintln!("slip to roll: t = {:.9} s (analytic {t_star:.9}), v = {:.9} m/s (analytic {v_star:.9})", stick.time, stick.q[1] * stick.v[2]);
+    eprintln!(
+        "slip to roll: t = {:.9} s (analytic {t_star:.9}), v = {:.9} m/s (analytic {v_star:.9})",
+        stick.time,
+        stick.q[1] * stick.v[2]
+    );
     assert!((stick.time / t_star - 1.0).abs() < 1e-4, "rolls from {} s, analytic {t_star} s", stick.time);
-    assert!((stick.q[1] * stick.v[2] / v_star - 1.0).abs() < 1e-4, "speed {}, analytic {v_star}", stick.q[1] * stick.v[2]);
+    assert!(
+        (stick.q[1] * stick.v[2] / v_star - 1.0).abs() < 1e-4,
+        "speed {}, analytic {v_star}",
+        stick.q[1] * stick.v[2]
+    );
 }
 
 #[test]
@@ -224,7 +232,11 @@ fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipa
     }
     assert!(at_lift_off.is_some(), "the ball falls off");
     // falling for seconds, kinetic and potential energy grow to joules: compare with those
-    eprintln!("free frame: drift while rolling {:.1e} of E, in flight {:.1e} of the kinetic energy", rolling / e0.abs(), flying / kinetic);
+    eprintln!(
+        "free frame: drift while rolling {:.1e} of E, in flight {:.1e} of the kinetic energy",
+        rolling / e0.abs(),
+        flying / kinetic
+    );
     assert!(rolling / e0.abs() < 1e-9, "relative drift while rolling {}", rolling / e0.abs());
     assert!(flying / kinetic < 1e-12, "drift in flight {flying} J of {kinetic} J kinetic");
 }
@@ -263,11 +275,14 @@ fn rolling_turns_the_ball_by_the_centre_arc_length_over_a_lap() {
         let rate = (1.0 - 0.6 * (2.0 * q[2]).cos()) * v[2];
         sim.step(rate + 5.0 * (target - q[0]), 0.01).unwrap();
         assert_eq!(sim.modes().contact, ContactMode::Stick, "left rolling at t = {} s", sim.time());
-        if sim.events().is_empty() && (sim.time() * 100.0).round() as u64 % 50 == 0 {
+        if sim.events().is_empty() && ((sim.time() * 100.0).round() as u64).is_multiple_of(50) {
             let s_c = centre_arc_length(&sim.model().outline, r, phi0, sim.contact_angle());
             worst = worst.max((sim.state().0[3] + s_c / r - psi0).abs());
         }
     }
-    eprintln!("rolling kinematics over {:.2} rad of varphi: |psi + s_c/R - const| <= {worst:.1e} rad", sim.state().0[2]);
+    eprintln!(
+        "rolling kinematics over {:.2} rad of varphi: |psi + s_c/R - const| <= {worst:.1e} rad",
+        sim.state().0[2]
+    );
     assert!(worst < 1e-8, "psi + s_c / R drifted by {worst} rad over a lap");
 }

@@ -59,9 +59,9 @@ impl PyParams {
             for (key, value) in kwargs.iter() {
                 let name: String = key.extract()?;
                 if name == "frame_drive" {
-                    let drive: String = value.extract().map_err(|_| {
-                        PyTypeError::new_err("frame_drive must be a str: \"torque\" or \"velocity\"")
-                    })?;
+                    let drive: String = value
+                        .extract()
+                        .map_err(|_| PyTypeError::new_err("frame_drive must be a str: \"torque\" or \"velocity\""))?;
                     p.frame_drive = match drive.as_str() {
                         "torque" => FrameDrive::Torque,
                         "velocity" => FrameDrive::Velocity,
@@ -79,9 +79,12 @@ impl PyParams {
                         NUMERIC.join(", ")
                     )));
                 }
-                let v: f64 = value
-                    .extract()
-                    .map_err(|_| PyTypeError::new_err(format!("{name} must be a real number, got {}", value.repr().map_or_else(|_| "?".into(), |r| r.to_string()))))?;
+                let v: f64 = value.extract().map_err(|_| {
+                    PyTypeError::new_err(format!(
+                        "{name} must be a real number, got {}",
+                        value.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+                    ))
+                })?;
                 set_numeric(&mut p, &name, v);
             }
         }
@@ -153,7 +156,8 @@ impl PyParams {
     }
 
     fn __repr__(&self) -> String {
-        let fields: Vec<String> = NUMERIC.iter().map(|n| format!("{n}={:?}", get_numeric(&self.inner, n).unwrap_or(f64::NAN))).collect();
+        let fields: Vec<String> =
+            NUMERIC.iter().map(|n| format!("{n}={:?}", get_numeric(&self.inner, n).unwrap_or(f64::NAN))).collect();
         format!("Params({}, frame_drive={:?})", fields.join(", "), drive_name(self.inner.frame_drive))
     }
 }

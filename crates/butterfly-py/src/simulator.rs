@@ -25,6 +25,7 @@ fn kind_name(kind: EventKind) -> &'static str {
 }
 
 type State<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+type EventRecord<'py> = (f64, &'static str, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// Event-driven simulator of the Butterfly robot's polar model `q = (theta, R_c, varphi, psi)`.
 #[pyclass(name = "Simulator", module = "butterfly_gym._native")]
@@ -144,7 +145,13 @@ impl PySimulator {
     /// `q''` of the unconstrained model (no contact, free frame, no bearing friction) under
     /// motor torque `torque` [N m].
     #[pyo3(signature = (q, qd, torque = 0.0))]
-    fn free_accelerations<'py>(&self, py: Python<'py>, q: Vec<f64>, qd: Vec<f64>, torque: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn free_accelerations<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec<f64>,
+        qd: Vec<f64>,
+        torque: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (q, v) = (vector4("q", q)?, vector4("qd", qd)?);
         Ok(array4(py, &self.sim.free_accelerations(&q, &v, finite("torque", torque)?)))
     }
@@ -167,7 +174,7 @@ impl PySimulator {
     /// Events of the last `step`, in time order: list of `(time [s], kind, q, qd)` with the
     /// state at the event (after any impulse).
     #[getter]
-    fn last_events<'py>(&self, py: Python<'py>) -> Vec<(f64, &'static str, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn last_events<'py>(&self, py: Python<'py>) -> Vec<EventRecord<'py>> {
         self.sim.events().iter().map(|e| (e.time, kind_name(e.kind), array4(py, &e.q), array4(py, &e.v))).collect()
     }
 

@@ -37,11 +37,36 @@ pub fn wrap_angle(a: f64) -> f64 {
 fn rotate(s: f64, c: f64, step: f64) -> (f64, f64) {
     let (ds, dc) = if step.abs() < 1e-2 {
         let t2 = step * step;
-        (step * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0))), 1.0 - t2 / 2.0 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0))))
+        (
+            step * (1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0))),
+            1.0 - t2 / 2.0 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0))),
+        )
     } else {
         step.sin_cos()
     };
     (s * dc + c * ds, c * dc - s * ds)
+}
+
+/// Root of an increasing function on `[lo, hi]` (`f` returns value and slope) by Newton's
+/// method from `x`, falling back to bisection whenever a step would leave the bracket;
+/// stops when a step is below `tolerance` relative to `1 + |x|`.
+fn bracketed_newton(mut f: impl FnMut(f64) -> (f64, f64), mut lo: f64, mut hi: f64, mut x: f64, tolerance: f64) -> f64 {
+    for _ in 0..200 {
+        let (value, slope) = f(x);
+        if value > 0.0 {
+            hi = hi.min(x);
+        } else {
+            lo = lo.max(x);
+        }
+        let newton = x - value / slope;
+        let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        let done = (next - x).abs() <= tolerance * (1.0 + x.abs());
+        x = next;
+        if done {
+            break;
+        }
+    }
+    x
 }
 
 impl Outline {
@@ -57,7 +82,7 @@ impl Outline {
             let d = [x - f.point[0], y - f.point[1]];
             let grad = -(d[0] * f.dpoint[0] + d[1] * f.dpoint[1]);
             let hess = f.speed * f.speed - (d[0] * f.ddpoint[0] + d[1] * f.ddpoint[1]);
-            if !(hess > 0.0) {
+            if hess.is_nan() || hess <= 0.0 {
                 break;
             }
             let step = (-grad / hess).clamp(-MAX_STEP, MAX_STEP);
@@ -87,7 +112,7 @@ impl Outline {
             }
         }
         let h = 2.0 * PI / samples.len() as f64;
-        let (mut lo, mut hi) = (samples[best.1][0] - h, samples[best.1][0] + h);
+        let (lo, hi) = (samples[best.1][0] - h, samples[best.1][0] + h);
         let grad = |phi: f64| {
             let f = self.frame(phi);
             let d = [x - f.point[0], y - f.point[1]];
@@ -95,22 +120,7 @@ impl Outline {
             let hess = f.speed * f.speed - (d[0] * f.ddpoint[0] + d[1] * f.ddpoint[1]);
             (g, hess)
         };
-        let mut phi = samples[best.1][0];
-        for _ in 0..100 {
-            let (g, hess) = grad(phi);
-            if g > 0.0 {
-                hi = phi;
-            } else {
-                lo = phi;
-            }
-            let newton = phi - g / hess;
-            let next = if hess > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-            let done = (next - phi).abs() <= 1e-14 * (1.0 + phi.abs());
-            phi = next;
-            if done {
-                break;
-            }
-        }
+        let phi = bracketed_newton(grad, lo, hi, samples[best.1][0], 1e-14);
         let f = self.frame(phi);
         let distance = (x - f.point[0]) * f.normal[0] + (y - f.point[1]) * f.normal[1];
         ClosestPoint { phi, frame: f, distance }
@@ -140,27 +150,9 @@ impl Outline {
     pub fn contact_angle(&self, varphi: f64, radius: f64) -> f64 {
         let residual = |phi: f64| {
             let (_, angle) = self.center_of_ball(phi, radius);
-            angle - varphi
+            (angle - varphi, self.center_angle_rate(&self.frame(phi), radius))
         };
-        let mut phi = varphi;
-        let (mut lo, mut hi) = (varphi - 0.5 * PI, varphi + 0.5 * PI);
-        for _ in 0..200 {
-            let r = residual(phi);
-            if r > 0.0 {
-                hi = hi.min(phi);
-            } else {
-                lo = lo.max(phi);
-            }
-            let slope = self.center_angle_rate(&self.frame(phi), radius);
-            let newton = phi - r / slope;
-            let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
-            let done = (next - phi).abs() <= 1e-15 * (1.0 + phi.abs());
-            phi = next;
-            if done {
-                break;
-            }
-        }
-        phi
+        bracketed_newton(residual, varphi - 0.5 * PI, varphi + 0.5 * PI, varphi, 1e-15)
     }
 
     /// Checks that a disk of radius `radius` [m] touches the outline at one point everywhere
@@ -177,7 +169,7 @@ impl Outline {
         }
         for s in self.samples() {
             let rate = self.center_angle_rate(&self.frame(s[0]), radius);
-            if !(rate > 0.0) {
+            if rate.is_nan() || rate <= 0.0 {
                 return Err(format!(
                     "the ball-centre curve of a ball with effective radius R = {radius:.6e} m is not star-shaped \
                      about the axis near phi_p = {:.4} rad",
@@ -244,7 +236,7 @@ mod tests {
     fn wrap_angle_range() {
         for a in [-10.0, -PI, -1.0, 0.0, 1.0, PI, 7.0] {
             let w = wrap_angle(a);
-            assert!(w >= -PI && w < PI);
+            assert!((-PI..PI).contains(&w));
             assert_relative_eq!((a - w) / (2.0 * PI), ((a - w) / (2.0 * PI)).round(), epsilon = 1e-12);
         }
     }

@@ -131,7 +131,7 @@ impl Outline {
         for i in 0..SAMPLES {
             let phi = 2.0 * PI * i as f64 / SAMPLES as f64;
             let rad = outline.radius(phi);
-            if !(rad.r > 0.0) {
+            if rad.r.is_nan() || rad.r <= 0.0 {
                 return Err(Error::parameter_msg(
                     "plate",
                     &format!("outline radius must be > 0 m everywhere, is {:.6e} m at phi_p = {phi:.4} rad", rad.r),
@@ -310,8 +310,11 @@ mod tests {
         let shapes = [
             Outline::butterfly(0.1095, 0.0405).unwrap(),
             Outline::ellipse(0.12, 0.08).unwrap(),
-            Outline::fourier(vec![0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215], vec![0.0, 0.003])
-                .unwrap(),
+            Outline::fourier(
+                vec![0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215],
+                vec![0.0, 0.003],
+            )
+            .unwrap(),
         ];
         let h = 1e-5;
         for o in &shapes {
