@@ -1,11 +1,22 @@
-"""butterfly-gym: event-driven physics of the Butterfly robot, a ball rolling on figure-eight plates.
+"""butterfly-gym: event-driven physics and Gymnasium environments of the Butterfly robot.
 
 The physics is the Rust crate ``butterfly-core``; this package exposes it as
-:class:`Simulator`, with :class:`Params` and the plate outlines in :mod:`butterfly_gym.plates`.
+:class:`Simulator` (with :class:`Params` and the outlines in :mod:`butterfly_gym.plates`) and
+registers the environment ``ButterflyRoll-v0`` (single and natively vectorized) on import.
 """
+
+import gymnasium
 
 from butterfly_gym import plates
 from butterfly_gym._native import Params, Plate, SimulationError, Simulator
 
 __all__ = ["Params", "Plate", "SimulationError", "Simulator", "plates"]
 __version__ = "0.1.0"
+
+if "ButterflyRoll-v0" not in gymnasium.registry:
+    gymnasium.register(
+        id="ButterflyRoll-v0",
+        entry_point="butterfly_gym.envs:ButterflyRollEnv",
+        vector_entry_point="butterfly_gym.envs:ButterflyRollVectorEnv",
+        max_episode_steps=2000,
+    )

@@ -7,6 +7,7 @@ use crate::dynamics::{self, Coords, FrameMotion, Mobility};
 use crate::flight::FrameLaw;
 use crate::geometry::{wrap_angle, ClosestPoint, Outline};
 use crate::params::{FrameDrive, Params};
+use std::sync::Arc;
 
 /// Slip speed [m/s] below which a slipping ball counts as having stopped slipping, and the
 /// hysteresis of the slip-end event.
@@ -93,8 +94,8 @@ pub enum EventKind {
 pub struct Model {
     /// Parameters.
     pub params: Params,
-    /// The plate outline.
-    pub outline: Outline,
+    /// The plate outline (shared between simulators of one batch).
+    pub outline: Arc<Outline>,
     /// Effective rolling radius [m].
     pub radius: f64,
     /// Static friction coefficient times the groove factor [-].

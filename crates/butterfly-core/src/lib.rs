@@ -7,6 +7,7 @@
 //! the constraint manifold to round-off. See `shared/physics.md` for the model and its checks.
 #![warn(missing_docs)]
 
+pub mod batch;
 pub mod contact;
 pub mod dynamics;
 pub mod error;
@@ -16,6 +17,7 @@ pub mod hybrid;
 pub mod integrator;
 pub mod params;
 pub mod simulator;
+pub mod task;
 
 pub use error::Error;
 pub use geometry::Outline;

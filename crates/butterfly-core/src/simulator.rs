@@ -8,6 +8,7 @@ use crate::geometry::{ClosestPoint, Outline};
 use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
 use crate::integrator::{dopri5, locate_event};
 use crate::params::{FrameDrive, Params};
+use std::sync::Arc;
 
 /// `set_state` treats a gap within this [m] as contact (and projects it away).
 pub const CONTACT_TOLERANCE: f64 = 1e-9;
@@ -61,6 +62,11 @@ impl Simulator {
     /// A simulator with validated parameters and outline, the ball at rest in the waist
     /// (`varphi = 0`) and the frame at `theta = 0`.
     pub fn new(params: Params, outline: Outline) -> Result<Self, Error> {
+        Self::with_outline(params, Arc::new(outline))
+    }
+
+    /// [`Simulator::new`] on an outline shared with other simulators.
+    pub fn with_outline(params: Params, outline: Arc<Outline>) -> Result<Self, Error> {
         params.validate()?;
         let radius = params.effective_radius();
         outline.check_ball_fits(radius).map_err(|m| Error::parameter_msg("plate", &m))?;
@@ -104,6 +110,25 @@ impl Simulator {
         let phi = m.outline.contact_angle(varphi, m.radius);
         let (rc, _) = m.outline.center_of_ball(phi, m.radius);
         (Coords::new(theta, rc, varphi, 0.0), Coords::zeros())
+    }
+
+    /// Ball rolling in contact with its centre at `varphi` [rad] moving at `varphi_rate`
+    /// [rad/s] relative to the plate, frame at `theta` [rad] turning at `theta_rate` [rad/s]:
+    /// `(q, q')` with `R_c'` from the centre curve and `psi'` from the no-slip condition.
+    pub fn rolling_state(&self, varphi: f64, theta: f64, varphi_rate: f64, theta_rate: f64) -> (Coords, Coords) {
+        let m = &self.model;
+        let (q, _) = self.rest_state(varphi, theta);
+        let phi = m.outline.contact_angle(varphi, m.radius);
+        let f = m.outline.frame(phi);
+        // centre velocity is along tau at (1 + R kappa)|P'| phi_p'; its angular part fixes phi_p'
+        let c = [f.point[0] + m.radius * f.normal[0], f.point[1] + m.radius * f.normal[1]];
+        let scale = (1.0 + m.radius * f.curvature) * f.speed;
+        let dc = [scale * f.tangent[0], scale * f.tangent[1]];
+        let dvarphi_dphi = (c[1] * dc[0] - c[0] * dc[1]) / (q[1] * q[1]);
+        let dphi = varphi_rate / dvarphi_dphi;
+        let drc = (c[0] * dc[0] + c[1] * dc[1]) / q[1] * dphi;
+        let dpsi = -scale * dphi / m.radius;
+        (q, Coords::new(theta_rate, drc, varphi_rate, dpsi))
     }
 
     /// Sets the state `q = (theta, R_c, varphi, psi)`, `q'`, and works out the modes: a gap
@@ -380,6 +405,11 @@ impl Simulator {
     /// Accelerations `q''` at the current state in the current modes, under the last command.
     pub fn accelerations(&self) -> Coords {
         self.point.eval.accel
+    }
+
+    /// Sets the simulated time back to 0 s (event counts are kept).
+    pub fn reset_time(&mut self) {
+        self.time = 0.0;
     }
 
     /// Simulated time [s].

@@ -2,6 +2,7 @@
 //! The physics lives in the core crate; this crate never computes any.
 #![warn(missing_docs)]
 
+mod batch;
 mod convert;
 mod params;
 mod plate;
@@ -12,6 +13,7 @@ use pyo3::prelude::*;
 /// The native module `butterfly_gym._native`.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<batch::PyBatch>()?;
     m.add_class::<params::PyParams>()?;
     m.add_class::<plate::PyPlate>()?;
     m.add_class::<simulator::PySimulator>()?;

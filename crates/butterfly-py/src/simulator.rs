@@ -36,6 +36,13 @@ pub struct PySimulator {
     plate: PyPlate,
 }
 
+impl PySimulator {
+    /// Wraps a core simulator with the Python objects of its parameters and plate.
+    pub fn from_parts(sim: Simulator, params: PyParams, plate: PyPlate) -> Self {
+        PySimulator { sim, params, plate }
+    }
+}
+
 #[pymethods]
 impl PySimulator {
     #[new]
@@ -58,6 +65,27 @@ impl PySimulator {
     #[pyo3(signature = (varphi = 0.0, theta = 0.0))]
     fn rest_state<'py>(&self, py: Python<'py>, varphi: f64, theta: f64) -> PyResult<State<'py>> {
         let (q, v) = self.sim.rest_state(finite("varphi", varphi)?, finite("theta", theta)?);
+        Ok((array4(py, &q), array4(py, &v)))
+    }
+
+    /// Ball rolling in contact at `varphi` [rad] with rate `varphi_rate` [rad/s] relative to the
+    /// plate, frame at `theta` [rad] turning at `theta_rate` [rad/s]: `(q, qd)` with the
+    /// no-slip spin. Does not change the simulator's state.
+    #[pyo3(signature = (varphi = 0.0, theta = 0.0, varphi_rate = 0.0, theta_rate = 0.0))]
+    fn rolling_state<'py>(
+        &self,
+        py: Python<'py>,
+        varphi: f64,
+        theta: f64,
+        varphi_rate: f64,
+        theta_rate: f64,
+    ) -> PyResult<State<'py>> {
+        let (q, v) = self.sim.rolling_state(
+            finite("varphi", varphi)?,
+            finite("theta", theta)?,
+            finite("varphi_rate", varphi_rate)?,
+            finite("theta_rate", theta_rate)?,
+        );
         Ok((array4(py, &q), array4(py, &v)))
     }
 

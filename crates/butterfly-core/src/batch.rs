@@ -1,0 +1,278 @@
+//! A batch of independent rolling-task episodes stepped in parallel (rayon), writing into
+//! caller-owned buffers. Episodes share nothing but the outline, so results are the same bit
+//! for bit whatever the number of threads.
+
+use crate::dynamics::Coords;
+use crate::error::Error;
+use crate::geometry::Outline;
+use crate::hybrid::ContactMode;
+use crate::params::Params;
+use crate::task::{AsPrimitive, Episode, StepInfo, TaskConfig, ENCODED_DIM, RAW_DIM};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Number of diagnostic values per episode written by [`Batch::step`].
+pub const INFO_DIM: usize = 12;
+/// Names of the diagnostic values, in order.
+pub const INFO_NAMES: [&str; INFO_DIM] = [
+    "mode",
+    "gap",
+    "contact_angle",
+    "normal_force",
+    "friction_force",
+    "slip_velocity",
+    "energy",
+    "laps",
+    "torque",
+    "impacts",
+    "slip_starts",
+    "lift_offs",
+];
+/// Batches smaller than this are stepped on the calling thread.
+const PARALLEL_FROM: usize = 16;
+
+/// When a finished episode is reset.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Autoreset {
+    /// On the call after the one that ended it (that call's action is ignored).
+    NextStep,
+    /// At once; the last observation goes to `final_obs`.
+    SameStep,
+    /// Never; the caller resets.
+    Disabled,
+}
+
+/// One slot of the batch: an episode and its bookkeeping.
+#[derive(Clone, Debug)]
+struct Slot {
+    episode: Episode,
+    steps: u64,
+    done: bool,
+}
+
+/// Per-episode output buffers of one step; each slice has one entry (or one row) per episode.
+pub struct Buffers<'a, T> {
+    /// Observations, `num_envs x obs_dim`.
+    pub obs: &'a mut [T],
+    /// Observation before an autoreset in the same step, `num_envs x obs_dim`.
+    pub final_obs: &'a mut [T],
+    /// Rewards.
+    pub rewards: &'a mut [f64],
+    /// Episode ended by dropping the ball.
+    pub terminated: &'a mut [bool],
+    /// Episode ended by the time limit.
+    pub truncated: &'a mut [bool],
+    /// This episode was reset during the step.
+    pub reset: &'a mut [bool],
+    /// Diagnostics, `num_envs x INFO_DIM` (see [`INFO_NAMES`]).
+    pub info: &'a mut [f64],
+}
+
+/// A batch of episodes.
+pub struct Batch {
+    /// Task settings shared by all episodes.
+    pub config: TaskConfig,
+    raw: bool,
+    max_steps: Option<u64>,
+    autoreset: Autoreset,
+    slots: Vec<Slot>,
+    pool: rayon::ThreadPool,
+}
+
+impl Batch {
+    /// `num_envs` episodes with parameters `params` on `outline`; observations raw or encoded;
+    /// truncation after `max_steps`; `threads` worker threads (default: one per core).
+    pub fn new(
+        num_envs: usize,
+        params: Params,
+        outline: Outline,
+        config: TaskConfig,
+        raw: bool,
+        max_steps: Option<u64>,
+        autoreset: Autoreset,
+        threads: Option<usize>,
+    ) -> Result<Self, Error> {
+        if num_envs == 0 || num_envs > 1 << 20 {
+            return Err(Error::parameter("num_envs", num_envs as f64, "an integer in [1, 1048576]"));
+        }
+        if max_steps == Some(0) {
+            return Err(Error::parameter("max_episode_steps", 0.0, ">= 1 or None"));
+        }
+        if threads.is_some_and(|t| t == 0 || t > 1024) {
+            return Err(Error::parameter(
+                "num_threads",
+                threads.unwrap_or(0) as f64,
+                "an integer in [1, 1024] or None",
+            ));
+        }
+        let outline = Arc::new(outline);
+        let episode = Episode::new(params, outline, &config)?;
+        let slots = vec![Slot { episode, steps: 0, done: false }; num_envs];
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.unwrap_or(0))
+            .build()
+            .map_err(|e| Error::Simulation(format!("cannot start worker threads: {e}")))?;
+        Ok(Batch { config, raw, max_steps, autoreset, slots, pool })
+    }
+
+    /// Number of episodes.
+    pub fn len(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// Whether the batch is empty (never: construction needs at least one episode).
+    pub fn is_empty(&self) -> bool {
+        self.slots.is_empty()
+    }
+
+    /// Length of one observation.
+    pub fn obs_dim(&self) -> usize {
+        if self.raw {
+            RAW_DIM
+        } else {
+            ENCODED_DIM
+        }
+    }
+
+    /// The episode at `index`.
+    pub fn episode(&self, index: usize) -> &Episode {
+        &self.slots[index].episode
+    }
+
+    /// Resets episode `index` (seeded if `seed`, at `state` if given) and writes its observation.
+    pub fn reset<T: Copy>(
+        &mut self,
+        index: usize,
+        seed: Option<u64>,
+        state: Option<(Coords, Coords)>,
+        obs: &mut [T],
+    ) -> Result<(), Error>
+    where
+        f64: AsPrimitive<T>,
+    {
+        let (config, raw) = (&self.config, self.raw);
+        let slot = &mut self.slots[index];
+        slot.episode.reset(config, seed, state)?;
+        slot.steps = 0;
+        slot.done = false;
+        slot.episode.observe(config, raw, obs);
+        Ok(())
+    }
+
+    /// One control step of every episode under `actions` (one per episode).
+    pub fn step<T: Copy + Send>(&mut self, actions: &[f64], out: Buffers<'_, T>)
+    where
+        f64: AsPrimitive<T>,
+    {
+        let dim = self.obs_dim();
+        let (config, raw, max_steps, autoreset) = (&self.config, self.raw, self.max_steps, self.autoreset);
+        type Item<'s, T> = (
+            ((((((&'s mut Slot, &'s f64), &'s mut [T]), &'s mut [T]), &'s mut f64), &'s mut bool), &'s mut bool),
+            (&'s mut bool, &'s mut [f64]),
+        );
+        let work =
+            |(((((((slot, action), obs), final_obs), reward), terminated), truncated), (reset, info)): Item<'_, T>| {
+                step_slot(
+                    slot, *action, config, raw, max_steps, autoreset, obs, final_obs, reward, terminated, truncated,
+                    reset, info,
+                );
+            };
+        let slots = &mut self.slots;
+        if slots.len() < PARALLEL_FROM {
+            slots
+                .iter_mut()
+                .zip(actions)
+                .zip(out.obs.chunks_mut(dim))
+                .zip(out.final_obs.chunks_mut(dim))
+                .zip(out.rewards.iter_mut())
+                .zip(out.terminated.iter_mut())
+                .zip(out.truncated.iter_mut())
+                .zip(out.reset.iter_mut().zip(out.info.chunks_mut(INFO_DIM)))
+                .for_each(work);
+        } else {
+            self.pool.install(|| {
+                slots
+                    .par_iter_mut()
+                    .zip(actions)
+                    .zip(out.obs.par_chunks_mut(dim))
+                    .zip(out.final_obs.par_chunks_mut(dim))
+                    .zip(out.rewards.par_iter_mut())
+                    .zip(out.terminated.par_iter_mut())
+                    .zip(out.truncated.par_iter_mut())
+                    .zip(out.reset.par_iter_mut().zip(out.info.par_chunks_mut(INFO_DIM)))
+                    .for_each(work)
+            });
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn step_slot<T: Copy>(
+    slot: &mut Slot,
+    action: f64,
+    config: &TaskConfig,
+    raw: bool,
+    max_steps: Option<u64>,
+    autoreset: Autoreset,
+    obs: &mut [T],
+    final_obs: &mut [T],
+    reward: &mut f64,
+    terminated: &mut bool,
+    truncated: &mut bool,
+    reset: &mut bool,
+    info: &mut [f64],
+) where
+    f64: AsPrimitive<T>,
+{
+    *reset = false;
+    if slot.done && autoreset == Autoreset::NextStep {
+        // the reset uses the episode's own generator, so it cannot fail on a valid batch
+        let ok = slot.episode.reset(config, None, None).is_ok();
+        slot.steps = 0;
+        slot.done = !ok;
+        slot.episode.observe(config, raw, obs);
+        write_info(&slot.episode, config, &StepInfo::default(), info);
+        (*reward, *terminated, *truncated, *reset) = (0.0, !ok, false, true);
+        return;
+    }
+    let step = slot.episode.step(config, action);
+    slot.steps += 1;
+    *reward = step.reward;
+    *terminated = step.terminated;
+    *truncated = !step.terminated && max_steps.is_some_and(|m| slot.steps >= m);
+    slot.episode.observe(config, raw, obs);
+    write_info(&slot.episode, config, &step, info);
+    slot.done = *terminated || *truncated;
+    if slot.done && autoreset == Autoreset::SameStep {
+        final_obs.copy_from_slice(obs);
+        let ok = slot.episode.reset(config, None, None).is_ok();
+        slot.steps = 0;
+        slot.done = !ok;
+        slot.episode.observe(config, raw, obs);
+        *reset = true;
+    }
+}
+
+fn write_info(episode: &Episode, config: &TaskConfig, step: &StepInfo, info: &mut [f64]) {
+    let sim = &episode.sim;
+    let mode = match sim.modes().contact {
+        ContactMode::Flight => 0.0,
+        ContactMode::Stick => 1.0,
+        ContactMode::Slip(_) => 2.0,
+    };
+    let values = [
+        mode,
+        sim.gap(),
+        sim.contact_angle(),
+        sim.normal_force(),
+        sim.friction_force(),
+        sim.slip_velocity(),
+        sim.energy(),
+        episode.laps(config),
+        step.torque,
+        step.impacts as f64,
+        step.slip_starts as f64,
+        step.lift_offs as f64,
+    ];
+    info.copy_from_slice(&values);
+}

@@ -1,0 +1,384 @@
+//! The rolling task of `ButterflyRoll-v0`: reset distribution, observation, reward and episode
+//! end, with domain randomization, observation noise and latency. One episode is one
+//! simulator plus a seeded ChaCha generator, so a run depends only on its seeds.
+
+use crate::dynamics::Coords;
+use crate::error::Error;
+use crate::geometry::Outline;
+use crate::hybrid::{ContactMode, EventKind};
+use crate::params::Params;
+use crate::simulator::Simulator;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
+use std::collections::VecDeque;
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// Length of the encoded observation.
+pub const ENCODED_DIM: usize = 13;
+/// Length of the raw observation `(q, q')`.
+pub const RAW_DIM: usize = 8;
+/// Encoded observations are clipped to `[-ENCODED_BOUND, ENCODED_BOUND]` (sin and cos stay in [-1, 1]).
+pub const ENCODED_BOUND: f64 = 10.0;
+/// Raw observations are clipped to `[-RAW_BOUND, RAW_BOUND]`.
+pub const RAW_BOUND: f64 = 1e6;
+/// Standard deviations of observation noise at `observation_noise = 1`, per raw component:
+/// theta [rad], R_c [m], varphi [rad], psi [rad], and their rates [rad/s, m/s, rad/s, rad/s].
+pub const NOISE_SCALE: [f64; RAW_DIM] = [1e-3, 1e-4, 1e-3, 1e-2, 1e-2, 1e-3, 1e-2, 1e-1];
+
+/// Ranges of domain randomization: each episode multiplies the parameter by a factor drawn
+/// uniformly from `[low, high]` (restitution: adds an offset from the range, clipped to [0, 1]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Randomization {
+    /// Factor on ball mass and ball inertia together (default [0.9, 1.1]).
+    pub ball_mass: [f64; 2],
+    /// Factor on frame inertia (default [0.5, 1.1]: covers the 8.80e-4 kg m^2 identified on a real robot).
+    pub frame_inertia: [f64; 2],
+    /// Factor on both friction coefficients (default [0.6, 1.4]).
+    pub friction: [f64; 2],
+    /// Offset added to the restitution (default [-0.2, 0.2]).
+    pub restitution: [f64; 2],
+    /// Factor on both frame bearing frictions (default [0.5, 1.5]).
+    pub frame_friction: [f64; 2],
+    /// Factor on the torque limit (default [0.9, 1.1]).
+    pub max_torque: [f64; 2],
+}
+
+impl Default for Randomization {
+    fn default() -> Self {
+        Randomization {
+            ball_mass: [0.9, 1.1],
+            frame_inertia: [0.5, 1.1],
+            friction: [0.6, 1.4],
+            restitution: [-0.2, 0.2],
+            frame_friction: [0.5, 1.5],
+            max_torque: [0.9, 1.1],
+        }
+    }
+}
+
+/// Settings of the rolling task (defaults in `Default`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TaskConfig {
+    /// Control period [s] (default 0.01).
+    pub control_period: f64,
+    /// Torque at action 1 [N m] (default 0.1).
+    pub max_torque: f64,
+    /// +1 rolls towards increasing varphi (forward, default), -1 backwards.
+    pub direction: f64,
+    /// Reward per radian of progress in varphi (default 10).
+    pub progress_weight: f64,
+    /// Cost per step of a full-scale action, times `a^2` (default 0.01).
+    pub torque_cost: f64,
+    /// Penalty when the ball is dropped (default 10).
+    pub drop_penalty: f64,
+    /// Rolling speed to track [rad/s] instead of maximal progress (default none).
+    pub target_speed: Option<f64>,
+    /// The ball is dropped once its gap exceeds this [m] (default 0.02, about twice R).
+    pub drop_distance: f64,
+    /// Half-width of the uniform reset perturbation of varphi and theta [rad] (default 0.05).
+    pub reset_angle: f64,
+    /// Half-width of the uniform reset perturbation of varphi' and theta' [rad/s] (default 0.05).
+    pub reset_rate: f64,
+    /// Domain randomization per episode (default off).
+    pub randomization: Option<Randomization>,
+    /// Scale of Gaussian observation noise, times [`NOISE_SCALE`] (default 0).
+    pub observation_noise: f64,
+    /// The observation shows the state of this many control steps ago (default 0).
+    pub latency: usize,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        TaskConfig {
+            control_period: 0.01,
+            max_torque: 0.1,
+            direction: 1.0,
+            progress_weight: 10.0,
+            torque_cost: 0.01,
+            drop_penalty: 10.0,
+            target_speed: None,
+            drop_distance: 0.02,
+            reset_angle: 0.05,
+            reset_rate: 0.05,
+            randomization: None,
+            observation_noise: 0.0,
+            latency: 0,
+        }
+    }
+}
+
+impl TaskConfig {
+    /// Checks every field; the error names the field and its valid range.
+    pub fn validate(&self) -> Result<(), Error> {
+        let checks: [(&str, f64, bool, &str); 10] = [
+            (
+                "control_period",
+                self.control_period,
+                self.control_period > 0.0 && self.control_period <= 1.0,
+                "in (0, 1] s",
+            ),
+            ("max_torque", self.max_torque, self.max_torque > 0.0, "> 0 N m"),
+            (
+                "direction",
+                self.direction,
+                self.direction == 1.0 || self.direction == -1.0,
+                "+1 (forward) or -1 (backward)",
+            ),
+            ("progress_weight", self.progress_weight, self.progress_weight >= 0.0, ">= 0"),
+            ("torque_cost", self.torque_cost, self.torque_cost >= 0.0, ">= 0"),
+            ("drop_penalty", self.drop_penalty, self.drop_penalty >= 0.0, ">= 0"),
+            ("drop_distance", self.drop_distance, self.drop_distance > 0.0, "> 0 m"),
+            ("reset_angle", self.reset_angle, (0.0..=0.5).contains(&self.reset_angle), "in [0, 0.5] rad"),
+            ("reset_rate", self.reset_rate, (0.0..=5.0).contains(&self.reset_rate), "in [0, 5] rad/s"),
+            ("observation_noise", self.observation_noise, self.observation_noise >= 0.0, ">= 0"),
+        ];
+        for (name, value, ok, range) in checks {
+            if !(value.is_finite() && ok) {
+                return Err(Error::parameter(name, value, range));
+            }
+        }
+        if let Some(v) = self.target_speed {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::parameter("target_speed", v, "> 0 rad/s"));
+            }
+        }
+        if self.latency > 100 {
+            return Err(Error::parameter("latency", self.latency as f64, "an integer in [0, 100] steps"));
+        }
+        if let Some(r) = &self.randomization {
+            let ranges = [
+                ("ball_mass", r.ball_mass, 0.0),
+                ("frame_inertia", r.frame_inertia, 0.0),
+                ("friction", r.friction, 0.0),
+                ("restitution", r.restitution, -1.0),
+                ("frame_friction", r.frame_friction, 0.0),
+                ("max_torque", r.max_torque, 0.0),
+            ];
+            for (name, [lo, hi], floor) in ranges {
+                if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo > floor - if floor < 0.0 { 1e-12 } else { 0.0 })
+                {
+                    return Err(Error::parameter_msg(
+                        &format!("domain_randomization.{name}"),
+                        &format!("range [{lo}, {hi}] is invalid: must be finite with low <= high and low > {floor}"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What one control step did, beyond the observation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepInfo {
+    /// Reward of the step.
+    pub reward: f64,
+    /// The ball was dropped (or the simulation failed) in this step.
+    pub terminated: bool,
+    /// The simulation refused to go on (counts as termination).
+    pub failed: bool,
+    /// Motor torque applied [N m].
+    pub torque: f64,
+    /// Impacts in this step.
+    pub impacts: u32,
+    /// Slip starts in this step.
+    pub slip_starts: u32,
+    /// Lift-offs in this step.
+    pub lift_offs: u32,
+}
+
+/// One episode of the rolling task.
+#[derive(Clone, Debug)]
+pub struct Episode {
+    base: Params,
+    outline: Arc<Outline>,
+    /// The simulator of this episode.
+    pub sim: Simulator,
+    rng: ChaCha8Rng,
+    max_torque: f64,
+    start_varphi: f64,
+    history: VecDeque<[f64; RAW_DIM]>,
+}
+
+impl Episode {
+    /// An episode with base parameters `base` on `outline`, reset with seed 0.
+    pub fn new(base: Params, outline: Arc<Outline>, config: &TaskConfig) -> Result<Self, Error> {
+        config.validate()?;
+        let sim = Simulator::with_outline(base.clone(), outline.clone())?;
+        let mut episode = Episode {
+            base,
+            outline,
+            sim,
+            rng: ChaCha8Rng::seed_from_u64(0),
+            max_torque: config.max_torque,
+            start_varphi: 0.0,
+            history: VecDeque::new(),
+        };
+        episode.reset(config, Some(0), None)?;
+        Ok(episode)
+    }
+
+    /// Starts an episode: reseeds the generator if `seed` is given (else continues it), draws
+    /// the parameters (domain randomization) and the start state, or uses `state`.
+    pub fn reset(
+        &mut self,
+        config: &TaskConfig,
+        seed: Option<u64>,
+        state: Option<(Coords, Coords)>,
+    ) -> Result<(), Error> {
+        if let Some(seed) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(seed);
+        }
+        self.max_torque = config.max_torque;
+        if let Some(r) = &config.randomization {
+            let mut p = self.base.clone();
+            let mut draw = |[lo, hi]: [f64; 2]| if hi > lo { self.rng.random_range(lo..hi) } else { lo };
+            let mass = draw(r.ball_mass);
+            p.ball_mass *= mass;
+            p.ball_inertia *= mass;
+            p.frame_inertia *= draw(r.frame_inertia);
+            let friction = draw(r.friction);
+            p.friction_static *= friction;
+            p.friction_kinetic *= friction;
+            p.restitution = (p.restitution + draw(r.restitution)).clamp(0.0, 1.0);
+            let bearing = draw(r.frame_friction);
+            p.frame_viscous *= bearing;
+            p.frame_coulomb *= bearing;
+            self.max_torque = config.max_torque * draw(r.max_torque);
+            self.sim = Simulator::with_outline(p, self.outline.clone())?;
+        } else if self.sim.model().params != self.base {
+            self.sim = Simulator::with_outline(self.base.clone(), self.outline.clone())?;
+        }
+        let (q, v) = match state {
+            Some(s) => s,
+            None => {
+                let (a, r) = (config.reset_angle, config.reset_rate);
+                let mut uniform = |w: f64| if w > 0.0 { self.rng.random_range(-w..w) } else { 0.0 };
+                let (varphi, theta, dvarphi, dtheta) = (uniform(a), uniform(a), uniform(r), uniform(r));
+                self.sim.rolling_state(varphi, theta, dvarphi, dtheta)
+            }
+        };
+        self.sim.reset_time();
+        self.sim.set_state(q, v)?;
+        self.start_varphi = self.sim.state().0[2];
+        self.history.clear();
+        let raw = self.raw();
+        for _ in 0..=config.latency {
+            self.history.push_back(raw);
+        }
+        Ok(())
+    }
+
+    fn raw(&self) -> [f64; RAW_DIM] {
+        let (q, v) = self.sim.state();
+        [q[0], q[1], q[2], q[3], v[0], v[1], v[2], v[3]]
+    }
+
+    /// Laps of progress in the task's direction since the episode started.
+    pub fn laps(&self, config: &TaskConfig) -> f64 {
+        config.direction * (self.sim.state().0[2] - self.start_varphi) / (2.0 * PI)
+    }
+
+    /// Torque limit of this episode [N m] (randomized with domain randomization).
+    pub fn max_torque(&self) -> f64 {
+        self.max_torque
+    }
+
+    /// One control step under action `action` (clipped to [-1, 1]; NaN counts as 0).
+    pub fn step(&mut self, config: &TaskConfig, action: f64) -> StepInfo {
+        let a = if action.is_nan() { 0.0 } else { action.clamp(-1.0, 1.0) };
+        let torque = a * self.max_torque;
+        let before = self.sim.state().0[2];
+        let counts = |s: &Simulator| [EventKind::Impact, EventKind::SlipStart, EventKind::LiftOff].map(|k| s.count(k));
+        let c0 = counts(&self.sim);
+        let failed = self.sim.step(torque, config.control_period).is_err();
+        let c1 = counts(&self.sim);
+        let progress = config.direction * (self.sim.state().0[2] - before);
+        let dropped =
+            failed || (self.sim.modes().contact == ContactMode::Flight && self.sim.gap() > config.drop_distance);
+        let mut reward = match config.target_speed {
+            None => config.progress_weight * progress,
+            Some(v) => {
+                let target = v * config.control_period;
+                config.progress_weight * (target - (progress - target).abs())
+            }
+        };
+        reward -= config.torque_cost * a * a;
+        if dropped {
+            reward -= config.drop_penalty;
+        }
+        self.history.push_back(self.raw());
+        while self.history.len() > config.latency + 1 {
+            self.history.pop_front();
+        }
+        StepInfo {
+            reward,
+            terminated: dropped,
+            failed,
+            torque,
+            impacts: (c1[0] - c0[0]) as u32,
+            slip_starts: (c1[1] - c0[1]) as u32,
+            lift_offs: (c1[2] - c0[2]) as u32,
+        }
+    }
+
+    /// Writes the observation: raw `(q, q')` or the encoded vector (see the env's docstring),
+    /// of the state `latency` steps ago, with observation noise.
+    pub fn observe<T: Copy>(&mut self, config: &TaskConfig, raw: bool, out: &mut [T])
+    where
+        f64: AsPrimitive<T>,
+    {
+        let mut x = *self.history.front().unwrap_or(&[0.0; RAW_DIM]);
+        if config.observation_noise > 0.0 {
+            for (xi, scale) in x.iter_mut().zip(NOISE_SCALE) {
+                let z: f64 = self.rng.sample(StandardNormal);
+                *xi += config.observation_noise * scale * z;
+            }
+        }
+        if raw {
+            for (o, xi) in out.iter_mut().zip(x) {
+                *o = xi.clamp(-RAW_BOUND, RAW_BOUND).as_();
+            }
+            return;
+        }
+        let [theta, rc, varphi, psi, dtheta, drc, dvarphi, dpsi] = x;
+        let enc = [
+            theta.sin(),
+            theta.cos(),
+            varphi.sin(),
+            varphi.cos(),
+            (varphi - theta).sin(),
+            (varphi - theta).cos(),
+            (rc - 0.1) / 0.05,
+            psi.sin(),
+            psi.cos(),
+            dtheta / 5.0,
+            drc / 0.5,
+            dvarphi / 5.0,
+            dpsi / 50.0,
+        ];
+        for (o, e) in out.iter_mut().zip(enc) {
+            *o = e.clamp(-ENCODED_BOUND, ENCODED_BOUND).as_();
+        }
+    }
+}
+
+/// Conversion of an observation value to the output element type.
+pub trait AsPrimitive<T> {
+    /// The value as `T`.
+    fn as_(self) -> T;
+}
+
+impl AsPrimitive<f32> for f64 {
+    fn as_(self) -> f32 {
+        self as f32
+    }
+}
+
+impl AsPrimitive<f64> for f64 {
+    fn as_(self) -> f64 {
+        self
+    }
+}

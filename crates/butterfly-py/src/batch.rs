@@ -1,0 +1,303 @@
+//! `Batch`: rolling-task episodes stepped in parallel into caller-owned numpy buffers.
+
+use crate::convert::{array4, to_py, vector4};
+use crate::params::PyParams;
+use crate::plate::PyPlate;
+use crate::simulator::PySimulator;
+use butterfly_core::batch::{Autoreset, Batch, Buffers, INFO_DIM, INFO_NAMES};
+use butterfly_core::task::{AsPrimitive, Randomization, TaskConfig};
+use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+fn randomization(value: &Bound<'_, PyAny>) -> PyResult<Randomization> {
+    let mut r = Randomization::default();
+    let dict = value.cast::<PyDict>().map_err(|_| {
+        PyTypeError::new_err(
+            "domain_randomization must be None, True (default ranges) or a dict of name -> (low, high)",
+        )
+    })?;
+    for (key, range) in dict.iter() {
+        let name: String = key.extract()?;
+        let pair: (f64, f64) = range.extract().map_err(|_| {
+            PyTypeError::new_err(format!("domain_randomization[{name:?}] must be a (low, high) pair of numbers"))
+        })?;
+        let slot = match name.as_str() {
+            "ball_mass" => &mut r.ball_mass,
+            "frame_inertia" => &mut r.frame_inertia,
+            "friction" => &mut r.friction,
+            "restitution" => &mut r.restitution,
+            "frame_friction" => &mut r.frame_friction,
+            "max_torque" => &mut r.max_torque,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "domain_randomization has no range {other:?}; ranges are ball_mass, frame_inertia, friction, \
+                     restitution, frame_friction, max_torque"
+                )))
+            }
+        };
+        *slot = [pair.0, pair.1];
+    }
+    Ok(r)
+}
+
+/// The task settings from keyword arguments (names as in `TaskConfig`).
+fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
+    let mut c = TaskConfig::default();
+    let Some(kwargs) = kwargs else { return Ok(c) };
+    for (key, value) in kwargs.iter() {
+        let name: String = key.extract()?;
+        let number = || -> PyResult<f64> {
+            value.extract().map_err(|_| PyTypeError::new_err(format!("{name} must be a real number")))
+        };
+        match name.as_str() {
+            "control_period" => c.control_period = number()?,
+            "max_torque" => c.max_torque = number()?,
+            "direction" => c.direction = number()?,
+            "progress_weight" => c.progress_weight = number()?,
+            "torque_cost" => c.torque_cost = number()?,
+            "drop_penalty" => c.drop_penalty = number()?,
+            "drop_distance" => c.drop_distance = number()?,
+            "reset_angle" => c.reset_angle = number()?,
+            "reset_rate" => c.reset_rate = number()?,
+            "observation_noise" => c.observation_noise = number()?,
+            "target_speed" => c.target_speed = if value.is_none() { None } else { Some(number()?) },
+            "latency" => {
+                c.latency = value
+                    .extract()
+                    .map_err(|_| PyTypeError::new_err("latency must be a non-negative integer number of steps"))?
+            }
+            "domain_randomization" => {
+                c.randomization = match value.extract::<bool>() {
+                    Ok(true) => Some(Randomization::default()),
+                    Ok(false) => None,
+                    Err(_) if value.is_none() => None,
+                    Err(_) => Some(randomization(&value)?),
+                }
+            }
+            other => return Err(PyTypeError::new_err(format!("unexpected task argument {other:?}"))),
+        }
+    }
+    c.validate().map_err(to_py)?;
+    Ok(c)
+}
+
+/// Rolling-task episodes stepped in parallel with the GIL released.
+#[pyclass(name = "Batch", module = "butterfly_gym._native")]
+pub struct PyBatch {
+    batch: Batch,
+    raw: bool,
+    params: PyParams,
+    plate: PyPlate,
+}
+
+impl PyBatch {
+    fn step_typed<T: Element + Copy + Send>(
+        &mut self,
+        py: Python<'_>,
+        actions: &[f64],
+        obs: &Bound<'_, PyAny>,
+        final_obs: &Bound<'_, PyAny>,
+        rest: (&mut [f64], &mut [bool], &mut [bool], &mut [bool], &mut [f64]),
+    ) -> PyResult<()>
+    where
+        f64: AsPrimitive<T>,
+    {
+        let (n, dim) = (self.batch.len(), self.batch.obs_dim());
+        let mut obs: PyReadwriteArray2<'_, T> = obs.extract()?;
+        let mut final_obs: PyReadwriteArray2<'_, T> = final_obs.extract()?;
+        for (name, shape) in [("obs", obs.shape()), ("final_obs", final_obs.shape())] {
+            if shape != [n, dim] {
+                return Err(PyValueError::new_err(format!(
+                    "{name} buffer must have shape ({n}, {dim}), got {shape:?}"
+                )));
+            }
+        }
+        let (obs, final_obs) = (obs.as_slice_mut()?, final_obs.as_slice_mut()?);
+        let (rewards, terminated, truncated, reset, info) = rest;
+        let batch = &mut self.batch;
+        py.detach(|| batch.step(actions, Buffers { obs, final_obs, rewards, terminated, truncated, reset, info }));
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl PyBatch {
+    #[new]
+    #[pyo3(signature = (num_envs, params = None, plate = None, raw = false, max_episode_steps = None, autoreset = "next_step", num_threads = None, **task))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        num_envs: usize,
+        params: Option<PyRef<'_, PyParams>>,
+        plate: Option<PyRef<'_, PyPlate>>,
+        raw: bool,
+        max_episode_steps: Option<u64>,
+        autoreset: &str,
+        num_threads: Option<usize>,
+        task: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let params = params.map_or_else(|| PyParams { inner: Default::default() }, |p| p.clone());
+        let plate = match plate {
+            Some(p) => p.clone(),
+            None => PyPlate::default_butterfly()?,
+        };
+        let autoreset = match autoreset {
+            "next_step" => Autoreset::NextStep,
+            "same_step" => Autoreset::SameStep,
+            "disabled" => Autoreset::Disabled,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "autoreset = {other:?} is invalid: must be \"next_step\", \"same_step\" or \"disabled\""
+                )))
+            }
+        };
+        let config = task_config(task)?;
+        let batch = Batch::new(
+            num_envs,
+            params.inner.clone(),
+            plate.inner.clone(),
+            config,
+            raw,
+            max_episode_steps,
+            autoreset,
+            num_threads,
+        )
+        .map_err(to_py)?;
+        Ok(PyBatch { batch, raw, params, plate })
+    }
+
+    /// Number of episodes.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.batch.len()
+    }
+
+    /// Length of one observation.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.batch.obs_dim()
+    }
+
+    /// Names of the columns of the `info` buffer.
+    #[staticmethod]
+    fn info_names() -> Vec<&'static str> {
+        INFO_NAMES.to_vec()
+    }
+
+    /// Resets episode `index`: reseeds its generator with `seed` if given, starts at `(q, qd)`
+    /// if given, and writes the observation into `obs` (1-D buffer of length `obs_dim`).
+    #[pyo3(signature = (index, obs, seed = None, q = None, qd = None))]
+    fn reset(
+        &mut self,
+        index: usize,
+        obs: &Bound<'_, PyAny>,
+        seed: Option<u64>,
+        q: Option<Vec<f64>>,
+        qd: Option<Vec<f64>>,
+    ) -> PyResult<()> {
+        if index >= self.batch.len() {
+            return Err(PyValueError::new_err(format!("index {index} out of range for {} episodes", self.batch.len())));
+        }
+        let state = match (q, qd) {
+            (Some(q), Some(qd)) => Some((vector4("q", q)?, vector4("qd", qd)?)),
+            (None, None) => None,
+            _ => return Err(PyValueError::new_err("give both q and qd, or neither")),
+        };
+        if self.raw {
+            let mut out: PyReadwriteArray1<'_, f64> = obs.extract()?;
+            self.batch.reset(index, seed, state, out.as_slice_mut()?).map_err(to_py)
+        } else {
+            let mut out: PyReadwriteArray1<'_, f32> = obs.extract()?;
+            self.batch.reset(index, seed, state, out.as_slice_mut()?).map_err(to_py)
+        }
+    }
+
+    /// One control step of all episodes under `actions` (float64, one per episode), writing
+    /// into the given buffers (obs and final_obs: float32, or float64 when raw).
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        actions: PyReadonlyArray1<'_, f64>,
+        obs: &Bound<'_, PyAny>,
+        final_obs: &Bound<'_, PyAny>,
+        mut rewards: PyReadwriteArray1<'_, f64>,
+        mut terminated: PyReadwriteArray1<'_, bool>,
+        mut truncated: PyReadwriteArray1<'_, bool>,
+        mut reset: PyReadwriteArray1<'_, bool>,
+        mut info: PyReadwriteArray2<'_, f64>,
+    ) -> PyResult<()> {
+        let n = self.batch.len();
+        if actions.len() != n {
+            return Err(PyValueError::new_err(format!("actions must have {n} entries, got {}", actions.len())));
+        }
+        for (name, len) in [
+            ("rewards", rewards.len()),
+            ("terminated", terminated.len()),
+            ("truncated", truncated.len()),
+            ("reset", reset.len()),
+        ] {
+            if len != n {
+                return Err(PyValueError::new_err(format!("{name} buffer must have {n} entries, got {len}")));
+            }
+        }
+        if info.shape() != [n, INFO_DIM] {
+            return Err(PyValueError::new_err(format!("info buffer must have shape ({n}, {INFO_DIM})")));
+        }
+        let actions = actions.as_slice()?;
+        let rest = (
+            rewards.as_slice_mut()?,
+            terminated.as_slice_mut()?,
+            truncated.as_slice_mut()?,
+            reset.as_slice_mut()?,
+            info.as_slice_mut()?,
+        );
+        if self.raw {
+            self.step_typed::<f64>(py, actions, obs, final_obs, rest)
+        } else {
+            self.step_typed::<f32>(py, actions, obs, final_obs, rest)
+        }
+    }
+
+    /// State `(q, qd)` of episode `index`.
+    fn state<'py>(
+        &self,
+        py: Python<'py>,
+        index: usize,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        self.check(index)?;
+        let (q, v) = self.batch.episode(index).sim.state();
+        Ok((array4(py, &q), array4(py, &v)))
+    }
+
+    /// A copy of the simulator of episode `index` (for rendering and analysis).
+    fn simulator(&self, index: usize) -> PyResult<PySimulator> {
+        self.check(index)?;
+        let sim = self.batch.episode(index).sim.clone();
+        let params = PyParams { inner: sim.model().params.clone() };
+        Ok(PySimulator::from_parts(sim, params, self.plate.clone()))
+    }
+
+    /// Torque limit of episode `index` [N m] (randomized with domain randomization).
+    fn max_torque(&self, index: usize) -> PyResult<f64> {
+        self.check(index)?;
+        Ok(self.batch.episode(index).max_torque())
+    }
+
+    /// Base parameters of the batch (before domain randomization).
+    #[getter]
+    fn params(&self) -> PyParams {
+        self.params.clone()
+    }
+}
+
+impl PyBatch {
+    fn check(&self, index: usize) -> PyResult<()> {
+        if index < self.batch.len() {
+            Ok(())
+        } else {
+            Err(PyValueError::new_err(format!("index {index} out of range for {} episodes", self.batch.len())))
+        }
+    }
+}

@@ -1,0 +1,144 @@
+"""Keyword arguments shared by the single and vector rolling envs, checked once here."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from butterfly_gym._native import Batch, Params, Plate
+from butterfly_gym.plates import Butterfly
+
+#: Names of the encoded observation's entries, in order (see the env docstring).
+ENCODED_NAMES = (
+    "sin theta", "cos theta", "sin varphi", "cos varphi", "sin(varphi - theta)", "cos(varphi - theta)",
+    "(R_c - 0.1 m) / 0.05 m", "sin psi", "cos psi",
+    "theta' / 5 rad/s", "R_c' / 0.5 m/s", "varphi' / 5 rad/s", "psi' / 50 rad/s",
+)
+#: Names of the raw observation's entries.
+RAW_NAMES = ("theta", "R_c", "varphi", "psi", "theta'", "R_c'", "varphi'", "psi'")
+#: Bound of the scaled entries of the encoded observation (values are clipped to it).
+ENCODED_BOUND = 10.0
+#: Bound of the raw observation (values are clipped to it).
+RAW_BOUND = 1e6
+#: Contact mode codes of the ``info["mode"]`` entry of the vector env.
+MODES = ("flight", "stick", "slip")
+
+
+@dataclass(frozen=True)
+class RollConfig:
+    """The validated arguments of ``ButterflyRoll-v0`` (defaults as documented on the env)."""
+
+    params: Params = field(default_factory=Params)
+    plate: Plate = field(default_factory=Butterfly)
+    control_period: float = 0.01
+    max_torque: float = 0.1
+    direction: str = "forward"
+    target_speed: float | None = None
+    progress_weight: float = 10.0
+    torque_cost: float = 0.01
+    drop_penalty: float = 10.0
+    drop_distance: float = 0.02
+    reset_angle: float = 0.05
+    reset_rate: float = 0.05
+    observation_mode: str = "encoded"
+    domain_randomization: bool | dict[str, tuple[float, float]] | None = None
+    observation_noise: float = 0.0
+    latency: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.params, Params):
+            raise TypeError(f"params must be a butterfly_gym.Params, got {type(self.params).__name__}")
+        if not isinstance(self.plate, Plate):
+            raise TypeError(f"plate must be a butterfly_gym.Plate (see butterfly_gym.plates), got {type(self.plate).__name__}")
+        if self.direction not in ("forward", "backward"):
+            raise ValueError(f"direction = {self.direction!r} is invalid: must be 'forward' or 'backward'")
+        if self.observation_mode not in ("encoded", "raw"):
+            raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded' or 'raw'")
+        if isinstance(self.latency, bool) or not isinstance(self.latency, (int, np.integer)) or not 0 <= self.latency <= 100:
+            raise ValueError(f"latency = {self.latency!r} is invalid: must be an integer number of steps in [0, 100]")
+        for name in ("control_period", "max_torque", "progress_weight", "torque_cost", "drop_penalty", "drop_distance",
+                     "reset_angle", "reset_rate", "observation_noise"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+                raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
+            if not math.isfinite(value):
+                raise ValueError(f"{name} = {value} is invalid: must be finite")
+
+    @property
+    def raw(self) -> bool:
+        """Whether observations are the raw float64 state."""
+        return self.observation_mode == "raw"
+
+    def batch(self, num_envs: int, **batch_kwargs: Any) -> Batch:
+        """A native batch of ``num_envs`` episodes with these settings (validated in Rust)."""
+        return Batch(
+            num_envs,
+            params=self.params,
+            plate=self.plate,
+            raw=self.raw,
+            control_period=float(self.control_period),
+            max_torque=float(self.max_torque),
+            direction=1.0 if self.direction == "forward" else -1.0,
+            target_speed=None if self.target_speed is None else float(self.target_speed),
+            progress_weight=float(self.progress_weight),
+            torque_cost=float(self.torque_cost),
+            drop_penalty=float(self.drop_penalty),
+            drop_distance=float(self.drop_distance),
+            reset_angle=float(self.reset_angle),
+            reset_rate=float(self.reset_rate),
+            domain_randomization=self.domain_randomization,
+            observation_noise=float(self.observation_noise),
+            latency=int(self.latency),
+            **batch_kwargs,
+        )
+
+    def observation_space(self) -> spaces.Box:
+        """The observation space of one env."""
+        if self.raw:
+            return spaces.Box(-RAW_BOUND, RAW_BOUND, shape=(8,), dtype=np.float64)
+        b = ENCODED_BOUND
+        bounded = np.array([1, 1, 1, 1, 1, 1, b, 1, 1, b, b, b, b], dtype=np.float32)
+        return spaces.Box(-bounded, bounded, dtype=np.float32)
+
+    @staticmethod
+    def action_space() -> spaces.Box:
+        """The action space of one env: normalized torque."""
+        return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+
+def check_actions(actions: Any, count: int) -> np.ndarray:
+    """Actions as float64 of shape ``(count,)``, clipped to [-1, 1]; clear errors otherwise."""
+    try:
+        a = np.asarray(actions, dtype=np.float64)
+    except (TypeError, ValueError) as err:
+        raise TypeError(f"action must be numeric with shape ({count}, 1), got {actions!r}") from err
+    if a.size != count or (a.ndim > 0 and a.shape not in ((count,), (count, 1), (1,) if count == 1 else (count,))):
+        raise ValueError(f"action must have shape ({count}, 1) (one normalized torque per env), got shape {a.shape}")
+    a = a.reshape(count)
+    if not np.isfinite(a).all():
+        raise ValueError(f"action must be finite, got {a}")
+    return np.clip(a, -1.0, 1.0)
+
+
+def check_state_option(options: dict[str, Any] | None) -> tuple[np.ndarray, np.ndarray] | None:
+    """The ``options={"state": (q, qd)}`` of reset, checked; None without it."""
+    if options is None:
+        return None
+    if not isinstance(options, dict):
+        raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
+    unknown = set(options) - {"state", "reset_mask"}
+    if unknown:
+        raise ValueError(f"unknown reset options {sorted(unknown)}; supported: 'state' = (q, qd)")
+    if "state" not in options:
+        return None
+    state = options["state"]
+    if not (isinstance(state, (tuple, list)) and len(state) == 2):
+        raise ValueError("options['state'] must be a pair (q, qd) of 4 numbers each")
+    q, qd = (np.asarray(x, dtype=np.float64).reshape(-1) for x in state)
+    if q.shape != (4,) or qd.shape != (4,):
+        raise ValueError(f"options['state'] must be (q, qd) with 4 numbers each, got shapes {q.shape}, {qd.shape}")
+    return q, qd

@@ -1,0 +1,224 @@
+"""``ButterflyRoll-v0``: roll the ball around the Butterfly robot's plates without dropping it."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from butterfly_gym.envs.config import RollConfig, check_actions, check_state_option
+from butterfly_gym.render import HumanWindow, Renderer
+
+
+class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
+    r"""
+    ## Description
+
+    The Butterfly robot: a motor turns two parallel figure-eight plates about a horizontal axis
+    and a hollow ball rolls along their edge. The task is to make the ball roll around the plates
+    in one direction for as long as possible without dropping it, as the robot's builders did with
+    a virtual-holonomic-constraint controller (a half lap, pi in varphi, in 1.4-2.1 s with torques
+    under 0.031 N m). The physics is the event-driven polar model of ``butterfly_gym.Simulator``
+    (flight, rolling, slipping, impacts; every mode change located in time).
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``: the motor torque as a fraction of ``max_torque`` (default
+    0.1 N m). Actions outside [-1, 1] are clipped; NaN, infinite or wrongly shaped actions raise
+    ``ValueError``. The torque is held for one control period (default 0.01 s), during which the
+    physics is sub-stepped.
+
+    ## Observation Space
+
+    ``observation_mode="encoded"`` (default): ``Box((13,), float32)``, continuous across revolutions:
+
+    | Num | Observation | Min | Max | Unit |
+    |-----|-------------|-----|-----|------|
+    | 0, 1 | sin theta, cos theta (plate angle, counter-clockwise) | -1 | 1 | - |
+    | 2, 3 | sin varphi, cos varphi (ball-centre angle in the plate frame) | -1 | 1 | - |
+    | 4, 5 | sin, cos of varphi - theta (ball-centre angle from the top, inertial) | -1 | 1 | - |
+    | 6 | (R_c - 0.1) / 0.05, ball-centre distance from the axis | -10 | 10 | 0.05 m |
+    | 7, 8 | sin psi, cos psi (ball rotation relative to the plate) | -1 | 1 | - |
+    | 9 | theta' / 5 | -10 | 10 | 5 rad/s |
+    | 10 | R_c' / 0.5 | -10 | 10 | 0.5 m/s |
+    | 11 | varphi' / 5 | -10 | 10 | 5 rad/s |
+    | 12 | psi' / 50 | -10 | 10 | 50 rad/s |
+
+    Scaled entries are clipped to [-10, 10] (beyond that the ball is long lost).
+    ``observation_mode="raw"``: ``Box(-1e6, 1e6, (8,), float64)``: ``(theta [rad], R_c [m],
+    varphi [rad], psi [rad], theta' [rad/s], R_c' [m/s], varphi' [rad/s], psi' [rad/s])``, angles
+    unwrapped (clipped to +-1e6).
+
+    ## Rewards
+
+    Per step, with ``dvarphi`` the ball's progress along the outline in the chosen direction [rad]
+    and ``a`` the clipped action:
+
+        r = progress_weight * dvarphi - torque_cost * a^2 - drop_penalty * [dropped]
+
+    (defaults 10 per rad, 0.01, 10). With ``target_speed=v`` [rad/s] the progress term becomes
+    ``progress_weight * (v dt - |dvarphi - v dt|)``, largest when rolling at ``v``. A step's reward
+    lies in ``[-progress_weight |dvarphi| - torque_cost - drop_penalty, progress_weight |dvarphi|]``;
+    at the real robot's speed (pi in 1.4 s) and 0.01 s steps the progress term is about 0.22.
+
+    ## Starting State
+
+    The ball rolling in contact near the waist (varphi = 0): varphi and theta uniform in ``[-reset_angle, reset_angle]`` (0.05 rad), varphi' and theta'
+    uniform in ``[-reset_rate, reset_rate]`` (0.05 rad/s), the ball's spin from the no-slip
+    condition. ``reset(options={"state": (q, qd)})`` starts at an exact state instead. With
+    ``domain_randomization`` the parameters are redrawn at every reset.
+
+    ## Episode End
+
+    - Termination: the ball is dropped, that is in flight with a gap to the plate above
+      ``drop_distance`` (0.02 m, about twice the ball's effective radius), or the simulation
+      refuses to go on (``info["sim_error"]``).
+    - Truncation: the time limit, 2000 steps = 20 s by default (``max_episode_steps``), room for
+      five to seven laps at the real robot's speed.
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    env = gym.make("butterfly_gym:ButterflyRoll-v0", render_mode="rgb_array")
+    ```
+
+    - ``params`` (``Params``), ``plate`` (``Plate``): physics and outline (defaults: ``Params()``,
+      ``plates.Butterfly()``).
+    - ``control_period`` [s] 0.01; ``max_torque`` [N m] 0.1; ``direction`` "forward" (varphi
+      increasing) or "backward".
+    - ``target_speed`` [rad/s] None; ``progress_weight`` 10; ``torque_cost`` 0.01;
+      ``drop_penalty`` 10; ``drop_distance`` [m] 0.02; ``reset_angle`` [rad] 0.05;
+      ``reset_rate`` [rad/s] 0.05.
+    - ``observation_mode`` "encoded" or "raw".
+    - ``domain_randomization``: None, True (default ranges) or a dict of ``name -> (low, high)``
+      factors for ``ball_mass`` (mass and inertia, [0.9, 1.1]), ``frame_inertia`` ([0.5, 1.1]),
+      ``friction`` ([0.6, 1.4]), ``frame_friction`` ([0.5, 1.5]), ``max_torque`` ([0.9, 1.1]), and
+      an offset range for ``restitution`` ([-0.2, 0.2]); drawn per episode from the env's seed.
+    - ``observation_noise``: scale of Gaussian noise on the observed state, times per-component
+      standard deviations (1e-3 rad, 1e-4 m, 1e-3 rad, 1e-2 rad, 1e-2 rad/s, 1e-3 m/s, 1e-2 rad/s,
+      0.1 rad/s); default 0.
+    - ``latency``: the observation shows the state this many control steps ago (sensing delay);
+      default 0. ``info`` always reports the current state.
+    - ``render_mode``: "rgb_array" (uint8 H x W x 3) or "human" (pygame window).
+
+    ``info`` holds mode, gap [m], contact_angle [rad], normal_force [N], friction_force [N],
+    slip_velocity [m/s], energy [J], laps (progress / 2 pi), torque [N m], q, qd, and the numbers of
+    impacts, slip_starts and lift_offs during the step.
+
+    ## Version History
+
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        self.config = RollConfig(**kwargs)
+        self._kwargs = kwargs
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None, 'human' or 'rgb_array'")
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period)}
+        self._batch = self.config.batch(1, autoreset="disabled")
+        self.observation_space = self.config.observation_space()
+        self.action_space = self.config.action_space()
+        dim = self._batch.obs_dim
+        dtype = self.observation_space.dtype
+        self._obs = np.zeros((1, dim), dtype=dtype)
+        self._final_obs = np.zeros((1, dim), dtype=dtype)
+        self._rewards = np.zeros(1)
+        self._terminated = np.zeros(1, dtype=bool)
+        self._truncated = np.zeros(1, dtype=bool)
+        self._reset_flags = np.zeros(1, dtype=bool)
+        self._info = np.zeros((1, len(self._batch.info_names())))
+        self._seeded = False
+        self._renderer: Renderer | None = None
+        self._window: HumanWindow | None = None
+        self._last_action = 0.0
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        state = check_state_option(options)
+        # the Rust generator is seeded from np_random on a seeded or first reset, else continues
+        rust_seed = int(self.np_random.integers(0, 2**63)) if seed is not None or not self._seeded else None
+        self._seeded = True
+        q, qd = state if state is not None else (None, None)
+        self._batch.reset(0, self._obs[0], seed=rust_seed, q=None if q is None else q.tolist(), qd=None if qd is None else qd.tolist())
+        self._info[:] = 0.0
+        self._last_action = 0.0
+        if self._renderer is not None:
+            self._renderer.clear()
+        if self.render_mode == "human":
+            self.render()
+        return self._obs[0].copy(), self._info_dict(reset=True)
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        actions = check_actions(action, 1)
+        self._last_action = float(actions[0])
+        self._batch.step(actions, self._obs, self._final_obs, self._rewards, self._terminated, self._truncated, self._reset_flags, self._info)
+        info = self._info_dict()
+        if self.render_mode == "human":
+            self.render()
+        return self._obs[0].copy(), float(self._rewards[0]), bool(self._terminated[0]), False, info
+
+    def _info_dict(self, reset: bool = False) -> dict[str, Any]:
+        sim = self._batch.simulator(0)
+        q, qd = sim.get_state()
+        row = dict(zip(self._batch.info_names(), self._info[0].tolist()))
+        info: dict[str, Any] = {
+            "mode": sim.mode,
+            "gap": sim.gap(),
+            "contact_angle": sim.contact_angle(),
+            "normal_force": sim.normal_force(),
+            "friction_force": sim.friction_force(),
+            "slip_velocity": sim.slip_velocity(),
+            "energy": sim.energy(),
+            "laps": 0.0 if reset else row["laps"],
+            "torque": 0.0 if reset else row["torque"],
+            "q": q,
+            "qd": qd,
+            "impacts": int(row["impacts"]),
+            "slip_starts": int(row["slip_starts"]),
+            "lift_offs": int(row["lift_offs"]),
+        }
+        if not reset and self._terminated[0] and sim.mode != "flight":
+            info["sim_error"] = True
+        return info
+
+    def simulator(self):
+        """A copy of the current simulator (for analysis; changing it does not change the env)."""
+        return self._batch.simulator(0)
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human' to make()")
+            return None
+        if self._renderer is None:
+            self._renderer = Renderer()
+        frame = self._renderer.frame(self._batch.simulator(0), self._last_action)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = HumanWindow(self._renderer.width, self._renderer.height, self.metadata["render_fps"])
+        self._window.show(frame)
+        return None
+
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+
+    # Pickling keeps the settings, the state (q, qd) and np_random; the ball's modes are
+    # recomputed from the state on unpickling.
+    def __getstate__(self) -> dict[str, Any]:
+        sim = self._batch.simulator(0)
+        q, qd = sim.get_state()
+        return {"kwargs": self._kwargs, "render_mode": self.render_mode, "q": q, "qd": qd, "np_random": self.np_random if self._seeded else None}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__init__(render_mode=state["render_mode"], **state["kwargs"])
+        if state["np_random"] is not None:
+            self.reset(options={"state": (state["q"], state["qd"])})
+            self._np_random = state["np_random"]

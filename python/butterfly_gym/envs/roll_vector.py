@@ -1,0 +1,137 @@
+"""Natively batched ``ButterflyRoll-v0``: one Rust batch stepped in parallel with the GIL released."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from butterfly_gym.envs.config import RollConfig, check_actions, check_state_option
+from butterfly_gym.render import Renderer
+
+
+class ButterflyRollVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`butterfly_gym.envs.ButterflyRollEnv` in one native batch.
+
+    Same arguments as the single env, plus ``num_envs``, ``max_episode_steps`` (time limit,
+    default 2000; None for none), ``autoreset_mode`` (``AutoresetMode.NEXT_STEP`` by default, or
+    ``SAME_STEP``; strings "NextStep"/"SameStep" accepted) and ``num_threads`` (worker threads,
+    default one per core). Sub-env ``i`` seeded with ``s_i`` gives the same trajectory, bit for
+    bit, as a single env reset with ``seed=s_i``, whatever the thread count.
+
+    ``infos`` holds per-env arrays ``mode`` (0 flight, 1 stick, 2 slip), ``gap``,
+    ``contact_angle``, ``normal_force``, ``friction_force``, ``slip_velocity``, ``energy``,
+    ``laps``, ``torque``, ``impacts``, ``slip_starts``, ``lift_offs`` (each with its ``_name``
+    mask); with SAME_STEP also ``final_obs`` and ``final_info`` for the envs that ended.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100, "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int | None = 2000,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
+        num_threads: int | None = None,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs = {num_envs!r} is invalid: must be an integer >= 1")
+        mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
+        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+            raise ValueError(f"autoreset_mode = {autoreset_mode!r} is invalid: must be NEXT_STEP or SAME_STEP")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None or 'rgb_array'")
+        self.config = RollConfig(**kwargs)
+        self._kwargs = {"max_episode_steps": max_episode_steps, "autoreset_mode": mode.value, "num_threads": num_threads, **kwargs}
+        self.num_envs = int(num_envs)
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": round(1.0 / self.config.control_period)}
+        self._batch = self.config.batch(
+            self.num_envs,
+            max_episode_steps=max_episode_steps,
+            autoreset="next_step" if mode == AutoresetMode.NEXT_STEP else "same_step",
+            num_threads=num_threads,
+        )
+        self.single_observation_space = self.config.observation_space()
+        self.single_action_space = self.config.action_space()
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        dim, dtype, n = self._batch.obs_dim, self.single_observation_space.dtype, self.num_envs
+        self._obs = np.zeros((n, dim), dtype=dtype)
+        self._final_obs = np.zeros((n, dim), dtype=dtype)
+        self._rewards = np.zeros(n)
+        self._terminated = np.zeros(n, dtype=bool)
+        self._truncated = np.zeros(n, dtype=bool)
+        self._reset_flags = np.zeros(n, dtype=bool)
+        self._info = np.zeros((n, len(self._batch.info_names())))
+        self._names = self._batch.info_names()
+        self._rngs = [None] * n
+        self._renderer: Renderer | None = None
+
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        state = check_state_option(options)
+        seeds = [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        elif seed is not None:
+            if len(seed) != self.num_envs:
+                raise ValueError(f"seed must be an int, None or a list of {self.num_envs} seeds, got {len(seed)}")
+            seeds = list(seed)
+        mask = np.ones(self.num_envs, dtype=bool) if options is None or "reset_mask" not in options else np.asarray(options["reset_mask"], dtype=bool)
+        if mask.shape != (self.num_envs,):
+            raise ValueError(f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}")
+        for i in np.flatnonzero(mask):
+            # as in the single env: a seeded or first reset seeds the Rust generator from np_random
+            fresh = seeds[i] is not None or self._rngs[i] is None
+            if fresh:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+            rust_seed = int(self._rngs[i].integers(0, 2**63)) if fresh else None
+            q, qd = state if state is not None else (None, None)
+            self._batch.reset(int(i), self._obs[i], seed=rust_seed, q=None if q is None else q.tolist(), qd=None if qd is None else qd.tolist())
+        if self._renderer is not None:
+            self._renderer.clear()
+        self._info[:] = 0.0
+        return self._obs.copy(), {}
+
+    def step(self, actions: Any):
+        a = check_actions(actions, self.num_envs)
+        self._batch.step(a, self._obs, self._final_obs, self._rewards, self._terminated, self._truncated, self._reset_flags, self._info)
+        infos = self._infos()
+        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP and self._reset_flags.any():
+            ended = self._reset_flags.copy()
+            final_obs = np.empty(self.num_envs, dtype=object)
+            for i in np.flatnonzero(ended):
+                final_obs[i] = self._final_obs[i].copy()
+            infos["final_obs"], infos["_final_obs"] = final_obs, ended
+            infos["final_info"] = {k: v for k, v in infos.items() if k in self._names or k.lstrip("_") in self._names}
+            infos["_final_info"] = ended
+        return self._obs.copy(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
+
+    def _infos(self) -> dict[str, Any]:
+        infos: dict[str, Any] = {}
+        ones = np.ones(self.num_envs, dtype=bool)
+        for j, name in enumerate(self._names):
+            column = self._info[:, j]
+            infos[name] = column.astype(np.int64) if name in ("mode", "impacts", "slip_starts", "lift_offs") else column.copy()
+            infos[f"_{name}"] = ones
+        return infos
+
+    def simulator(self, index: int):
+        """A copy of sub-env ``index``'s simulator."""
+        return self._batch.simulator(index)
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            self._renderer = Renderer(trail=0)
+        return tuple(self._renderer.frame(self._batch.simulator(i), 0.0) for i in range(self.num_envs))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._renderer = None
+

@@ -1,0 +1,108 @@
+"""A Stable-Baselines3 ``VecEnv`` over the native batch of ``ButterflyRoll-v0``.
+
+``ButterflyVecEnv(num_envs, **env_kwargs)`` behaves like ``DummyVecEnv`` over ``num_envs`` single
+envs made with the same arguments and wrapped in a ``TimeLimit`` of ``max_episode_steps`` (the
+same seeds give the same trajectories bit for bit), but steps all of them in Rust in parallel.
+Finished episodes reset in the same step; their last observation is in
+``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]`` tells a time-out
+from a drop, which PPO needs to bootstrap.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
+
+from butterfly_gym.envs.config import RollConfig, check_actions
+from butterfly_gym.render import Renderer
+
+
+class ButterflyVecEnv(VecEnv):
+    """``num_envs`` rolling-task envs in one native batch (see the module docstring)."""
+
+    def __init__(self, num_envs: int = 8, max_episode_steps: int | None = 2000, num_threads: int | None = None,
+                 render_mode: str | None = None, **kwargs: Any) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs = {num_envs!r} is invalid: must be an integer >= 1")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None or 'rgb_array'")
+        self.config = RollConfig(**kwargs)
+        self._batch = self.config.batch(int(num_envs), max_episode_steps=max_episode_steps, autoreset="same_step",
+                                        num_threads=num_threads)
+        self.render_mode = render_mode
+        super().__init__(int(num_envs), self.config.observation_space(), self.config.action_space())
+        dim, dtype, n = self._batch.obs_dim, self.observation_space.dtype, self.num_envs
+        self._obs = np.zeros((n, dim), dtype=dtype)
+        self._final_obs = np.zeros((n, dim), dtype=dtype)
+        self._rewards = np.zeros(n)
+        self._terminated = np.zeros(n, dtype=bool)
+        self._truncated = np.zeros(n, dtype=bool)
+        self._reset_flags = np.zeros(n, dtype=bool)
+        self._info = np.zeros((n, len(self._batch.info_names())))
+        self._names = self._batch.info_names()
+        self._rngs: list[Any] = [None] * n
+        self._actions = np.zeros(n)
+        self._renderer: Renderer | None = None
+
+    def reset(self) -> np.ndarray:
+        for i in range(self.num_envs):
+            seed = self._seeds[i]
+            # as in the single env: a seeded or first reset seeds the Rust generator from np_random
+            fresh = seed is not None or self._rngs[i] is None
+            if fresh:
+                self._rngs[i], _ = seeding.np_random(seed)
+            rust_seed = int(self._rngs[i].integers(0, 2**63)) if fresh else None
+            self._batch.reset(i, self._obs[i], seed=rust_seed)
+        self._reset_seeds()
+        self._reset_options()
+        return self._obs.copy()
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = check_actions(actions, self.num_envs)
+
+    def step_wait(self):
+        self._batch.step(self._actions, self._obs, self._final_obs, self._rewards, self._terminated, self._truncated,
+                         self._reset_flags, self._info)
+        dones = self._terminated | self._truncated
+        infos: list[dict[str, Any]] = []
+        for i in range(self.num_envs):
+            info = dict(zip(self._names, self._info[i].tolist()))
+            if dones[i]:
+                info["terminal_observation"] = self._final_obs[i].copy()
+                info["TimeLimit.truncated"] = bool(self._truncated[i] and not self._terminated[i])
+            infos.append(info)
+        return self._obs.copy(), self._rewards.astype(np.float32), dones, infos
+
+    def close(self) -> None:
+        self._renderer = None
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        if self.render_mode != "rgb_array":
+            return [None] * self.num_envs
+        if self._renderer is None:
+            self._renderer = Renderer(trail=0)
+        return [self._renderer.frame(self._batch.simulator(i), float(self._actions[i])) for i in range(self.num_envs)]
+
+    def _indices(self, indices: VecEnvIndices) -> list[int]:
+        return list(self._get_indices(indices))
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        values = {"config": self.config, "render_mode": self.render_mode}
+        if attr_name not in values:
+            raise AttributeError(f"ButterflyVecEnv sub-envs have no attribute {attr_name!r}; available: {sorted(values)}")
+        return [values[attr_name] for _ in self._indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        raise AttributeError("ButterflyVecEnv sub-envs are native; their settings are fixed at construction")
+
+    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any) -> list[Any]:
+        if method_name != "simulator":
+            raise AttributeError(f"ButterflyVecEnv sub-envs have no method {method_name!r}; available: simulator")
+        return [self._batch.simulator(i) for i in self._indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
+        return [False for _ in self._indices(indices)]
