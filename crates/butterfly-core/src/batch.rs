@@ -76,7 +76,15 @@ pub struct Batch {
     max_steps: Option<u64>,
     autoreset: Autoreset,
     slots: Vec<Slot>,
+    threads: Option<usize>,
     pool: rayon::ThreadPool,
+}
+
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| Error::Simulation(format!("cannot start worker threads: {e}")))
 }
 
 impl Batch {
@@ -108,11 +116,21 @@ impl Batch {
         let outline = Arc::new(outline);
         let episode = Episode::new(params, outline, &config)?;
         let slots = vec![Slot { episode, steps: 0, done: false }; num_envs];
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads.unwrap_or(0))
-            .build()
-            .map_err(|e| Error::Simulation(format!("cannot start worker threads: {e}")))?;
-        Ok(Batch { config, raw, max_steps, autoreset, slots, pool })
+        let pool = thread_pool(threads)?;
+        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, pool })
+    }
+
+    /// An identical copy (episodes, generators and bookkeeping) with its own worker threads.
+    pub fn try_clone(&self) -> Result<Self, Error> {
+        Ok(Batch {
+            config: self.config.clone(),
+            raw: self.raw,
+            max_steps: self.max_steps,
+            autoreset: self.autoreset,
+            slots: self.slots.clone(),
+            threads: self.threads,
+            pool: thread_pool(self.threads)?,
+        })
     }
 
     /// Number of episodes.

@@ -96,3 +96,15 @@ fn frame_stiction_holds_under_small_torque_and_releases_above_the_limit() {
     sim.step(0.01, 0.05).unwrap();
     assert!(sim.count(EventKind::FrameRelease) >= 1 && sim.state().1[0] > 0.0, "0.01 N m breaks it free");
 }
+
+#[test]
+fn rolling_state_starts_rolling_with_the_requested_rates() {
+    let mut sim = sim(Params::default());
+    let (q, v) = sim.rolling_state(0.3, 0.1, -1.5, 0.4);
+    sim.set_state(q, v).unwrap();
+    assert_eq!(sim.modes().contact, butterfly_core::ContactMode::Stick);
+    let (q1, v1) = sim.state();
+    assert!(sim.slip_velocity().abs() < 1e-14, "slip {}", sim.slip_velocity());
+    assert!((v1 - v).norm() < 1e-12 && (q1 - q).norm() < 1e-15, "set_state kept the rolling state");
+    assert!(v1[0] == 0.4 && (v1[2] + 1.5).abs() < 1e-15, "rates {v1:?}");
+}

@@ -285,6 +285,11 @@ impl PyBatch {
         Ok(self.batch.episode(index).max_torque())
     }
 
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let batch = self.batch.try_clone().map_err(to_py)?;
+        Ok(PyBatch { batch, raw: self.raw, params: self.params.clone(), plate: self.plate.clone() })
+    }
+
     /// Base parameters of the batch (before domain randomization).
     #[getter]
     fn params(&self) -> PyParams {

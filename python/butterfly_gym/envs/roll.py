@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import gymnasium as gym
@@ -210,8 +211,15 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
             self._window.close()
             self._window = None
 
+    def __deepcopy__(self, memo: dict[int, Any]) -> ButterflyRollEnv:
+        twin = copy.copy(self)
+        twin.__dict__ = {k: copy.deepcopy(v, memo) for k, v in self.__dict__.items() if k not in ("_window",)}
+        twin._window = None
+        return twin
+
     # Pickling keeps the settings, the state (q, qd) and np_random; the ball's modes are
-    # recomputed from the state on unpickling.
+    # recomputed from the state on unpickling (a continuation agrees to round-off, deepcopy
+    # is bit-identical).
     def __getstate__(self) -> dict[str, Any]:
         sim = self._batch.simulator(0)
         q, qd = sim.get_state()

@@ -1,0 +1,243 @@
+"""ButterflyRoll-v0: Gymnasium and SB3 contracts, task semantics, determinism, bad input."""
+
+import copy
+import math
+import pickle
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from gymnasium.vector import AutoresetMode
+
+import butterfly_gym  # noqa: F401  (registers the env)
+from butterfly_gym.envs import ButterflyRollEnv
+
+ENV_ID = "ButterflyRoll-v0"
+
+
+def make(**kwargs):
+    return gym.make(ENV_ID, **kwargs)
+
+
+@pytest.mark.parametrize("mode", ["encoded", "raw"])
+def test_gymnasium_checker_passes_without_warnings(mode):
+    env = make(observation_mode=mode, render_mode="rgb_array")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+
+
+def test_sb3_checker_passes_without_warnings():
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sb3_check_env(make(), warn=True)
+
+
+def test_make_works_without_importing_the_package():
+    code = "import gymnasium as gym; e = gym.make('butterfly_gym:ButterflyRoll-v0'); print(e.reset(seed=0)[0].shape)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "(13,)"
+
+
+def test_spaces_time_limit_and_render_fps():
+    env = make()
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+    assert env.observation_space.shape == (13,) and env.observation_space.dtype == np.float32
+    assert env.spec.max_episode_steps == 2000
+    assert make(control_period=0.02).unwrapped.metadata["render_fps"] == 50
+    raw = make(observation_mode="raw")
+    assert raw.observation_space.shape == (8,) and raw.observation_space.dtype == np.float64
+
+
+def rollout(env, seed, steps=300, action_seed=0):
+    obs, _ = env.reset(seed=seed)
+    rng = np.random.default_rng(action_seed)
+    out = [obs]
+    for _ in range(steps):
+        obs, reward, terminated, truncated, _ = env.step(rng.uniform(-0.3, 0.3, size=1).astype(np.float32))
+        out.append(np.append(obs, reward))
+        if terminated or truncated:
+            obs, _ = env.reset()
+            out.append(obs)
+    return out
+
+
+def test_same_seed_same_trajectory_bit_for_bit_and_seeds_differ():
+    a, b = rollout(make(), 7), rollout(make(), 7)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    c = rollout(make(), 8)
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_reset_starts_rolling_near_the_waist_and_accepts_an_exact_state():
+    env = make(observation_mode="raw")
+    obs, info = env.reset(seed=0)
+    assert info["mode"] == "stick" and abs(obs[2]) <= 0.05 and abs(obs[0]) <= 0.05
+    sim = env.unwrapped.simulator()
+    q, qd = sim.rest_state(0.1, 0.2)
+    obs, info = env.reset(options={"state": (q, qd)})
+    # the start is projected onto the contact manifold: equal to round-off
+    np.testing.assert_allclose(obs[:4], q, rtol=0, atol=1e-15)
+    assert not obs[4:].any() and info["laps"] == 0.0
+
+
+def test_reward_is_progress_minus_torque_cost():
+    env = make(observation_mode="raw", reset_rate=0.0)
+    obs, _ = env.reset(seed=3)
+    for a in (0.2, -0.5, 0.0, 1.7):
+        before = obs[2]
+        obs, reward, terminated, _, info = env.step(np.array([a], dtype=np.float32))
+        clipped = min(a, 1.0)
+        assert info["torque"] == pytest.approx(0.1 * clipped, abs=1e-7)
+        assert reward == pytest.approx(10.0 * (obs[2] - before) - 0.01 * clipped**2, abs=1e-9)
+
+
+def test_backward_direction_and_target_speed_change_the_progress_term():
+    fwd, back = make(observation_mode="raw"), make(observation_mode="raw", direction="backward")
+    for env in (fwd, back):
+        env.reset(seed=4)
+    (o1, r1, *_), (o2, r2, *_) = fwd.step(np.zeros(1)), back.step(np.zeros(1))
+    np.testing.assert_array_equal(o1, o2)
+    assert r1 == pytest.approx(-r2)
+    track = make(observation_mode="raw", target_speed=2.0, torque_cost=0.0)
+    obs, _ = track.reset(seed=4)
+    new, reward, *_ = track.step(np.zeros(1))
+    progress = new[2] - obs[2]
+    assert reward == pytest.approx(10.0 * (0.02 - abs(progress - 0.02)), abs=1e-12)
+
+
+def test_dropping_the_ball_terminates_with_the_penalty():
+    env = make(observation_mode="raw")
+    env.reset(seed=0)
+    for _ in range(500):
+        _, reward, terminated, truncated, info = env.step(np.ones(1))
+        if terminated:
+            break
+    assert terminated and not truncated
+    assert info["mode"] == "flight" and info["gap"] > 0.02
+    assert reward < -9.0
+
+
+def test_time_limit_truncates():
+    env = make(max_episode_steps=5, torque_cost=0.0)
+    env.reset(seed=0)
+    ends = [env.step(np.zeros(1))[3] for _ in range(5)]
+    assert ends == [False] * 4 + [True]
+
+
+@pytest.mark.parametrize(
+    ("action", "error"),
+    [(np.array([np.nan]), ValueError), (np.array([np.inf]), ValueError), (np.zeros(2), ValueError), (np.zeros((1, 2)), ValueError), ("push", TypeError)],
+)
+def test_bad_actions_raise(action, error):
+    env = make()
+    env.reset(seed=0)
+    with pytest.raises(error, match="action"):
+        env.unwrapped.step(action)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"direction": "left"}, "direction"),
+        ({"observation_mode": "pixels"}, "observation_mode"),
+        ({"latency": -1}, "latency"),
+        ({"latency": 2.5}, "latency"),
+        ({"max_torque": 0.0}, "max_torque"),
+        ({"control_period": -0.01}, "control_period"),
+        ({"target_speed": -1.0}, "target_speed"),
+        ({"observation_noise": math.nan}, "observation_noise"),
+        ({"domain_randomization": {"ball_mass": (1.2, 0.8)}}, "ball_mass"),
+        ({"domain_randomization": {"colour": (0.0, 1.0)}}, "colour"),
+        ({"render_mode": "ascii"}, "render_mode"),
+    ],
+)
+def test_bad_arguments_raise_value_errors_naming_them(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ButterflyRollEnv(**kwargs)
+
+
+def test_bad_reset_options_raise():
+    env = make()
+    with pytest.raises(ValueError, match="state"):
+        env.reset(options={"state": ([0.0, 0.08, 0.0], [0.0] * 4)})
+    with pytest.raises(ValueError, match="unknown reset options"):
+        env.reset(options={"stat": None})
+    with pytest.raises(ValueError, match="penetrates"):
+        env.reset(options={"state": ([0.0, 0.05, 0.0, 0.0], [0.0] * 4)})
+
+
+def test_domain_randomization_draws_seeded_parameters_per_episode():
+    env = make(domain_randomization=True)
+    env.reset(seed=1)
+    first = env.unwrapped.simulator().params
+    env.reset()
+    second = env.unwrapped.simulator().params
+    assert first != second
+    assert 0.6 * 0.5 <= first.friction_static / 0.5 <= 1.4
+    again = make(domain_randomization=True)
+    again.reset(seed=1)
+    assert again.unwrapped.simulator().params == first
+    fixed = make(domain_randomization={"frame_inertia": (2.0, 2.0)})
+    fixed.reset(seed=0)
+    assert fixed.unwrapped.simulator().params.frame_inertia == pytest.approx(2 * 1.581e-3)
+
+
+def test_observation_noise_is_seeded_and_latency_delays_the_observation():
+    clean, noisy = make(observation_mode="raw"), make(observation_mode="raw", observation_noise=1.0)
+    a, _ = clean.reset(seed=2)
+    b, _ = noisy.reset(seed=2)
+    assert not np.array_equal(a, b) and np.allclose(a, b, atol=0.5)
+    c, _ = make(observation_mode="raw", observation_noise=1.0).reset(seed=2)
+    np.testing.assert_array_equal(b, c)
+    delayed = make(observation_mode="raw", latency=3)
+    delayed.reset(seed=2)
+    history = [a]
+    for _ in range(6):
+        history.append(clean.step(np.full(1, 0.1))[0])
+        obs, _, _, _, info = delayed.step(np.full(1, 0.1))
+        np.testing.assert_array_equal(obs, history[max(len(history) - 4, 0)])
+    np.testing.assert_array_equal(info["q"], history[-1][:4])
+
+
+def test_deepcopy_continues_bit_identically_and_pickle_to_round_off():
+    env = ButterflyRollEnv(observation_mode="raw")
+    env.reset(seed=5)
+    for _ in range(20):
+        env.step(np.full(1, 0.05))
+    for kind, tolerance in (("deepcopy", 0.0), ("pickle", 1e-10)):
+        twin = copy.deepcopy(env) if kind == "deepcopy" else pickle.loads(pickle.dumps(env))
+        for _ in range(30):
+            a, b = env.step(np.full(1, -0.02)), twin.step(np.full(1, -0.02))
+            np.testing.assert_allclose(a[0], b[0], rtol=tolerance, atol=tolerance, err_msg=kind)
+            assert a[1:4] == b[1:4] or kind == "pickle"
+
+
+def test_rendered_frames_change_as_the_ball_moves():
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    assert first.shape == (480, 480, 3) and first.dtype == np.uint8
+    for _ in range(30):
+        env.step(np.full(1, 0.1))
+    second = env.render()
+    changed = np.any(first != second, axis=2).mean()
+    assert 0.001 < changed < 0.5, f"{changed:.4f} of the pixels changed"
+
+
+def test_record_video_writes_a_file(tmp_path):
+    folder = tmp_path / "videos"
+    env = gym.wrappers.RecordVideo(make(render_mode="rgb_array", max_episode_steps=20), str(folder), disable_logger=True)
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(np.zeros(1))
+        done = terminated or truncated
+    env.close()
+    assert list(folder.glob("*.mp4"))

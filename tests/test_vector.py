@@ -1,0 +1,127 @@
+"""The native vector env and the SB3 VecEnv against single envs: bit-for-bit equal."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import butterfly_gym  # noqa: F401
+from butterfly_gym.sb3 import ButterflyVecEnv
+
+N = 20  # above the batch size from which episodes are stepped in parallel
+STEPS = 250
+LIMIT = 60
+
+
+def singles(seeds, **kwargs):
+    envs = [gym.make("ButterflyRoll-v0", max_episode_steps=LIMIT, **kwargs) for _ in seeds]
+    obs = np.stack([e.reset(seed=s)[0] for e, s in zip(envs, seeds)])
+    return envs, obs
+
+
+def actions(t):
+    return np.random.default_rng(t).uniform(-0.6, 0.6, size=(N, 1)).astype(np.float32)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_next_step_autoreset_matches_single_envs(threads):
+    seeds = list(range(100, 100 + N))
+    venv = gym.make_vec("ButterflyRoll-v0", num_envs=N, max_episode_steps=LIMIT, num_threads=threads)
+    assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    obs, _ = venv.reset(seed=seeds)
+    envs, single_obs = singles(seeds)
+    np.testing.assert_array_equal(obs, single_obs)
+    pending = np.zeros(N, dtype=bool)
+    resets = 0
+    for t in range(STEPS):
+        a = actions(t)
+        obs, rew, term, trunc, info = venv.step(a)
+        for i, env in enumerate(envs):
+            if pending[i]:
+                o, _ = env.reset()
+                r, te, tr = 0.0, False, False
+                resets += 1
+            else:
+                o, r, te, tr, _ = env.step(a[i])
+            np.testing.assert_array_equal(obs[i], o, err_msg=f"step {t} env {i}")
+            assert rew[i] == r and term[i] == te and trunc[i] == tr, (t, i)
+            pending[i] = te or tr
+    assert resets > N // 2, f"only {resets} resets exercised"
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_same_step_autoreset_matches_single_envs(threads):
+    seeds = list(range(7, 7 + N))
+    venv = gym.make_vec("ButterflyRoll-v0", num_envs=N, max_episode_steps=LIMIT, num_threads=threads, autoreset_mode=AutoresetMode.SAME_STEP)
+    obs, _ = venv.reset(seed=seeds)
+    envs, single_obs = singles(seeds)
+    np.testing.assert_array_equal(obs, single_obs)
+    ended = 0
+    for t in range(STEPS):
+        a = actions(t)
+        obs, rew, term, trunc, info = venv.step(a)
+        for i, env in enumerate(envs):
+            o, r, te, tr, _ = env.step(a[i])
+            assert rew[i] == r and term[i] == te and trunc[i] == tr, (t, i)
+            if te or tr:
+                ended += 1
+                np.testing.assert_array_equal(info["final_obs"][i], o)
+                assert info["_final_obs"][i]
+                o, _ = env.reset()
+            np.testing.assert_array_equal(obs[i], o, err_msg=f"step {t} env {i}")
+    assert ended > N // 2
+
+
+def test_vector_info_arrays_and_bad_actions():
+    venv = gym.make_vec("ButterflyRoll-v0", num_envs=3)
+    venv.reset(seed=0)
+    _, _, _, _, info = venv.step(np.zeros((3, 1)))
+    assert info["mode"].tolist() == [1, 1, 1] and info["_mode"].all()
+    assert info["gap"].shape == (3,) and np.abs(info["gap"]).max() < 1e-12
+    with pytest.raises(ValueError, match="action"):
+        venv.step(np.zeros((2, 1)))
+    with pytest.raises(ValueError, match="finite"):
+        venv.step(np.full((3, 1), np.nan))
+    with pytest.raises(ValueError, match="num_envs"):
+        gym.make_vec("ButterflyRoll-v0", num_envs=0)
+
+
+def test_sb3_vecenv_matches_dummy_vecenv_over_single_envs():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    native = ButterflyVecEnv(N, max_episode_steps=LIMIT)
+    dummy = DummyVecEnv([lambda: gym.make("ButterflyRoll-v0", max_episode_steps=LIMIT) for _ in range(N)])
+    native.seed(11)
+    dummy.seed(11)
+    np.testing.assert_array_equal(native.reset(), dummy.reset())
+    ended = 0
+    for t in range(STEPS):
+        a = actions(t)
+        (oa, ra, da, ia), (ob, rb, db, ib) = native.step(a), dummy.step(a)
+        np.testing.assert_array_equal(oa, ob)
+        np.testing.assert_array_equal(ra, rb)
+        np.testing.assert_array_equal(da, db)
+        for x, y in zip(ia, ib):
+            if "terminal_observation" in y:
+                ended += 1
+                np.testing.assert_array_equal(x["terminal_observation"], y["terminal_observation"])
+                assert x["TimeLimit.truncated"] == y["TimeLimit.truncated"]
+    assert ended > N // 2
+
+
+def test_works_under_subprocess_vector_envs():
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    # a spawned process has not imported butterfly_gym: the id names the module to import
+    make = lambda: gym.make("butterfly_gym:ButterflyRoll-v0")  # noqa: E731
+    sub = SubprocVecEnv([make, make], start_method="spawn")
+    sub.seed(3)
+    obs = sub.reset()
+    assert obs.shape == (2, 13)
+    sub.step(np.zeros((2, 1)))
+    sub.close()
+    asyn = gym.vector.AsyncVectorEnv([make, make], context="spawn")
+    obs, _ = asyn.reset(seed=3)
+    np.testing.assert_array_equal(obs[0], gym.make("ButterflyRoll-v0").reset(seed=3)[0])
+    asyn.step(np.zeros((2, 1)))
+    asyn.close()
