@@ -241,3 +241,15 @@ def test_record_video_writes_a_file(tmp_path):
         done = terminated or truncated
     env.close()
     assert list(folder.glob("*.mp4"))
+
+
+def test_human_rendering_opens_a_window(monkeypatch):
+    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
+    monkeypatch.setenv("SDL_AUDIODRIVER", "dummy")
+    env = make(render_mode="human", control_period=0.001)
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros(1))
+    assert env.unwrapped._window is not None
+    env.close()
+    assert env.unwrapped._window is None

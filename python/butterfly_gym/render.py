@@ -33,6 +33,11 @@ class Renderer:
         """Forgets the trail (at reset)."""
         self.trail.clear()
 
+    def record(self, q: np.ndarray) -> None:
+        """Adds the ball centre of state ``q`` to the trail (called every step)."""
+        beta = q[2] - q[0]
+        self.trail.append((float(q[1] * np.sin(beta)), float(q[1] * np.cos(beta))))
+
     def _to_pixels(self, points: np.ndarray) -> list[tuple[float, float]]:
         scale = min(self.width, self.height) / (2 * VIEW)
         x = self.width / 2 + points[:, 0] * scale
@@ -52,7 +57,6 @@ class Renderer:
         outline = self._outline @ rot.T
         beta = varphi - theta
         centre = np.array([rc * np.sin(beta), rc * np.cos(beta)])
-        self.trail.append((float(centre[0]), float(centre[1])))
         image = Image.new("RGB", (self.width, self.height), (250, 250, 245))
         draw = ImageDraw.Draw(image)
         draw.polygon(self._to_pixels(outline), fill=(170, 185, 205), outline=(60, 70, 90))

@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from butterfly_gym.envs.config import RollConfig, check_actions, check_state_option
+from butterfly_gym.envs.config import MODES, RollConfig, check_actions, check_state_option
 from butterfly_gym.render import HumanWindow, Renderer
 
 
@@ -160,31 +160,28 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         self._last_action = float(actions[0])
         self._batch.step(actions, self._obs, self._final_obs, self._rewards, self._terminated, self._truncated, self._reset_flags, self._info)
         info = self._info_dict()
+        if self.render_mode is not None:
+            if self._renderer is None:
+                self._renderer = Renderer()
+            self._renderer.record(info["q"])
         if self.render_mode == "human":
             self.render()
         return self._obs[0].copy(), float(self._rewards[0]), bool(self._terminated[0]), False, info
 
     def _info_dict(self, reset: bool = False) -> dict[str, Any]:
-        sim = self._batch.simulator(0)
-        q, qd = sim.get_state()
-        row = dict(zip(self._batch.info_names(), self._info[0].tolist()))
-        info: dict[str, Any] = {
-            "mode": sim.mode,
-            "gap": sim.gap(),
-            "contact_angle": sim.contact_angle(),
-            "normal_force": sim.normal_force(),
-            "friction_force": sim.friction_force(),
-            "slip_velocity": sim.slip_velocity(),
-            "energy": sim.energy(),
-            "laps": 0.0 if reset else row["laps"],
-            "torque": 0.0 if reset else row["torque"],
-            "q": q,
-            "qd": qd,
-            "impacts": int(row["impacts"]),
-            "slip_starts": int(row["slip_starts"]),
-            "lift_offs": int(row["lift_offs"]),
-        }
-        if not reset and self._terminated[0] and sim.mode != "flight":
+        q, qd = self._batch.state(0)
+        if reset:
+            sim = self._batch.simulator(0)
+            values = [MODES.index(sim.mode), sim.gap(), sim.contact_angle(), sim.normal_force(), sim.friction_force(),
+                      sim.slip_velocity(), sim.energy(), 0.0, 0.0, 0, 0, 0]
+        else:
+            values = self._info[0].tolist()
+        info: dict[str, Any] = dict(zip(self._batch.info_names(), values))
+        info["mode"] = MODES[int(info["mode"])]
+        for name in ("impacts", "slip_starts", "lift_offs"):
+            info[name] = int(info[name])
+        info["q"], info["qd"] = q, qd
+        if not reset and self._terminated[0] and info["mode"] != "flight":
             info["sim_error"] = True
         return info
 
