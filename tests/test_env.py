@@ -253,3 +253,12 @@ def test_human_rendering_opens_a_window(monkeypatch):
     assert env.unwrapped._window is not None
     env.close()
     assert env.unwrapped._window is None
+
+
+def test_bench_command_prints_a_table_and_writes_json(tmp_path, capsys):
+    from butterfly_gym import bench
+
+    results = bench.main(["--seconds", "0.05", "--json", str(tmp_path / "b.json")])
+    assert set(results) == set(__import__("json").loads((tmp_path / "b.json").read_text()))
+    assert all(rate > 0 for rate in results.values())
+    assert "| ButterflyRoll-v0 make_vec N=256 |" in capsys.readouterr().out
