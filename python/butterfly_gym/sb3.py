@@ -14,10 +14,9 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
-from butterfly_gym.envs.config import RollConfig, check_actions
+from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions
 from butterfly_gym.render import Renderer
 
 
@@ -35,47 +34,32 @@ class ButterflyVecEnv(VecEnv):
                                         num_threads=num_threads)
         self.render_mode = render_mode
         super().__init__(int(num_envs), self.config.observation_space(), self.config.action_space())
-        dim, dtype, n = self._batch.obs_dim, self.observation_space.dtype, self.num_envs
-        self._obs = np.zeros((n, dim), dtype=dtype)
-        self._final_obs = np.zeros((n, dim), dtype=dtype)
-        self._rewards = np.zeros(n)
-        self._terminated = np.zeros(n, dtype=bool)
-        self._truncated = np.zeros(n, dtype=bool)
-        self._reset_flags = np.zeros(n, dtype=bool)
-        self._info = np.zeros((n, len(self._batch.info_names())))
-        self._names = self._batch.info_names()
-        self._rngs: list[Any] = [None] * n
-        self._actions = np.zeros(n)
+        self._buffers = BatchBuffers(self._batch, self.observation_space.dtype)
+        self._actions = np.zeros(self.num_envs)
         self._renderer: Renderer | None = None
 
     def reset(self) -> np.ndarray:
         for i in range(self.num_envs):
-            seed = self._seeds[i]
-            # as in the single env: a seeded or first reset seeds the Rust generator from np_random
-            fresh = seed is not None or self._rngs[i] is None
-            if fresh:
-                self._rngs[i], _ = seeding.np_random(seed)
-            rust_seed = int(self._rngs[i].integers(0, 2**63)) if fresh else None
-            self._batch.reset(i, self._obs[i], seed=rust_seed)
+            self._buffers.reset(i, self._seeds[i], None)
         self._reset_seeds()
         self._reset_options()
-        return self._obs.copy()
+        return self._buffers.obs.copy()
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = check_actions(actions, self.num_envs)
 
     def step_wait(self):
-        self._batch.step(self._actions, self._obs, self._final_obs, self._rewards, self._terminated, self._truncated,
-                         self._reset_flags, self._info)
-        dones = self._terminated | self._truncated
+        b = self._buffers
+        b.step(self._actions)
+        dones = b.terminated | b.truncated
         infos: list[dict[str, Any]] = []
         for i in range(self.num_envs):
-            info = dict(zip(self._names, self._info[i].tolist()))
+            info = dict(zip(b.names, b.info[i].tolist()))
             if dones[i]:
-                info["terminal_observation"] = self._final_obs[i].copy()
-                info["TimeLimit.truncated"] = bool(self._truncated[i] and not self._terminated[i])
+                info["terminal_observation"] = b.final_obs[i].copy()
+                info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
             infos.append(info)
-        return self._obs.copy(), self._rewards.astype(np.float32), dones, infos
+        return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:
         self._renderer = None

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import seeding
 
 from butterfly_gym._native import Batch, Params, Plate
 from butterfly_gym.plates import Butterfly
@@ -142,3 +143,41 @@ def check_state_option(options: dict[str, Any] | None) -> tuple[np.ndarray, np.n
     if q.shape != (4,) or qd.shape != (4,):
         raise ValueError(f"options['state'] must be (q, qd) with 4 numbers each, got shapes {q.shape}, {qd.shape}")
     return q, qd
+
+
+class BatchBuffers:
+    """The persistent numpy buffers a native batch steps into, and the seeding rule.
+
+    Seeding as Gymnasium's rules say: a sub-env's first reset, and any reset given a seed,
+    seed its ``np_random`` and draw the Rust generator's seed from it; other resets continue
+    the Rust generator, as autoresets do.
+    """
+
+    def __init__(self, batch: Batch, dtype: np.dtype) -> None:
+        n, dim = batch.num_envs, batch.obs_dim
+        self.batch = batch
+        self.obs = np.zeros((n, dim), dtype=dtype)
+        self.final_obs = np.zeros((n, dim), dtype=dtype)
+        self.rewards = np.zeros(n)
+        self.terminated = np.zeros(n, dtype=bool)
+        self.truncated = np.zeros(n, dtype=bool)
+        self.reset_flags = np.zeros(n, dtype=bool)
+        self.names = batch.info_names()
+        self.info = np.zeros((n, len(self.names)))
+        self.rngs: list[np.random.Generator | None] = [None] * n
+
+    def reset(self, index: int, seed: int | None, state: tuple[np.ndarray, np.ndarray] | None) -> np.random.Generator:
+        """Resets sub-env ``index`` into ``obs[index]``; returns its ``np_random``."""
+        fresh = seed is not None or self.rngs[index] is None
+        if fresh:
+            self.rngs[index], _ = seeding.np_random(seed)
+        rng = self.rngs[index]
+        rust_seed = int(rng.integers(0, 2**63)) if fresh else None
+        q, qd = (None, None) if state is None else (state[0].tolist(), state[1].tolist())
+        self.batch.reset(index, self.obs[index], seed=rust_seed, q=q, qd=qd)
+        self.info[index] = 0.0
+        return rng
+
+    def step(self, actions: np.ndarray) -> None:
+        """Steps the batch under checked ``actions`` into the buffers."""
+        self.batch.step(actions, self.obs, self.final_obs, self.rewards, self.terminated, self.truncated, self.reset_flags, self.info)

@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from butterfly_gym.envs.config import MODES, RollConfig, check_actions, check_state_option
+from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig, check_actions, check_state_option
 from butterfly_gym.render import HumanWindow, Renderer
 
 
@@ -125,16 +125,7 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         self._batch = self.config.batch(1, autoreset="disabled")
         self.observation_space = self.config.observation_space()
         self.action_space = self.config.action_space()
-        dim = self._batch.obs_dim
-        dtype = self.observation_space.dtype
-        self._obs = np.zeros((1, dim), dtype=dtype)
-        self._final_obs = np.zeros((1, dim), dtype=dtype)
-        self._rewards = np.zeros(1)
-        self._terminated = np.zeros(1, dtype=bool)
-        self._truncated = np.zeros(1, dtype=bool)
-        self._reset_flags = np.zeros(1, dtype=bool)
-        self._info = np.zeros((1, len(self._batch.info_names())))
-        self._seeded = False
+        self._buffers = BatchBuffers(self._batch, self.observation_space.dtype)
         self._renderer: Renderer | None = None
         self._window: HumanWindow | None = None
         self._last_action = 0.0
@@ -142,23 +133,19 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         state = check_state_option(options)
-        # the Rust generator is seeded from np_random on a seeded or first reset, else continues
-        rust_seed = int(self.np_random.integers(0, 2**63)) if seed is not None or not self._seeded else None
-        self._seeded = True
-        q, qd = state if state is not None else (None, None)
-        self._batch.reset(0, self._obs[0], seed=rust_seed, q=None if q is None else q.tolist(), qd=None if qd is None else qd.tolist())
-        self._info[:] = 0.0
+        # np_random is the generator the Rust seed is drawn from (see BatchBuffers)
+        self._np_random = self._buffers.reset(0, seed, state)
         self._last_action = 0.0
         if self._renderer is not None:
             self._renderer.clear()
         if self.render_mode == "human":
             self.render()
-        return self._obs[0].copy(), self._info_dict(reset=True)
+        return self._buffers.obs[0].copy(), self._info_dict(reset=True)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         actions = check_actions(action, 1)
         self._last_action = float(actions[0])
-        self._batch.step(actions, self._obs, self._final_obs, self._rewards, self._terminated, self._truncated, self._reset_flags, self._info)
+        self._buffers.step(actions)
         info = self._info_dict()
         if self.render_mode is not None:
             if self._renderer is None:
@@ -166,7 +153,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer.record(info["q"])
         if self.render_mode == "human":
             self.render()
-        return self._obs[0].copy(), float(self._rewards[0]), bool(self._terminated[0]), False, info
+        b = self._buffers
+        return b.obs[0].copy(), float(b.rewards[0]), bool(b.terminated[0]), False, info
 
     def _info_dict(self, reset: bool = False) -> dict[str, Any]:
         q, qd = self._batch.state(0)
@@ -175,13 +163,13 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
             values = [MODES.index(sim.mode), sim.gap(), sim.contact_angle(), sim.normal_force(), sim.friction_force(),
                       sim.slip_velocity(), sim.energy(), 0.0, 0.0, 0, 0, 0]
         else:
-            values = self._info[0].tolist()
+            values = self._buffers.info[0].tolist()
         info: dict[str, Any] = dict(zip(self._batch.info_names(), values))
         info["mode"] = MODES[int(info["mode"])]
         for name in ("impacts", "slip_starts", "lift_offs"):
             info[name] = int(info[name])
         info["q"], info["qd"] = q, qd
-        if not reset and self._terminated[0] and info["mode"] != "flight":
+        if not reset and self._buffers.terminated[0] and info["mode"] != "flight":
             info["sim_error"] = True
         return info
 
@@ -220,10 +208,10 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     def __getstate__(self) -> dict[str, Any]:
         sim = self._batch.simulator(0)
         q, qd = sim.get_state()
-        return {"kwargs": self._kwargs, "render_mode": self.render_mode, "q": q, "qd": qd, "np_random": self.np_random if self._seeded else None}
+        return {"kwargs": self._kwargs, "render_mode": self.render_mode, "q": q, "qd": qd, "np_random": self._np_random}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__init__(render_mode=state["render_mode"], **state["kwargs"])
         if state["np_random"] is not None:
             self.reset(options={"state": (state["q"], state["qd"])})
-            self._np_random = state["np_random"]
+            self._np_random = self._buffers.rngs[0] = state["np_random"]

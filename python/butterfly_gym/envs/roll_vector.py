@@ -5,11 +5,10 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
-from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from butterfly_gym.envs.config import RollConfig, check_actions, check_state_option
+from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_state_option
 from butterfly_gym.render import Renderer
 
 
@@ -61,16 +60,7 @@ class ButterflyRollVectorEnv(VectorEnv):
         self.single_action_space = self.config.action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        dim, dtype, n = self._batch.obs_dim, self.single_observation_space.dtype, self.num_envs
-        self._obs = np.zeros((n, dim), dtype=dtype)
-        self._final_obs = np.zeros((n, dim), dtype=dtype)
-        self._rewards = np.zeros(n)
-        self._terminated = np.zeros(n, dtype=bool)
-        self._truncated = np.zeros(n, dtype=bool)
-        self._reset_flags = np.zeros(n, dtype=bool)
-        self._info = np.zeros((n, len(self._batch.info_names())))
-        self._names = self._batch.info_names()
-        self._rngs = [None] * n
+        self._buffers = BatchBuffers(self._batch, self.single_observation_space.dtype)
         self._renderer: Renderer | None = None
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -86,37 +76,31 @@ class ButterflyRollVectorEnv(VectorEnv):
         if mask.shape != (self.num_envs,):
             raise ValueError(f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}")
         for i in np.flatnonzero(mask):
-            # as in the single env: a seeded or first reset seeds the Rust generator from np_random
-            fresh = seeds[i] is not None or self._rngs[i] is None
-            if fresh:
-                self._rngs[i], _ = seeding.np_random(seeds[i])
-            rust_seed = int(self._rngs[i].integers(0, 2**63)) if fresh else None
-            q, qd = state if state is not None else (None, None)
-            self._batch.reset(int(i), self._obs[i], seed=rust_seed, q=None if q is None else q.tolist(), qd=None if qd is None else qd.tolist())
+            self._buffers.reset(int(i), seeds[i], state)
         if self._renderer is not None:
             self._renderer.clear()
-        self._info[:] = 0.0
-        return self._obs.copy(), {}
+        return self._buffers.obs.copy(), {}
 
     def step(self, actions: Any):
         a = check_actions(actions, self.num_envs)
-        self._batch.step(a, self._obs, self._final_obs, self._rewards, self._terminated, self._truncated, self._reset_flags, self._info)
+        b = self._buffers
+        b.step(a)
         infos = self._infos()
-        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP and self._reset_flags.any():
-            ended = self._reset_flags.copy()
+        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP and b.reset_flags.any():
+            ended = b.reset_flags.copy()
             final_obs = np.empty(self.num_envs, dtype=object)
             for i in np.flatnonzero(ended):
-                final_obs[i] = self._final_obs[i].copy()
+                final_obs[i] = b.final_obs[i].copy()
             infos["final_obs"], infos["_final_obs"] = final_obs, ended
-            infos["final_info"] = {k: v for k, v in infos.items() if k in self._names or k.lstrip("_") in self._names}
+            infos["final_info"] = {k: v for k, v in infos.items() if k in b.names or k.lstrip("_") in b.names}
             infos["_final_info"] = ended
-        return self._obs.copy(), self._rewards.copy(), self._terminated.copy(), self._truncated.copy(), infos
+        return b.obs.copy(), b.rewards.copy(), b.terminated.copy(), b.truncated.copy(), infos
 
     def _infos(self) -> dict[str, Any]:
         infos: dict[str, Any] = {}
         ones = np.ones(self.num_envs, dtype=bool)
-        for j, name in enumerate(self._names):
-            column = self._info[:, j]
+        for j, name in enumerate(self._buffers.names):
+            column = self._buffers.info[:, j]
             infos[name] = column.astype(np.int64) if name in ("mode", "impacts", "slip_starts", "lift_offs") else column.copy()
             infos[f"_{name}"] = ones
         return infos
