@@ -1,0 +1,88 @@
+"""Train the PPO baseline on ButterflyRoll-v0 from a YAML config.
+
+    python train/ppo.py [--config train/configs/ppo_default.yaml] [--total-timesteps N] [--output DIR]
+
+Uses the native SB3 VecEnv (``butterfly_gym.sb3.ButterflyVecEnv``) with observation and reward
+normalization, logs to TensorBoard (``DIR/tb``), evaluates periodically on seeds the training
+never uses (``DIR/eval``), saves checkpoints, the normalization statistics
+(``DIR/vecnormalize.pkl``) and the final model (``DIR/model.zip``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+from butterfly_gym.sb3 import ButterflyVecEnv
+
+DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo_default.yaml"
+
+
+def load_config(path: Path) -> dict[str, Any]:
+    """The YAML config as a dict."""
+    with open(path) as f:
+        return yaml.safe_load(f)
+
+
+def make_env(config: dict[str, Any], num_envs: int, seed: int) -> VecMonitor:
+    """The native vector env of the config, seeded."""
+    env_config = config["env"]
+    env = ButterflyVecEnv(num_envs, max_episode_steps=env_config["max_episode_steps"], **env_config.get("kwargs", {}))
+    env.seed(seed)
+    return VecMonitor(env)
+
+
+def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PPO:
+    """Trains PPO as the config says and saves everything under ``output``."""
+    output.mkdir(parents=True, exist_ok=True)
+    (output / "config.yaml").write_text(yaml.safe_dump(config))
+    norm = config["normalize"]
+    env = VecNormalize(make_env(config, config["env"]["num_envs"], config["seed"]),
+                       norm_obs=norm["obs"], norm_reward=norm["reward"], gamma=norm["gamma"])
+    evaluation = config["eval"]
+    eval_env = VecNormalize(make_env(config, 1, evaluation["seed"]), norm_obs=norm["obs"], norm_reward=False, training=False)
+    eval_env.obs_rms = env.obs_rms
+    steps_per_call = config["env"]["num_envs"]
+    callbacks = [
+        EvalCallback(eval_env, n_eval_episodes=evaluation["episodes"], eval_freq=max(evaluation["every_steps"] // steps_per_call, 1),
+                     log_path=str(output / "eval"), best_model_save_path=str(output / "best"), deterministic=True, verbose=0),
+        CheckpointCallback(save_freq=max(config["checkpoint_every_steps"] // steps_per_call, 1), save_path=str(output / "checkpoints"),
+                           name_prefix="ppo", save_vecnormalize=True),
+    ]
+    ppo = dict(config["ppo"])
+    model = PPO(ppo.pop("policy"), env, seed=config["seed"], tensorboard_log=str(output / "tb"), verbose=0, device="cpu", **ppo)
+    start = time.perf_counter()
+    model.learn(total_timesteps=config["total_timesteps"], callback=callbacks, progress_bar=progress_bar)
+    elapsed = time.perf_counter() - start
+    model.save(output / "model.zip")
+    env.save(str(output / "vecnormalize.pkl"))
+    summary = {"timesteps": int(model.num_timesteps), "seconds": elapsed, "steps_per_second": model.num_timesteps / elapsed}
+    (output / "summary.json").write_text(json.dumps(summary, indent=2))
+    print(json.dumps(summary))
+    return model
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="YAML config (default: the default baseline)")
+    parser.add_argument("--total-timesteps", type=int, help="override the config's total_timesteps")
+    parser.add_argument("--output", type=Path, help="override the config's output folder")
+    parser.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs)")
+    args = parser.parse_args(argv)
+    config = load_config(args.config)
+    if args.total_timesteps is not None:
+        config["total_timesteps"] = args.total_timesteps
+    output = args.output or Path(config["output"])
+    train(config, output, progress_bar=not args.no_progress_bar)
+
+
+if __name__ == "__main__":
+    main()
