@@ -2,9 +2,10 @@
 env:
   num_envs: 16
   max_episode_steps: 2000
-  # ButterflyRoll-v0 arguments for training; a drop costs more than the default 10 so that
-  # throwing the ball forward does not pay (evaluation uses the default env)
-  kwargs: {drop_penalty: 100.0}
+  # ButterflyRoll-v0 arguments for training: a drop costs more than the default 10 so that
+  # throwing the ball forward does not pay, and episodes start rolling (train/evaluate.py
+  # measures on the default env)
+  kwargs: {drop_penalty: 100.0, reset_rate: 2.0}
 seed: 0
 total_timesteps: 3000000
 normalize: {obs: true, reward: true, gamma: 0.998}
