@@ -3,7 +3,7 @@
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import butterfly_gym as bg
@@ -21,6 +21,9 @@ finite = st.floats(allow_nan=False, allow_infinity=False)
     restitution=st.floats(0.0, 1.0),
     drive=st.sampled_from(["torque", "velocity"]),
 )
+# once found: a ball driven into the lower waist at 16 m/s slides fast along it (energy rose
+# 0.5% before sub-steps were bounded by the turning rate)
+@example(varphi=3.5, gap=0.0, rates=[0.0, -16.0, 0.0, 0.0], torques=[0.0], friction=0.0, restitution=0.0, drive="torque")
 def test_random_runs_stay_finite_and_out_of_the_plate(varphi, gap, rates, torques, friction, restitution, drive):
     params = bg.Params(friction_static=friction, friction_kinetic=0.8 * friction, restitution=restitution, frame_drive=drive)
     sim = bg.Simulator(params)

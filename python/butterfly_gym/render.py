@@ -90,7 +90,8 @@ class HumanWindow:
 
             raise DependencyNotInstalled('render_mode="human" needs pygame: pip install "butterfly-gym[render]"') from err
         self._pygame = pygame
-        pygame.init()
+        # the display alone: pygame.init() would also start audio, which a window does not need
+        pygame.display.init()
         self.screen = pygame.display.set_mode((width, height))
         pygame.display.set_caption("ButterflyRoll")
         self.clock = pygame.time.Clock()
@@ -107,4 +108,3 @@ class HumanWindow:
     def close(self) -> None:
         """Closes the window."""
         self._pygame.display.quit()
-        self._pygame.quit()

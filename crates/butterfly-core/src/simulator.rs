@@ -213,7 +213,7 @@ impl Simulator {
         let mut elapsed = 0.0;
         self.point = self.point_at(self.point.q, self.point.v, self.point.hint, None);
         while elapsed < duration {
-            let h_mode = h_max.min(self.slip_step_limit());
+            let h_mode = h_max.min(self.contact_step_limit());
             let mut h = (duration - elapsed).min(h_mode);
             if duration - elapsed - h < 0.01 * h_mode {
                 h = duration - elapsed;
@@ -280,19 +280,28 @@ impl Simulator {
         Point { q, v, eval, frame_torque, flight, events, hint, contact_accel: 0.0 }
     }
 
-    /// Longest stable step while slipping [s]: kinetic friction `mu lambda_n` feeds back on
-    /// itself through the normal force, whose centripetal part changes with the tangential
-    /// speed, at a rate of about `mu kappa |c'|` [1/s]; explicit steps must stay below its inverse.
-    fn slip_step_limit(&self) -> f64 {
-        if !matches!(self.modes.contact, ContactMode::Slip(_)) {
-            return f64::INFINITY;
-        }
-        let m = &self.model;
-        let (kmin, kmax) = m.outline.curvature_range();
-        let kappa = kmax.max(-kmin).max(1.0 / (m.outline.radius_range().0 + m.radius));
+    /// Longest sub-step in contact [s]: the ball's angle about the axis may turn by at most
+    /// `MAX_TURN` per step (fast sliding along tight curves needs short steps; below 8 rad/s this
+    /// allows more than the default 2.5 ms), and while slipping the step must also stay below
+    /// the stability bound of kinetic friction, which feeds back on itself through the normal
+    /// force at a rate of about `mu kappa |c'|` [1/s].
+    fn contact_step_limit(&self) -> f64 {
+        const MAX_TURN: f64 = 0.02;
         let (q, v) = (&self.point.q, &self.point.v);
-        let speed = v[1].hypot(q[1] * v[2]) + m.radius * v[3].abs() + 1e-3;
-        0.25 / (m.mu_kinetic * kappa * speed)
+        let turning = v[2].abs() + (v[1] / q[1]).abs();
+        let mut limit = MAX_TURN / turning.max(1e-9);
+        match self.modes.contact {
+            ContactMode::Flight => return f64::INFINITY,
+            ContactMode::Slip(_) => {
+                let m = &self.model;
+                let (kmin, kmax) = m.outline.curvature_range();
+                let kappa = kmax.max(-kmin).max(1.0 / (m.outline.radius_range().0 + m.radius));
+                let speed = v[1].hypot(q[1] * v[2]) + m.radius * v[3].abs() + 1e-3;
+                limit = limit.min(0.25 / (m.mu_kinetic * kappa * speed));
+            }
+            ContactMode::Stick => {}
+        }
+        limit
     }
 
     /// The state `h` [s] after `start` in the current modes: in contact one Dormand-Prince step projected
