@@ -50,6 +50,21 @@ struct Slot {
     done: bool,
 }
 
+impl Slot {
+    /// Starts a new episode from the episode's own generator and writes its observation;
+    /// `false` if the reset failed (the slot then stays done).
+    fn restart<T: Copy>(&mut self, config: &TaskConfig, raw: bool, obs: &mut [T]) -> bool
+    where
+        f64: AsPrimitive<T>,
+    {
+        let ok = self.episode.reset(config, None, None).is_ok();
+        self.steps = 0;
+        self.done = !ok;
+        self.episode.observe(config, raw, obs);
+        ok
+    }
+}
+
 /// Per-episode output buffers of one step; each slice has one entry (or one row) per episode.
 pub struct Buffers<'a, T> {
     /// Observations, `num_envs x obs_dim`.
@@ -244,11 +259,7 @@ fn step_slot<T: Copy>(
 {
     *reset = false;
     if slot.done && autoreset == Autoreset::NextStep {
-        // the reset uses the episode's own generator, so it cannot fail on a valid batch
-        let ok = slot.episode.reset(config, None, None).is_ok();
-        slot.steps = 0;
-        slot.done = !ok;
-        slot.episode.observe(config, raw, obs);
+        let ok = slot.restart(config, raw, obs);
         write_info(&slot.episode, config, &StepInfo::default(), info);
         (*reward, *terminated, *truncated, *reset) = (0.0, !ok, false, true);
         return;
@@ -263,10 +274,7 @@ fn step_slot<T: Copy>(
     slot.done = *terminated || *truncated;
     if slot.done && autoreset == Autoreset::SameStep {
         final_obs.copy_from_slice(obs);
-        let ok = slot.episode.reset(config, None, None).is_ok();
-        slot.steps = 0;
-        slot.done = !ok;
-        slot.episode.observe(config, raw, obs);
+        slot.restart(config, raw, obs);
         *reset = true;
     }
 }

@@ -1,25 +1,28 @@
 //! Shared helpers of the integration tests.
-#![allow(dead_code)] // each test crate uses a different subset
 
 use butterfly_core::{FrameDrive, Outline, Params, Simulator};
 use nalgebra::Vector4;
 
 /// The default butterfly plate.
+#[allow(dead_code)] // each test crate uses a different subset
 pub fn butterfly() -> Outline {
     Outline::butterfly(0.1095, 0.0405).unwrap()
 }
 
 /// A simulator with `params` on the default plate.
+#[allow(dead_code)] // each test crate uses a different subset
 pub fn sim(params: Params) -> Simulator {
     Simulator::new(params, butterfly()).unwrap()
 }
 
 /// Parameters with no bearing friction, in the given drive.
+#[allow(dead_code)] // each test crate uses a different subset
 pub fn frictionless_frame(drive: FrameDrive) -> Params {
     Params { frame_coulomb: 0.0, frame_viscous: 0.0, frame_drive: drive, ..Params::default() }
 }
 
 /// Rows `(t, q, qd)` of a reference CSV in `tests/data`.
+#[allow(dead_code)] // each test crate uses a different subset
 pub fn reference(name: &str) -> Vec<(f64, Vector4<f64>, Vector4<f64>)> {
     let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
