@@ -83,6 +83,26 @@ pub struct Buffers<'a, T> {
     pub info: &'a mut [f64],
 }
 
+/// How a batch is run (defaults: encoded observations, no time limit, NEXT_STEP autoreset,
+/// one worker thread per core).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BatchOptions {
+    /// Raw `(q, q')` observations instead of the encoded ones.
+    pub raw: bool,
+    /// Truncate episodes after this many steps.
+    pub max_steps: Option<u64>,
+    /// When finished episodes are reset.
+    pub autoreset: Autoreset,
+    /// Number of worker threads (None: one per core).
+    pub threads: Option<usize>,
+}
+
+impl Default for BatchOptions {
+    fn default() -> Self {
+        BatchOptions { raw: false, max_steps: None, autoreset: Autoreset::NextStep, threads: None }
+    }
+}
+
 /// A batch of episodes.
 pub struct Batch {
     /// Task settings shared by all episodes.
@@ -103,18 +123,15 @@ fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
 }
 
 impl Batch {
-    /// `num_envs` episodes with parameters `params` on `outline`; observations raw or encoded;
-    /// truncation after `max_steps`; `threads` worker threads (default: one per core).
+    /// `num_envs` episodes with parameters `params` on `outline`, run as `options` say.
     pub fn new(
         num_envs: usize,
         params: Params,
         outline: Outline,
         config: TaskConfig,
-        raw: bool,
-        max_steps: Option<u64>,
-        autoreset: Autoreset,
-        threads: Option<usize>,
+        options: BatchOptions,
     ) -> Result<Self, Error> {
+        let BatchOptions { raw, max_steps, autoreset, threads } = options;
         if num_envs == 0 || num_envs > 1 << 20 {
             return Err(Error::parameter("num_envs", num_envs as f64, "an integer in [1, 1048576]"));
         }

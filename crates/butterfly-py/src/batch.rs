@@ -3,10 +3,10 @@
 use crate::convert::{array4, to_py, vector4};
 use crate::params::PyParams;
 use crate::plate::PyPlate;
-use crate::simulator::PySimulator;
-use butterfly_core::batch::{Autoreset, Batch, Buffers, INFO_DIM, INFO_NAMES};
+use crate::simulator::{PySimulator, State};
+use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
 use butterfly_core::task::{AsPrimitive, Randomization, TaskConfig};
-use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use numpy::{Element, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -83,6 +83,9 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
     Ok(c)
 }
 
+/// The per-episode buffers besides the observations: rewards, terminated, truncated, reset, info.
+type Scalars<'a> = (&'a mut [f64], &'a mut [bool], &'a mut [bool], &'a mut [bool], &'a mut [f64]);
+
 /// Rolling-task episodes stepped in parallel with the GIL released.
 #[pyclass(name = "Batch", module = "butterfly_gym._native")]
 pub struct PyBatch {
@@ -99,7 +102,7 @@ impl PyBatch {
         actions: &[f64],
         obs: &Bound<'_, PyAny>,
         final_obs: &Bound<'_, PyAny>,
-        rest: (&mut [f64], &mut [bool], &mut [bool], &mut [bool], &mut [f64]),
+        rest: Scalars<'_>,
     ) -> PyResult<()>
     where
         f64: AsPrimitive<T>,
@@ -153,17 +156,8 @@ impl PyBatch {
             }
         };
         let config = task_config(task)?;
-        let batch = Batch::new(
-            num_envs,
-            params.inner.clone(),
-            plate.inner.clone(),
-            config,
-            raw,
-            max_episode_steps,
-            autoreset,
-            num_threads,
-        )
-        .map_err(to_py)?;
+        let options = BatchOptions { raw, max_steps: max_episode_steps, autoreset, threads: num_threads };
+        let batch = Batch::new(num_envs, params.inner.clone(), plate.inner.clone(), config, options).map_err(to_py)?;
         Ok(PyBatch { batch, raw, params, plate })
     }
 
@@ -261,11 +255,7 @@ impl PyBatch {
     }
 
     /// State `(q, qd)` of episode `index`.
-    fn state<'py>(
-        &self,
-        py: Python<'py>,
-        index: usize,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<State<'py>> {
         self.check(index)?;
         let (q, v) = self.batch.episode(index).sim.state();
         Ok((array4(py, &q), array4(py, &v)))

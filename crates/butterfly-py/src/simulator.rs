@@ -24,7 +24,7 @@ fn kind_name(kind: EventKind) -> &'static str {
     KINDS.iter().find(|(k, _)| *k == kind).map_or("unknown", |(_, n)| n)
 }
 
-type State<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+pub type State<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 type EventRecord<'py> = (f64, &'static str, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
 /// Event-driven simulator of the Butterfly robot's polar model `q = (theta, R_c, varphi, psi)`.
