@@ -46,3 +46,10 @@ def test_rl_zoo3_trains_with_the_hyperparameters_file(tmp_path):
            "--conf-file", str(root / "train" / "hyperparams" / "ppo.yml"), "-n", "600", "--log-folder", str(tmp_path), "--device", "cpu"]
     subprocess.run(cmd, check=True, capture_output=True, text=True, timeout=300)
     assert list((tmp_path / "ppo").glob("ButterflyRoll-v0_*/ButterflyRoll-v0.zip"))
+
+
+def test_committed_default_model_rolls_the_ball(tmp_path):
+    folder = Path(__file__).resolve().parents[1] / "models" / "ppo_default"
+    row = evaluate.evaluate("ppo", 2, tmp_path, policy=folder, env_kwargs={"max_episode_steps": 300})
+    # 3 s per episode: no drop and well over a half lap (the policy does 1.04 s per half lap)
+    assert row["drop"] == 0.0 and row["laps"] > 0.75, row

@@ -2,20 +2,20 @@
 env:
   num_envs: 16
   max_episode_steps: 2000
-  # ButterflyRoll-v0 arguments for training: a drop costs more than the default 10 so that
-  # throwing the ball forward does not pay, and episodes start rolling (train/evaluate.py
-  # measures on the default env)
-  kwargs: {drop_penalty: 100.0, reset_rate: 2.0}
+  # ButterflyRoll-v0 arguments for training: episodes start with the ball rolling (up to
+  # 2 rad/s) so that rolling is seen early; train/evaluate.py measures on the default env
+  kwargs: {reset_rate: 2.0}
 seed: 0
 total_timesteps: 3000000
-normalize: {obs: true, reward: true, gamma: 0.998}
+normalize: {obs: true, reward: true, gamma: 0.999}
 ppo:
   policy: MlpPolicy
   n_steps: 256
   batch_size: 1024
   n_epochs: 10
   learning_rate: 3.0e-4
-  gamma: 0.998
+  # a 10 s horizon: with shorter ones throwing the ball forward and dropping it pays more
+  gamma: 0.999
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
