@@ -13,14 +13,6 @@ from gymnasium.utils import seeding
 from butterfly_gym._native import Batch, Params, Plate
 from butterfly_gym.plates import Butterfly
 
-#: Names of the encoded observation's entries, in order (see the env docstring).
-ENCODED_NAMES = (
-    "sin theta", "cos theta", "sin varphi", "cos varphi", "sin(varphi - theta)", "cos(varphi - theta)",
-    "(R_c - 0.1 m) / 0.05 m", "sin psi", "cos psi",
-    "theta' / 5 rad/s", "R_c' / 0.5 m/s", "varphi' / 5 rad/s", "psi' / 50 rad/s",
-)
-#: Names of the raw observation's entries.
-RAW_NAMES = ("theta", "R_c", "varphi", "psi", "theta'", "R_c'", "varphi'", "psi'")
 #: Bound of the scaled entries of the encoded observation (values are clipped to it).
 ENCODED_BOUND = 10.0
 #: Bound of the raw observation (values are clipped to it).

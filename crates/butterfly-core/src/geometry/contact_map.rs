@@ -78,7 +78,7 @@ impl Outline {
         let mut phi = hint;
         let (mut s, mut c) = hint.sin_cos();
         for _ in 0..MAX_ITER {
-            let f = self.frame_sin_cos(phi, s, c);
+            let f = self.frame_sin_cos(s, c);
             let d = [x - f.point[0], y - f.point[1]];
             let grad = -(d[0] * f.dpoint[0] + d[1] * f.dpoint[1]);
             let hess = f.speed * f.speed - (d[0] * f.ddpoint[0] + d[1] * f.ddpoint[1]);
@@ -90,7 +90,7 @@ impl Outline {
             (s, c) = rotate(s, c, step);
             // quadratic convergence: after a step this small the error is at round-off
             if step.abs() <= 1e-8 {
-                let f = self.frame_sin_cos(phi, s, c);
+                let f = self.frame_sin_cos(s, c);
                 let distance = (x - f.point[0]) * f.normal[0] + (y - f.point[1]) * f.normal[1];
                 return ClosestPoint { phi, frame: f, distance };
             }

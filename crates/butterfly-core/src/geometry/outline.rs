@@ -170,11 +170,11 @@ impl Outline {
     #[inline]
     pub fn radius(&self, phi: f64) -> Radius {
         let (s, c) = phi.sin_cos();
-        self.radius_sin_cos(phi, s, c)
+        self.radius_sin_cos(s, c)
     }
 
     #[inline]
-    fn radius_sin_cos(&self, _phi: f64, s: f64, c: f64) -> Radius {
+    fn radius_sin_cos(&self, s: f64, c: f64) -> Radius {
         match &self.shape {
             Shape::Fourier { cos, sin } => fourier_radius(cos, sin, s, c),
             Shape::Ellipse { semi_x, semi_y } => ellipse_radius(*semi_x, *semi_y, s, c),
@@ -185,13 +185,13 @@ impl Outline {
     #[inline]
     pub fn frame(&self, phi: f64) -> Frame {
         let (s, c) = phi.sin_cos();
-        self.frame_sin_cos(phi, s, c)
+        self.frame_sin_cos(s, c)
     }
 
-    /// [`Outline::frame`] given `(sin phi, cos phi)`.
+    /// [`Outline::frame`] given `(sin phi_p, cos phi_p)`.
     #[inline]
-    pub(crate) fn frame_sin_cos(&self, phi: f64, s: f64, c: f64) -> Frame {
-        let Radius { r, dr, ddr } = self.radius_sin_cos(phi, s, c);
+    pub(crate) fn frame_sin_cos(&self, s: f64, c: f64) -> Frame {
+        let Radius { r, dr, ddr } = self.radius_sin_cos(s, c);
         let point = [r * s, r * c];
         let dpoint = [dr * s + r * c, dr * c - r * s];
         let ddpoint = [(ddr - r) * s + 2.0 * dr * c, (ddr - r) * c - 2.0 * dr * s];
