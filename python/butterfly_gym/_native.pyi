@@ -23,7 +23,8 @@ class Params:
     frame_viscous: float  #: [N m s/rad] default 0
     frame_coulomb: float  #: [N m] default 0.002
     frame_drive: Literal["torque", "velocity"]  #: default "torque"
-    time_step: float  #: [s] largest RK4 sub-step, default 1e-3
+    time_step: float  #: [s] largest Dormand-Prince sub-step, default 1e-2
+    tolerance: float  #: local error tolerance per sub-step (coordinates; rates relative to 1 + |rate|), default 1e-9
     event_tolerance: float  #: [s] default 1e-12
     capture_speed: float  #: [m/s] default 1e-2
     def __init__(self, **fields: float | str) -> None: ...

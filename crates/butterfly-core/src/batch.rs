@@ -8,7 +8,6 @@ use crate::geometry::Outline;
 use crate::hybrid::ContactMode;
 use crate::params::Params;
 use crate::task::{AsPrimitive, Episode, StepInfo, TaskConfig, ENCODED_DIM, RAW_DIM};
-use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Number of diagnostic values per episode written by [`Batch::step`].
@@ -29,7 +28,7 @@ pub const INFO_NAMES: [&str; INFO_DIM] = [
     "lift_offs",
 ];
 /// Batches smaller than this are stepped on the calling thread.
-const PARALLEL_FROM: usize = 16;
+const PARALLEL_FROM: usize = 64;
 
 /// When a finished episode is reset.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -115,9 +114,15 @@ pub struct Batch {
     pool: rayon::ThreadPool,
 }
 
+/// Threads that step a batch (the caller's included): `threads`, or one per core.
+fn thread_count(threads: Option<usize>) -> usize {
+    threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// The workers beside the calling thread (at least one, idle when the count is 1).
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
     rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
+        .num_threads(thread_count(threads).saturating_sub(1).max(1))
         .build()
         .map_err(|e| Error::Simulation(format!("cannot start worker threads: {e}")))
 }
@@ -214,44 +219,110 @@ impl Batch {
     where
         f64: AsPrimitive<T>,
     {
-        let dim = self.obs_dim();
-        let (config, raw, max_steps, autoreset) = (&self.config, self.raw, self.max_steps, self.autoreset);
-        type Item<'s, T> = (
-            ((((((&'s mut Slot, &'s f64), &'s mut [T]), &'s mut [T]), &'s mut f64), &'s mut bool), &'s mut bool),
-            (&'s mut bool, &'s mut [f64]),
-        );
-        let work =
-            |(((((((slot, action), obs), final_obs), reward), terminated), truncated), (reset, info)): Item<'_, T>| {
-                step_slot(
-                    slot, *action, config, raw, max_steps, autoreset, obs, final_obs, reward, terminated, truncated,
-                    reset, info,
-                );
-            };
-        let slots = &mut self.slots;
-        if slots.len() < PARALLEL_FROM {
-            slots
-                .iter_mut()
-                .zip(actions)
-                .zip(out.obs.chunks_mut(dim))
-                .zip(out.final_obs.chunks_mut(dim))
-                .zip(out.rewards.iter_mut())
-                .zip(out.terminated.iter_mut())
-                .zip(out.truncated.iter_mut())
-                .zip(out.reset.iter_mut().zip(out.info.chunks_mut(INFO_DIM)))
-                .for_each(work);
-        } else {
-            self.pool.install(|| {
-                slots
-                    .par_iter_mut()
-                    .zip(actions)
-                    .zip(out.obs.par_chunks_mut(dim))
-                    .zip(out.final_obs.par_chunks_mut(dim))
-                    .zip(out.rewards.par_iter_mut())
-                    .zip(out.terminated.par_iter_mut())
-                    .zip(out.truncated.par_iter_mut())
-                    .zip(out.reset.par_iter_mut().zip(out.info.par_chunks_mut(INFO_DIM)))
-                    .for_each(work)
-            });
+        let settings = Settings {
+            config: &self.config,
+            dim: self.obs_dim(),
+            raw: self.raw,
+            max_steps: self.max_steps,
+            autoreset: self.autoreset,
+        };
+        let part = Part { slots: &mut self.slots, actions, out };
+        let threads = thread_count(self.threads);
+        let parts = if part.slots.len() < PARALLEL_FROM || threads == 1 { 1 } else { threads };
+        if parts == 1 {
+            return part.run(&settings);
+        }
+        // the calling thread steps the first part while the workers step the others
+        let settings = &settings;
+        self.pool.in_place_scope(|scope| {
+            let mut rest = part;
+            for k in (1..parts).rev() {
+                let at = rest.slots.len() * k / (k + 1);
+                let (head, tail) = rest.split_at(at, settings.dim);
+                scope.spawn(move |_| tail.run(settings));
+                rest = head;
+            }
+            rest.run(settings);
+        });
+    }
+}
+
+/// What every slot of a batch steps with.
+struct Settings<'a> {
+    config: &'a TaskConfig,
+    dim: usize,
+    raw: bool,
+    max_steps: Option<u64>,
+    autoreset: Autoreset,
+}
+
+/// A contiguous range of slots with their actions and buffer rows.
+struct Part<'a, T> {
+    slots: &'a mut [Slot],
+    actions: &'a [f64],
+    out: Buffers<'a, T>,
+}
+
+impl<'a, T: Copy> Part<'a, T> {
+    fn split_at(self, k: usize, dim: usize) -> (Self, Self) {
+        let Buffers { obs, final_obs, rewards, terminated, truncated, reset, info } = self.out;
+        let (slots, actions) = (self.slots.split_at_mut(k), self.actions.split_at(k));
+        let (o0, o1) = obs.split_at_mut(k * dim);
+        let (f0, f1) = final_obs.split_at_mut(k * dim);
+        let (r0, r1) = rewards.split_at_mut(k);
+        let (te0, te1) = terminated.split_at_mut(k);
+        let (tr0, tr1) = truncated.split_at_mut(k);
+        let (s0, s1) = reset.split_at_mut(k);
+        let (i0, i1) = info.split_at_mut(k * INFO_DIM);
+        (
+            Part {
+                slots: slots.0,
+                actions: actions.0,
+                out: Buffers {
+                    obs: o0,
+                    final_obs: f0,
+                    rewards: r0,
+                    terminated: te0,
+                    truncated: tr0,
+                    reset: s0,
+                    info: i0,
+                },
+            },
+            Part {
+                slots: slots.1,
+                actions: actions.1,
+                out: Buffers {
+                    obs: o1,
+                    final_obs: f1,
+                    rewards: r1,
+                    terminated: te1,
+                    truncated: tr1,
+                    reset: s1,
+                    info: i1,
+                },
+            },
+        )
+    }
+
+    fn run(self, s: &Settings<'_>)
+    where
+        f64: AsPrimitive<T>,
+    {
+        let o = self.out;
+        for (i, (slot, &action)) in self.slots.iter_mut().zip(self.actions).enumerate() {
+            let rows = i * s.dim..(i + 1) * s.dim;
+            step_slot(
+                slot,
+                action,
+                s,
+                &mut o.obs[rows.clone()],
+                &mut o.final_obs[rows],
+                &mut o.rewards[i],
+                &mut o.terminated[i],
+                &mut o.truncated[i],
+                &mut o.reset[i],
+                &mut o.info[i * INFO_DIM..(i + 1) * INFO_DIM],
+            );
         }
     }
 }
@@ -260,10 +331,7 @@ impl Batch {
 fn step_slot<T: Copy>(
     slot: &mut Slot,
     action: f64,
-    config: &TaskConfig,
-    raw: bool,
-    max_steps: Option<u64>,
-    autoreset: Autoreset,
+    settings: &Settings<'_>,
     obs: &mut [T],
     final_obs: &mut [T],
     reward: &mut f64,
@@ -274,6 +342,7 @@ fn step_slot<T: Copy>(
 ) where
     f64: AsPrimitive<T>,
 {
+    let Settings { config, raw, max_steps, autoreset, .. } = *settings;
     *reset = false;
     if slot.done && autoreset == Autoreset::NextStep {
         let ok = slot.restart(config, raw, obs);

@@ -39,8 +39,14 @@ impl Kinematics {
     /// from the contact-angle hint `hint` [rad].
     #[inline]
     pub fn new(outline: &Outline, radius: f64, q: &Coords, v: &Coords, hint: f64) -> Self {
+        Self::from_hint(outline, radius, q, v, hint, hint.sin_cos())
+    }
+
+    /// [`Kinematics::new`] given `(sin hint, cos hint)`.
+    #[inline]
+    pub fn from_hint(outline: &Outline, radius: f64, q: &Coords, v: &Coords, hint: f64, (sh, ch): (f64, f64)) -> Self {
         let (s, c) = q[2].sin_cos();
-        let closest = outline.closest_point_near(q[1] * s, q[1] * c, hint);
+        let closest = outline.closest_point_from(q[1] * s, q[1] * c, hint, sh, ch);
         Self::at(closest, radius, q, v, [s, c])
     }
 

@@ -148,6 +148,20 @@ impl Model {
         self.evaluate_with(q, v, modes, drive, || Kinematics::new(&self.outline, self.radius, q, v, hint))
     }
 
+    /// [`Model::evaluate`] given `(sin hint, cos hint)`.
+    #[inline]
+    pub fn evaluate_from(
+        &self,
+        q: &Coords,
+        v: &Coords,
+        modes: Modes,
+        drive: &Drive,
+        hint: f64,
+        sc: (f64, f64),
+    ) -> Eval {
+        self.evaluate_with(q, v, modes, drive, || Kinematics::from_hint(&self.outline, self.radius, q, v, hint, sc))
+    }
+
     /// [`Model::evaluate`] where the closest outline point is known (after a projection).
     #[inline]
     pub fn evaluate_known(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, closest: ClosestPoint) -> Eval {

@@ -1,27 +1,49 @@
-//! A small allocation-free integrator: the fifth-order Dormand-Prince method at a fixed step
-//! on `(q, q')`, and Illinois root finding on the step length to locate events.
+//! A small allocation-free integrator: the fifth-order Dormand-Prince method on `(q, q')` with
+//! its embedded error estimate, and Illinois root finding on the step length to locate events.
 //!
 //! Hand-written rather than taken from an ODE crate: each step must reuse the acceleration of
-//! its start point (computed there anyway for the event functions), be restarted from the same
-//! start with a shorter length while an event is located, be followed by a projection onto the
-//! constraint manifold, and allocate nothing; the available crates (ode_solvers, diffsol)
-//! allocate per step and offer no such restart. A fixed step keeps runs bit-reproducible and
-//! their cost predictable; at the default 2.5 ms it matches the reference trajectories to 1e-9.
+//! its start point (computed there anyway for the event functions), take the last stage of its
+//! error estimate from the end point after the projection onto the constraint manifold (so the
+//! estimate costs no evaluation), be restarted from the same start with a shorter length while
+//! an event is located, and allocate nothing; the available crates (ode_solvers, diffsol)
+//! allocate per step and offer no such restart.
 
 use crate::dynamics::Coords;
 
-/// One fixed step of length `h` [s] of the fifth-order Dormand-Prince method from `(q, v)`
-/// whose acceleration `a0` is known: five new evaluations of `accel`, which takes the stage's
-/// time offset [s] and state (the embedded error estimate is not used).
+/// Weights of the error estimate `b - b*` of stages 1..6; stage 7 (the end point) has -1/40.
+const ERROR_WEIGHTS: [f64; 6] =
+    [71.0 / 57600.0, 0.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0, 22.0 / 525.0];
+/// Weight of the end point's rate and acceleration in the error estimate.
+pub const END_ERROR_WEIGHT: f64 = -1.0 / 40.0;
+
+/// The end of one Dormand-Prince step and the part of its error estimate from stages 1..6.
+#[derive(Clone, Copy, Debug)]
+pub struct Dopri5Step {
+    /// Coordinates at the end of the step.
+    pub q: Coords,
+    /// Rates at the end of the step.
+    pub v: Coords,
+    /// `h sum_i e_i k_i` over stages 1..6 for the coordinates; add `h END_ERROR_WEIGHT v_end`.
+    pub error_q: Coords,
+    /// The same for the rates; add `h END_ERROR_WEIGHT a_end`.
+    pub error_v: Coords,
+}
+
+/// One step of length `h` [s] of the fifth-order Dormand-Prince method from `(q, v)` whose
+/// acceleration `a0` is known: five new evaluations of `accel`, which takes the stage's time
+/// offset [s], state and the stage value of a scalar `x` carried along, and returns the
+/// acceleration and the rate of `x` (the contact angle, whose stage values warm-start the
+/// closest-point searches; `x0` and `x_rate0` at the start). Returns the end and `x` there.
 #[inline]
 pub fn dopri5(
     q: &Coords,
     v: &Coords,
     a0: &Coords,
+    (x0, x_rate0): (f64, f64),
     h: f64,
-    mut accel: impl FnMut(f64, &Coords, &Coords) -> Coords,
-) -> (Coords, Coords) {
-    const C: [f64; 6] = [0.2, 0.3, 0.8, 8.0 / 9.0, 1.0, 1.0];
+    mut accel: impl FnMut(f64, &Coords, &Coords, f64) -> (Coords, f64),
+) -> (Dopri5Step, f64) {
+    const C: [f64; 5] = [0.2, 0.3, 0.8, 8.0 / 9.0, 1.0];
     const A: [[f64; 6]; 6] = [
         [0.2, 0.0, 0.0, 0.0, 0.0, 0.0],
         [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
@@ -30,23 +52,30 @@ pub fn dopri5(
         [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
         [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
     ];
-    let mut kq = [Coords::zeros(); 7];
-    let mut kv = [Coords::zeros(); 7];
-    kq[0] = *v;
-    kv[0] = *a0;
-    for stage in 0..6 {
-        let (mut qs, mut vs) = (*q, *v);
+    let mut kq = [Coords::zeros(); 6];
+    let mut kv = [Coords::zeros(); 6];
+    let mut kx = [0.0; 6];
+    (kq[0], kv[0], kx[0]) = (*v, *a0, x_rate0);
+    for stage in 0..5 {
+        let (mut qs, mut vs, mut xs) = (*q, *v, x0);
         for j in 0..=stage {
             qs += kq[j] * (h * A[stage][j]);
             vs += kv[j] * (h * A[stage][j]);
-        }
-        if stage == 5 {
-            return (qs, vs);
+            xs += kx[j] * (h * A[stage][j]);
         }
         kq[stage + 1] = vs;
-        kv[stage + 1] = accel(C[stage] * h, &qs, &vs);
+        (kv[stage + 1], kx[stage + 1]) = accel(C[stage] * h, &qs, &vs, xs);
     }
-    unreachable!()
+    let (mut q1, mut v1, mut x1) = (*q, *v, x0);
+    let (mut error_q, mut error_v) = (Coords::zeros(), Coords::zeros());
+    for j in 0..6 {
+        q1 += kq[j] * (h * A[5][j]);
+        v1 += kv[j] * (h * A[5][j]);
+        x1 += kx[j] * (h * A[5][j]);
+        error_q += kq[j] * (h * ERROR_WEIGHTS[j]);
+        error_v += kv[j] * (h * ERROR_WEIGHTS[j]);
+    }
+    (Dopri5Step { q: q1, v: v1, error_q, error_v }, x1)
 }
 
 /// Locates the first root of `f` on `[0, h]` given `f(h) < 0`, by the Illinois variant of
@@ -106,12 +135,30 @@ mod tests {
             for i in 0..n {
                 let t0 = i as f64 * h;
                 let a0 = accel(t0, &q, &v);
-                (q, v) = dopri5(&q, &v, &a0, h, |t, q, v| accel(t0 + t, q, v));
+                let (step, _) = dopri5(&q, &v, &a0, (0.0, 0.0), h, |t, q, v, _| (accel(t0 + t, q, v), 0.0));
+                (q, v) = (step.q, step.v);
             }
             (q[0] - exact(1.0)).abs()
         };
         let order = (run(0.05) / run(0.025)).log2();
         assert!((4.6..5.4).contains(&order), "observed order {order}");
+    }
+
+    #[test]
+    fn error_estimate_is_fifth_order_and_bounds_the_actual_local_error() {
+        let accel = |_: f64, q: &Coords, _: &Coords| -q;
+        let (q, v) = (Vector4::repeat(1.0), Vector4::repeat(0.7));
+        let estimate = |h: f64| {
+            let (step, _) = dopri5(&q, &v, &accel(0.0, &q, &v), (0.0, 0.0), h, |t, q, v, _| (accel(t, q, v), 0.0));
+            let error = step.error_q + step.v * (h * END_ERROR_WEIGHT);
+            let actual = (step.q[0] - h.cos() - 0.7 * h.sin()).abs();
+            (error[0].abs(), actual)
+        };
+        let (coarse, actual) = estimate(0.1);
+        let (fine, _) = estimate(0.05);
+        let order = (coarse / fine).log2();
+        assert!((4.7..5.3).contains(&order), "estimate scales with order {order}");
+        assert!(actual < coarse, "actual local error {actual:.2e} above its estimate {coarse:.2e}");
     }
 
     #[test]

@@ -44,9 +44,13 @@ pub struct Params {
     pub frame_coulomb: f64,
     /// How the command drives the frame (default torque).
     pub frame_drive: FrameDrive,
-    /// Largest integrator sub-step in contact [s] (default 2.5e-3): fixed-step fifth-order
-    /// Dormand-Prince, shortened to land on events and on the end of each call to `step`.
+    /// Largest integrator sub-step in contact [s] (default 1e-2): fifth-order Dormand-Prince,
+    /// its length set by the error control, shortened to land on events and on the end of each
+    /// call to `step`.
     pub time_step: f64,
+    /// Local error tolerance of each contact sub-step (default 1e-9): on every coordinate [m or
+    /// rad], and on every rate [m/s or rad/s] relative to `1 + |rate|`.
+    pub tolerance: f64,
     /// Event times are located to this width [s] (default 1e-12).
     pub event_tolerance: f64,
     /// Impacts whose rebound normal speed would be below this are plastic and the ball stays in
@@ -69,7 +73,8 @@ impl Default for Params {
             frame_viscous: 0.0,
             frame_coulomb: 0.002,
             frame_drive: FrameDrive::Torque,
-            time_step: 2.5e-3,
+            time_step: 1e-2,
+            tolerance: 1e-9,
             event_tolerance: 1e-12,
             capture_speed: 1e-2,
         }
@@ -101,6 +106,7 @@ impl Params {
             ("ball_inertia", self.ball_inertia, "> 0 kg m^2"),
             ("frame_inertia", self.frame_inertia, "> 0 kg m^2"),
             ("time_step", self.time_step, "> 0 s and <= 0.1 s"),
+            ("tolerance", self.tolerance, "> 0 and <= 1e-3"),
             ("event_tolerance", self.event_tolerance, "> 0 s and <= 1e-6 s"),
         ];
         for (name, v, range) in positive {
@@ -143,6 +149,9 @@ impl Params {
         if self.time_step > 0.1 {
             return Err(Error::parameter("time_step", self.time_step, "> 0 s and <= 0.1 s"));
         }
+        if self.tolerance > 1e-3 {
+            return Err(Error::parameter("tolerance", self.tolerance, "> 0 and <= 1e-3"));
+        }
         if self.event_tolerance > 1e-6 {
             return Err(Error::parameter("event_tolerance", self.event_tolerance, "> 0 s and <= 1e-6 s"));
         }
@@ -176,6 +185,7 @@ mod tests {
             ("restitution", Box::new(|p| p.restitution = 1.5)),
             ("plate_distance", Box::new(|p| p.plate_distance = 0.04)),
             ("time_step", Box::new(|p| p.time_step = 0.0)),
+            ("tolerance", Box::new(|p| p.tolerance = 1e-2)),
             ("capture_speed", Box::new(|p| p.capture_speed = f64::INFINITY)),
         ];
         for (name, mutate) in cases {

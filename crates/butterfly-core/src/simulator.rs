@@ -4,9 +4,9 @@ use crate::contact::{self, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion};
 use crate::error::Error;
 use crate::flight;
-use crate::geometry::{ClosestPoint, Outline};
+use crate::geometry::{rotate, ClosestPoint, Outline};
 use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
-use crate::integrator::{dopri5, locate_event};
+use crate::integrator::{dopri5, locate_event, END_ERROR_WEIGHT};
 use crate::params::{FrameDrive, Params};
 use std::sync::Arc;
 
@@ -42,8 +42,8 @@ struct Point {
     flight: Option<Kinematics>,
     events: [f64; 3],
     hint: f64,
-    /// Estimated contact-angle acceleration [rad/s^2] (difference of rates over the last step).
-    contact_accel: f64,
+    /// Local error of the step that ended here relative to the tolerance (0 in flight: exact).
+    error: f64,
 }
 
 /// Event-driven simulator of the Butterfly robot's unconstrained polar model.
@@ -56,6 +56,8 @@ pub struct Simulator {
     point: Point,
     counts: [u64; 8],
     events: Vec<Event>,
+    /// Length of the next contact sub-step proposed by the error control [s].
+    next_step: f64,
 }
 
 impl Simulator {
@@ -90,9 +92,11 @@ impl Simulator {
             flight: None,
             events: [f64::INFINITY; 3],
             hint: 0.0,
-            contact_accel: 0.0,
+            error: 0.0,
         };
-        let mut sim = Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new() };
+        let next_step = model.params.time_step;
+        let mut sim =
+            Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new(), next_step };
         let (q, v) = sim.rest_state(0.0, 0.0);
         sim.set_state(q, v)?;
         Ok(sim)
@@ -156,6 +160,7 @@ impl Simulator {
         let (mut q, mut v) = (q, v);
         let mut hint = k.closest.phi;
         self.drive = Drive { torque: 0.0, alpha: 0.0 };
+        self.next_step = m.params.time_step;
         self.events.clear();
         let mut frame = match m.params.frame_drive {
             FrameDrive::Velocity => FrameMode::Driven,
@@ -211,9 +216,9 @@ impl Simulator {
         let t0 = self.time;
         let h_max = self.model.params.time_step;
         let mut elapsed = 0.0;
-        self.point = self.point_at(self.point.q, self.point.v, self.point.hint, None);
+        self.point = self.point_at(self.point.q, self.point.v, self.point.hint, self.point.eval.kin.map(|k| k.closest));
         while elapsed < duration {
-            let h_mode = h_max.min(self.contact_step_limit());
+            let h_mode = h_max.min(self.contact_step_limit()).min(self.next_step);
             let mut h = (duration - elapsed).min(h_mode);
             if duration - elapsed - h < 0.01 * h_mode {
                 h = duration - elapsed;
@@ -224,6 +229,18 @@ impl Simulator {
                     "the state became non-finite at t = {:.6} s in mode {:?}",
                     self.time, self.modes
                 )));
+            }
+            if self.modes.contact != ContactMode::Flight {
+                let mut next = h * step_factor(end.error);
+                if end.error > 1.0 {
+                    self.next_step = next;
+                    continue;
+                }
+                if h < h_mode {
+                    // shortened to land on the end of the call: keep the length it had
+                    next = next.max(h_mode);
+                }
+                self.next_step = next.min(h_max);
             }
             if end.events.iter().all(|&e| e >= 0.0) {
                 self.point = end;
@@ -256,7 +273,8 @@ impl Simulator {
         self.time = t0 + duration;
         if velocity_drive {
             self.point.v[0] = command;
-            self.point = self.point_at(self.point.q, self.point.v, self.point.hint, None);
+            self.point =
+                self.point_at(self.point.q, self.point.v, self.point.hint, self.point.eval.kin.map(|k| k.closest));
         }
         Ok(())
     }
@@ -277,16 +295,16 @@ impl Simulator {
         };
         let frame_torque = m.frame_torque(&q, &v, self.modes.frame, &self.drive, &eval.accel);
         let events = m.events(&v, self.modes, &eval, frame_torque, flight.as_ref());
-        Point { q, v, eval, frame_torque, flight, events, hint, contact_accel: 0.0 }
+        Point { q, v, eval, frame_torque, flight, events, hint, error: 0.0 }
     }
 
-    /// Longest sub-step in contact [s]: the ball's angle about the axis may turn by at most
-    /// `MAX_TURN` per step (fast sliding along tight curves needs short steps; below 8 rad/s this
-    /// allows more than the default 2.5 ms), and while slipping the step must also stay below
+    /// Longest sub-step in contact [s] besides the error control: the ball's angle about the
+    /// axis may turn by at most `MAX_TURN` per step (so each closest-point search starts near its
+    /// answer; below 5 rad/s this allows the default 10 ms), and while slipping the step must also stay below
     /// the stability bound of kinetic friction, which feeds back on itself through the normal
     /// force at a rate of about `mu kappa |c'|` [1/s].
     fn contact_step_limit(&self) -> f64 {
-        const MAX_TURN: f64 = 0.02;
+        const MAX_TURN: f64 = 0.05;
         let (q, v) = (&self.point.q, &self.point.v);
         let turning = v[2].abs() + (v[1] / q[1]).abs();
         let mut limit = MAX_TURN / turning.max(1e-9);
@@ -317,15 +335,32 @@ impl Simulator {
             let (q, v) = flight::propagate(&start.q, &start.v, h, m.params.gravity, law);
             return self.point_at(q, v, hint, None);
         }
-        // warm-start each stage's closest-point search where the contact point is predicted to be
+        // the contact angle, integrated along, warm-starts each stage's closest-point search
         let rate = start.eval.kin.map_or(0.0, |k| k.contact_angle_rate);
-        let predict = |t: f64| hint + t * (rate + 0.5 * start.contact_accel * t);
-        let (mut q, mut v) = dopri5(&start.q, &start.v, &start.eval.accel, h, |t, q, v| {
-            m.evaluate(q, v, modes, drive, predict(t)).accel
+        let (sh, ch) = start.eval.kin.map_or_else(
+            || hint.sin_cos(),
+            |k| {
+                let p = k.closest.frame.point;
+                let r = p[0].hypot(p[1]);
+                (p[0] / r, p[1] / r)
+            },
+        );
+        let (step, phi) = dopri5(&start.q, &start.v, &start.eval.accel, (hint, rate), h, |_, q, v, phi| {
+            let e = m.evaluate_from(q, v, modes, drive, phi, rotate(sh, ch, phi - hint));
+            (e.accel, e.kin.map_or(0.0, |k| k.contact_angle_rate))
         });
-        let known = m.project(&mut q, &mut v, modes, predict(h));
+        let (mut q, mut v) = (step.q, step.v);
+        let known = m.project(&mut q, &mut v, modes, phi);
         let mut end = self.point_at(q, v, hint, known);
-        end.contact_accel = (end.eval.kin.map_or(0.0, |k| k.contact_angle_rate) - rate) / h;
+        let error_q = step.error_q + end.v * (h * END_ERROR_WEIGHT);
+        let error_v = step.error_v + end.eval.accel * (h * END_ERROR_WEIGHT);
+        let tolerance = m.params.tolerance;
+        end.error = (0..4)
+            .map(|i| {
+                let rate_scale = tolerance * (1.0 + start.v[i].abs().max(end.v[i].abs()));
+                (error_q[i].abs() / tolerance).max(error_v[i].abs() / rate_scale)
+            })
+            .fold(0.0, f64::max);
         end
     }
 
@@ -489,4 +524,13 @@ impl Simulator {
     pub fn events(&self) -> &[Event] {
         &self.events
     }
+}
+
+/// Factor on the step length after a step whose error relative to the tolerance was `error`:
+/// the usual fifth-root rule with safety factor 0.9, kept within [0.2, 5].
+fn step_factor(error: f64) -> f64 {
+    if error == 0.0 {
+        return 5.0;
+    }
+    (0.9 * error.powf(-0.2)).clamp(0.2, 5.0)
 }

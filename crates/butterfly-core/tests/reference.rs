@@ -1,15 +1,17 @@
 //! Rolling trajectories against an independent reduced model (shared/reference/*.csv, DOP853
-//! at rtol 1e-12): the polar coordinates must agree to about 1e-8.
+//! at rtol 1e-12): the error follows the local error tolerance, within 100 times it on the
+//! coordinates and 1000 times it on the rates over 3 s, at the default and at 1e-11.
 
 mod common;
 use butterfly_core::{ContactMode, FrameDrive, Params};
 use common::*;
 
-/// Steps of 10 ms (the default control period, four 2.5 ms sub-steps), compared every 10 ms.
-fn compare(name: &str, command: f64) -> (f64, f64) {
+/// Steps of 10 ms (the default control period), compared every 10 ms.
+fn compare(name: &str, command: f64, tolerance: f64) -> (f64, f64) {
     let rows: Vec<_> = reference(name).into_iter().step_by(10).collect();
     // the reference rolls without slip whatever the friction force: give the contact ample friction
-    let params = Params { friction_static: 10.0, friction_kinetic: 10.0, ..frictionless_frame(FrameDrive::Velocity) };
+    let params =
+        Params { friction_static: 10.0, friction_kinetic: 10.0, tolerance, ..frictionless_frame(FrameDrive::Velocity) };
     let mut sim = sim(params);
     sim.set_state(rows[0].1, rows[0].2).unwrap();
     let (mut worst_q, mut worst_v) = (0.0f64, 0.0f64);
@@ -25,18 +27,21 @@ fn compare(name: &str, command: f64) -> (f64, f64) {
     (worst_q, worst_v)
 }
 
+fn check(name: &str, label: &str, command: f64) {
+    for tolerance in [Params::default().tolerance, 1e-11] {
+        let (q, v) = compare(name, command, tolerance);
+        eprintln!("{label}, tolerance {tolerance:.0e}: worst |dq| = {q:.3e}, worst |dqd| = {v:.3e}");
+        assert!(q < 100.0 * tolerance, "{label}: worst coordinate error {q:.3e} at tolerance {tolerance:.0e}");
+        assert!(v < 1000.0 * tolerance, "{label}: worst rate error {v:.3e} at tolerance {tolerance:.0e}");
+    }
+}
+
 #[test]
 fn waist_oscillation_with_the_frame_locked_matches_the_reference() {
-    let (q, v) = compare("waist_oscillation_locked_frame.csv", 0.0);
-    eprintln!("locked frame: worst |dq| = {q:.3e}, worst |dqd| = {v:.3e}");
-    assert!(q < 1e-8, "worst coordinate error {q:.3e}");
-    assert!(v < 1e-7, "worst rate error {v:.3e}");
+    check("waist_oscillation_locked_frame.csv", "locked frame", 0.0);
 }
 
 #[test]
 fn frame_turning_at_constant_speed_matches_the_reference() {
-    let (q, v) = compare("waist_start_frame_turning.csv", 0.5);
-    eprintln!("turning frame: worst |dq| = {q:.3e}, worst |dqd| = {v:.3e}");
-    assert!(q < 1e-8, "worst coordinate error {q:.3e}");
-    assert!(v < 1e-7, "worst rate error {v:.3e}");
+    check("waist_start_frame_turning.csv", "turning frame", 0.5);
 }

@@ -33,6 +33,7 @@ numeric_fields!(
     frame_viscous,
     frame_coulomb,
     time_step,
+    tolerance,
     event_tolerance,
     capture_speed,
 );

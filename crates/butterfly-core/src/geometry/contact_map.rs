@@ -34,7 +34,7 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// `(sin, cos)` of `phi + step` from those of `phi`: for small steps by the Taylor series of
 /// `sin step`, `cos step` (terms to step^8, exact to round-off below 1e-2 rad), else by libm.
 #[inline]
-fn rotate(s: f64, c: f64, step: f64) -> (f64, f64) {
+pub fn rotate(s: f64, c: f64, step: f64) -> (f64, f64) {
     let (ds, dc) = if step.abs() < 1e-2 {
         let t2 = step * step;
         (
@@ -75,8 +75,15 @@ impl Outline {
     /// converge or lands on a maximum of the distance.
     #[inline]
     pub fn closest_point_near(&self, x: f64, y: f64, hint: f64) -> ClosestPoint {
+        let (s, c) = hint.sin_cos();
+        self.closest_point_from(x, y, hint, s, c)
+    }
+
+    /// [`Outline::closest_point_near`] given `(sin hint, cos hint)`.
+    #[inline]
+    pub fn closest_point_from(&self, x: f64, y: f64, hint: f64, sin_hint: f64, cos_hint: f64) -> ClosestPoint {
         let mut phi = hint;
-        let (mut s, mut c) = hint.sin_cos();
+        let (mut s, mut c) = (sin_hint, cos_hint);
         for _ in 0..MAX_ITER {
             let f = self.frame_sin_cos(s, c);
             let d = [x - f.point[0], y - f.point[1]];

@@ -3,5 +3,5 @@
 mod contact_map;
 mod outline;
 
-pub use contact_map::{wrap_angle, ClosestPoint};
+pub use contact_map::{rotate, wrap_angle, ClosestPoint};
 pub use outline::{Frame, Outline, Radius, Shape};

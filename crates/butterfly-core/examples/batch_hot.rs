@@ -1,0 +1,39 @@
+//! A fixed batch workload for profiling: `batch_hot N STEPS THREADS` steps N rolling-task
+//! episodes (default task, zero actions) and prints the time per env step.
+use butterfly_core::batch::{Batch, BatchOptions, Buffers, INFO_DIM};
+use butterfly_core::task::TaskConfig;
+use butterfly_core::{Outline, Params};
+use std::time::Instant;
+
+fn main() {
+    let arg = |i: usize, d: usize| std::env::args().nth(i).map_or(d, |a| a.parse().unwrap());
+    let (n, steps, threads) = (arg(1, 256), arg(2, 200), arg(3, 1));
+    let options = BatchOptions { max_steps: Some(2000), threads: Some(threads), ..BatchOptions::default() };
+    let outline = Outline::butterfly(0.1095, 0.0405).unwrap();
+    let mut batch = Batch::new(n, Params::default(), outline, TaskConfig::default(), options).unwrap();
+    let dim = batch.obs_dim();
+    let (mut obs, mut final_obs) = (vec![0f32; n * dim], vec![0f32; n * dim]);
+    let (mut rewards, mut info) = (vec![0.0; n], vec![0.0; n * INFO_DIM]);
+    let (mut terminated, mut truncated, mut reset) = (vec![false; n], vec![false; n], vec![false; n]);
+    for i in 0..n {
+        batch.reset(i, Some(i as u64), None, &mut obs[i * dim..(i + 1) * dim]).unwrap();
+    }
+    let actions = vec![0.0; n];
+    let start = Instant::now();
+    let mut ended = 0;
+    for _ in 0..steps {
+        let out = Buffers {
+            obs: &mut obs,
+            final_obs: &mut final_obs,
+            rewards: &mut rewards,
+            terminated: &mut terminated,
+            truncated: &mut truncated,
+            reset: &mut reset,
+            info: &mut info,
+        };
+        batch.step(&actions, out);
+        ended += terminated.iter().filter(|&&t| t).count();
+    }
+    let per = start.elapsed().as_secs_f64() / (n * steps) as f64;
+    println!("{n} envs x {steps} steps, {threads} threads: {:.2} us per env step, {ended} terminations", per * 1e6);
+}
