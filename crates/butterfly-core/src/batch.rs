@@ -111,6 +111,8 @@ pub struct Batch {
     autoreset: Autoreset,
     slots: Vec<Slot>,
     threads: Option<usize>,
+    /// Threads stepping the batch, the caller's included (`threads` or one per core).
+    thread_count: usize,
     pool: rayon::ThreadPool,
 }
 
@@ -154,7 +156,8 @@ impl Batch {
         let episode = Episode::new(params, outline, &config)?;
         let slots = vec![Slot { episode, steps: 0, done: false }; num_envs];
         let pool = thread_pool(threads)?;
-        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, pool })
+        let thread_count = thread_count(threads);
+        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, thread_count, pool })
     }
 
     /// An identical copy (episodes, generators and bookkeeping) with its own worker threads.
@@ -166,6 +169,7 @@ impl Batch {
             autoreset: self.autoreset,
             slots: self.slots.clone(),
             threads: self.threads,
+            thread_count: self.thread_count,
             pool: thread_pool(self.threads)?,
         })
     }
@@ -227,8 +231,7 @@ impl Batch {
             autoreset: self.autoreset,
         };
         let part = Part { slots: &mut self.slots, actions, out };
-        let threads = thread_count(self.threads);
-        let parts = if part.slots.len() < PARALLEL_FROM || threads == 1 { 1 } else { threads };
+        let parts = if part.slots.len() < PARALLEL_FROM { 1 } else { self.thread_count };
         if parts == 1 {
             return part.run(&settings);
         }

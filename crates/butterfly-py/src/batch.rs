@@ -5,8 +5,8 @@ use crate::params::PyParams;
 use crate::plate::PyPlate;
 use crate::simulator::{PySimulator, State};
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
-use butterfly_core::task::{AsPrimitive, Randomization, TaskConfig};
-use numpy::{Element, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use butterfly_core::task::{AsPrimitive, Randomization, TaskConfig, ENCODED_DIM, RAW_DIM};
+use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -95,7 +95,48 @@ pub struct PyBatch {
     plate: PyPlate,
 }
 
+/// Length of the longest observation.
+const OBS_CAPACITY: usize = if ENCODED_DIM > RAW_DIM { ENCODED_DIM } else { RAW_DIM };
+
+/// Names of the contact modes, indexed by the `mode` info column.
+const MODES: [&str; 3] = ["flight", "stick", "slip"];
+
+/// What `step_one` returns: observation, reward, terminated, info.
+type StepOne<'py> = (Bound<'py, PyAny>, f64, bool, Bound<'py, PyDict>);
+
 impl PyBatch {
+    /// Steps the one episode into local buffers; returns the observation as a new array.
+    fn step_single<'py, T: Element + Copy + Send>(
+        &mut self,
+        py: Python<'py>,
+        action: f64,
+        reward: &mut f64,
+        terminated: &mut bool,
+        info: &mut [f64; INFO_DIM],
+    ) -> PyResult<Bound<'py, PyArray1<T>>>
+    where
+        f64: AsPrimitive<T>,
+    {
+        let dim = self.batch.obs_dim();
+        let mut obs = [0.0.as_(); OBS_CAPACITY];
+        let mut final_obs = obs;
+        let (mut truncated, mut reset) = (false, false);
+        let batch = &mut self.batch;
+        py.detach(|| {
+            let out = Buffers {
+                obs: &mut obs[..dim],
+                final_obs: &mut final_obs[..dim],
+                rewards: std::slice::from_mut(reward),
+                terminated: std::slice::from_mut(terminated),
+                truncated: std::slice::from_mut(&mut truncated),
+                reset: std::slice::from_mut(&mut reset),
+                info,
+            };
+            batch.step(&[action], out)
+        });
+        Ok(PyArray1::from_slice(py, &obs[..dim]))
+    }
+
     fn step_typed<T: Element + Copy + Send>(
         &mut self,
         py: Python<'_>,
@@ -252,6 +293,40 @@ impl PyBatch {
         } else {
             self.step_typed::<f32>(py, actions, obs, final_obs, rest)
         }
+    }
+
+    /// One control step of a one-episode batch under `action` (a float), returned the way a
+    /// single env returns it: `(obs, reward, terminated, info)`, `obs` a new float32 array
+    /// (float64 when raw) and `info` as `ButterflyRollEnv.step` documents it.
+    fn step_one<'py>(&mut self, py: Python<'py>, action: f64) -> PyResult<StepOne<'py>> {
+        if self.batch.len() != 1 {
+            return Err(PyValueError::new_err(format!(
+                "step_one needs a batch of 1 episode, not {}",
+                self.batch.len()
+            )));
+        }
+        let mut info = [0.0; INFO_DIM];
+        let (mut reward, mut terminated) = (0.0, false);
+        let obs = if self.raw {
+            self.step_single::<f64>(py, action, &mut reward, &mut terminated, &mut info)?.into_any()
+        } else {
+            self.step_single::<f32>(py, action, &mut reward, &mut terminated, &mut info)?.into_any()
+        };
+        let dict = PyDict::new(py);
+        for (name, value) in INFO_NAMES.iter().zip(info) {
+            match *name {
+                "mode" => dict.set_item(name, MODES[value as usize])?,
+                "impacts" | "slip_starts" | "lift_offs" => dict.set_item(name, value as u64)?,
+                _ => dict.set_item(name, value)?,
+            }
+        }
+        let (q, v) = self.batch.episode(0).sim.state();
+        dict.set_item("q", array4(py, &q))?;
+        dict.set_item("qd", array4(py, &v))?;
+        if terminated && info[0] != 0.0 {
+            dict.set_item("sim_error", true)?;
+        }
+        Ok((obs, reward, terminated, dict))
     }
 
     /// State `(q, qd)` of episode `index`.

@@ -117,6 +117,17 @@ def check_actions(actions: Any, count: int) -> np.ndarray:
     return np.clip(a, -1.0, 1.0)
 
 
+def check_action(action: Any) -> float:
+    """The action of a single env as a float clipped to [-1, 1] (fast path for a float array of
+    shape (1,)); the errors of :func:`check_actions` otherwise."""
+    if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
+        value = float(action[0])
+        if not math.isfinite(value):
+            raise ValueError(f"action must be finite, got {action}")
+        return min(1.0, max(-1.0, value))
+    return float(check_actions(action, 1)[0])
+
+
 def check_state_option(options: dict[str, Any] | None) -> tuple[np.ndarray, np.ndarray] | None:
     """The ``options={"state": (q, qd)}`` of reset, checked; None without it."""
     if options is None:

@@ -8,7 +8,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig, check_actions, check_state_option
+from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_action, check_state_option
 from butterfly_gym.render import HumanWindow, Renderer
 
 
@@ -140,37 +140,27 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer.clear()
         if self.render_mode == "human":
             self.render()
-        return self._buffers.obs[0].copy(), self._info_dict(reset=True)
+        return self._buffers.obs[0].copy(), self._info_dict()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        actions = check_actions(action, 1)
-        self._last_action = float(actions[0])
-        self._buffers.step(actions)
-        info = self._info_dict()
+        self._last_action = check_action(action)
+        obs, reward, terminated, info = self._batch.step_one(self._last_action)
         if self.render_mode is not None:
             if self._renderer is None:
                 self._renderer = Renderer()
             self._renderer.record(info["q"])
-        if self.render_mode == "human":
-            self.render()
-        b = self._buffers
-        return b.obs[0].copy(), float(b.rewards[0]), bool(b.terminated[0]), False, info
+            if self.render_mode == "human":
+                self.render()
+        return obs, reward, terminated, False, info
 
-    def _info_dict(self, reset: bool = False) -> dict[str, Any]:
+    def _info_dict(self) -> dict[str, Any]:
+        """The info of ``reset``: the current state's quantities, no events yet."""
         q, qd = self._batch.state(0)
-        if reset:
-            sim = self._batch.simulator(0)
-            values = [MODES.index(sim.mode), sim.gap(), sim.contact_angle(), sim.normal_force(), sim.friction_force(),
-                      sim.slip_velocity(), sim.energy(), 0.0, 0.0, 0, 0, 0]
-        else:
-            values = self._buffers.info[0].tolist()
+        sim = self._batch.simulator(0)
+        values = [sim.mode, sim.gap(), sim.contact_angle(), sim.normal_force(), sim.friction_force(),
+                  sim.slip_velocity(), sim.energy(), 0.0, 0.0, 0, 0, 0]
         info: dict[str, Any] = dict(zip(self._batch.info_names(), values))
-        info["mode"] = MODES[int(info["mode"])]
-        for name in ("impacts", "slip_starts", "lift_offs"):
-            info[name] = int(info[name])
         info["q"], info["qd"] = q, qd
-        if not reset and self._buffers.terminated[0] and info["mode"] != "flight":
-            info["sim_error"] = True
         return info
 
     def simulator(self):
