@@ -1,6 +1,7 @@
 """ButterflyRoll-v0: Gymnasium and SB3 contracts, task semantics, determinism, bad input."""
 
 import copy
+import json
 import math
 import pickle
 import subprocess
@@ -255,10 +256,32 @@ def test_human_rendering_opens_a_window(monkeypatch):
     assert env.unwrapped._window is None
 
 
-def test_bench_command_prints_a_table_and_writes_json(tmp_path, capsys):
-    from butterfly_gym import bench
+def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
+    from butterfly_gym.bench.__main__ import main
 
-    results = bench.main(["--seconds", "0.05", "--json", str(tmp_path / "b.json")])
-    assert set(results) == set(__import__("json").loads((tmp_path / "b.json").read_text()))
-    assert all(rate > 0 for rate in results.values())
-    assert "| ButterflyRoll-v0 make_vec N=256 |" in capsys.readouterr().out
+    results = main(["--seconds", "0.05", "--sections", "single,vector", "--json", str(tmp_path / "b.json")])
+    assert set(results) == set(json.loads((tmp_path / "b.json").read_text()))
+    assert set(results["single"]) == {"ButterflyRoll-v0", "CartPole-v1", "Pendulum-v1", "InvertedPendulum-v5"}
+    assert all(rate > 0 for rate in [*results["single"].values(), *results["vector"].values()])
+    out = capsys.readouterr().out
+    assert "| 256 |" in out and "| single env >= CartPole-v1 |" in out
+
+
+def test_bench_physics_ours_is_exact_and_mujoco_is_soft():
+    from butterfly_gym.bench import physics
+
+    circle, rolling, rest = physics.circle(), physics.rolling(), physics.rest()
+    assert abs(circle["ours, no slip"]["angle"] - circle["analytic, no slip"]) < 1e-6
+    assert circle["ours"]["contact_losses"] == 1 and circle["mujoco"]["contact_losses"] >= 1
+    assert rolling["ours"]["energy_drift"] < 1e-6 and rolling["ours"]["penetration"] < 1e-12
+    assert rest["ours"]["creep"] < 1e-12
+    # MuJoCo's soft contact: the ball sinks in by more than 10 um and rolling loses energy
+    assert rolling["mujoco"]["penetration"] > 1e-5 and rest["mujoco"]["creep"] > 1e-5
+    assert rolling["mujoco"]["energy_drift"] > 1e-3
+
+
+def test_bench_ppo_section_trains_on_both_envs():
+    from butterfly_gym.bench import ppo
+
+    rates = ppo.table(rollouts=1, repeats=1)
+    assert set(rates) == {"ButterflyVecEnv", "zero-cost VecEnv"} and all(r > 0 for r in rates.values())

@@ -52,13 +52,11 @@ class ButterflyVecEnv(VecEnv):
         b = self._buffers
         b.step(self._actions)
         dones = b.terminated | b.truncated
-        infos: list[dict[str, Any]] = []
-        for i in range(self.num_envs):
-            info = dict(zip(b.names, b.info[i].tolist()))
-            if dones[i]:
-                info["terminal_observation"] = b.final_obs[i].copy()
-                info["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
-            infos.append(info)
+        names = b.names
+        infos: list[dict[str, Any]] = [dict(zip(names, row)) for row in b.info.tolist()]
+        for i in np.flatnonzero(dones):
+            infos[i]["terminal_observation"] = b.final_obs[i].copy()
+            infos[i]["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
         return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:

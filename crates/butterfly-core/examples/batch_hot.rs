@@ -1,8 +1,9 @@
 //! A fixed batch workload for profiling: `batch_hot N STEPS THREADS` steps N rolling-task
-//! episodes (default task, zero actions) and prints the time per env step.
+//! episodes (default task, seeded uniform random actions) and prints the time per env step.
 use butterfly_core::batch::{Batch, BatchOptions, Buffers, INFO_DIM};
 use butterfly_core::task::TaskConfig;
 use butterfly_core::{Outline, Params};
+use rand::{RngExt, SeedableRng};
 use std::time::Instant;
 
 fn main() {
@@ -18,10 +19,12 @@ fn main() {
     for i in 0..n {
         batch.reset(i, Some(i as u64), None, &mut obs[i * dim..(i + 1) * dim]).unwrap();
     }
-    let actions = vec![0.0; n];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+    let mut actions = vec![0.0; n];
     let start = Instant::now();
     let mut ended = 0;
     for _ in 0..steps {
+        actions.iter_mut().for_each(|a| *a = rng.random_range(-1.0..1.0));
         let out = Buffers {
             obs: &mut obs,
             final_obs: &mut final_obs,

@@ -113,7 +113,25 @@ pub struct Batch {
     threads: Option<usize>,
     /// Threads stepping the batch, the caller's included (`threads` or one per core).
     thread_count: usize,
-    pool: rayon::ThreadPool,
+    /// Workers beside the calling thread, started at the first parallel step (None before, and
+    /// for good if they cannot be started: the batch then steps on the calling thread).
+    pool: Option<rayon::ThreadPool>,
+}
+
+impl Clone for Batch {
+    /// An identical copy (episodes, generators and bookkeeping) that starts its own workers.
+    fn clone(&self) -> Self {
+        Batch {
+            config: self.config.clone(),
+            raw: self.raw,
+            max_steps: self.max_steps,
+            autoreset: self.autoreset,
+            slots: self.slots.clone(),
+            threads: self.threads,
+            thread_count: self.thread_count,
+            pool: None,
+        }
+    }
 }
 
 /// Threads that step a batch (the caller's included): `threads`, or one per core.
@@ -121,12 +139,9 @@ fn thread_count(threads: Option<usize>) -> usize {
     threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-/// The workers beside the calling thread (at least one, idle when the count is 1).
-fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, Error> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(thread_count(threads).saturating_sub(1).max(1))
-        .build()
-        .map_err(|e| Error::Simulation(format!("cannot start worker threads: {e}")))
+/// The `thread_count - 1` workers beside the calling thread (`thread_count` >= 2).
+fn thread_pool(thread_count: usize) -> Option<rayon::ThreadPool> {
+    rayon::ThreadPoolBuilder::new().num_threads(thread_count - 1).build().ok()
 }
 
 impl Batch {
@@ -155,23 +170,8 @@ impl Batch {
         let outline = Arc::new(outline);
         let episode = Episode::new(params, outline, &config)?;
         let slots = vec![Slot { episode, steps: 0, done: false }; num_envs];
-        let pool = thread_pool(threads)?;
         let thread_count = thread_count(threads);
-        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, thread_count, pool })
-    }
-
-    /// An identical copy (episodes, generators and bookkeeping) with its own worker threads.
-    pub fn try_clone(&self) -> Result<Self, Error> {
-        Ok(Batch {
-            config: self.config.clone(),
-            raw: self.raw,
-            max_steps: self.max_steps,
-            autoreset: self.autoreset,
-            slots: self.slots.clone(),
-            threads: self.threads,
-            thread_count: self.thread_count,
-            pool: thread_pool(self.threads)?,
-        })
+        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, thread_count, pool: None })
     }
 
     /// Number of episodes.
@@ -231,13 +231,17 @@ impl Batch {
             autoreset: self.autoreset,
         };
         let part = Part { slots: &mut self.slots, actions, out };
-        let parts = if part.slots.len() < PARALLEL_FROM { 1 } else { self.thread_count };
-        if parts == 1 {
+        if part.slots.len() < PARALLEL_FROM || self.thread_count == 1 {
             return part.run(&settings);
         }
+        if self.pool.is_none() {
+            self.pool = thread_pool(self.thread_count);
+        }
+        let Some(pool) = &self.pool else { return part.run(&settings) };
+        let parts = self.thread_count;
         // the calling thread steps the first part while the workers step the others
         let settings = &settings;
-        self.pool.in_place_scope(|scope| {
+        pool.in_place_scope(|scope| {
             let mut rest = part;
             for k in (1..parts).rev() {
                 let at = rest.slots.len() * k / (k + 1);

@@ -351,7 +351,7 @@ impl PyBatch {
     }
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let batch = self.batch.try_clone().map_err(to_py)?;
+        let batch = self.batch.clone();
         Ok(PyBatch { batch, raw: self.raw, params: self.params.clone(), plate: self.plate.clone() })
     }
 

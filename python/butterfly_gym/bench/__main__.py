@@ -1,0 +1,131 @@
+"""Command line of :mod:`butterfly_gym.bench`: run the sections, print the tables, write JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from typing import Any
+
+from butterfly_gym.bench import envs
+
+SECTIONS = ("single", "vector", "physics", "ppo")
+
+
+def machine() -> str:
+    cpu = platform.processor() or platform.machine()
+    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}"
+
+
+def single_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
+    rates = envs.single_table(seconds)
+    ours = rates["ButterflyRoll-v0"]
+    lines = ["| env (gym.make, random actions) | steps/s | ButterflyRoll-v0 / env |", "|---|---|---|"]
+    lines += [f"| {name} | {rate:,.0f} | {ours / rate:.2f}x |" for name, rate in rates.items()]
+    return rates, lines
+
+
+def vector_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
+    rates = envs.vector_table(seconds)
+    lines = [
+        "| N | ButterflyRoll-v0 make_vec | CartPole-v1 numpy vector env | SyncVectorEnv over ButterflyRoll-v0 | ours / SyncVectorEnv |",
+        "|---|---|---|---|---|",
+    ]
+    for n in envs.SIZES:
+        ours, cart = rates[f"ButterflyRoll-v0 make_vec N={n}"], rates[f"CartPole-v1 make_vec N={n} (numpy)"]
+        sync = rates[f"ButterflyRoll-v0 SyncVectorEnv N={n}"]
+        lines.append(f"| {n} | {ours:,.0f} | {cart:,.0f} | {sync:,.0f} | {ours / sync:.1f}x |")
+    return rates, lines
+
+
+def physics_section() -> tuple[dict[str, Any], list[str]]:
+    from butterfly_gym.bench import physics
+
+    r = physics.table()
+    c, roll, rest, speed = r["circle"], r["rolling"], r["rest"], r["speed"]
+    ours_angle, mj_angle = c["ours"]["angle"], c["mujoco"]["angle"]
+    rows = [
+        ("circle", "separation angle [rad], friction 1", f"{ours_angle:.6f}", f"{mj_angle:.6f} ({(mj_angle - ours_angle) * 57.29578:+.1f} deg)"),
+        ("circle", "separation angle [rad], rolling (analytic "
+         f"{c['analytic, no slip']:.6f})", f"{c['ours, no slip']['angle']:.6f}", "-"),
+        ("circle", "contact losses up to separation", f"{c['ours']['contact_losses']}", f"{c['mujoco']['contact_losses']}"),
+        ("rolling 10 s", "energy drift / oscillation energy", f"{roll['ours']['energy_drift']:.1e}", f"{roll['mujoco']['energy_drift']:.2f}"),
+        ("rolling 10 s", "deepest penetration [m]", f"{roll['ours']['penetration']:.1e}", f"{roll['mujoco']['penetration']:.1e}"),
+        ("rolling 10 s", "contact losses", f"{roll['ours']['contact_losses']}", f"{roll['mujoco']['contact_losses']}"),
+        ("rest 10 s", "creep of the ball centre [m]", f"{rest['ours']['creep']:.1e}", f"{rest['mujoco']['creep']:.1e}"),
+        ("rest 10 s", "penetration [m]", f"{rest['ours']['penetration']:.1e}", f"{rest['mujoco']['penetration']:.1e}"),
+        ("rolling 10 s", "simulated s per wall s (10 ms calls)", f"{speed['ours']:,.0f}", f"{speed['mujoco']:,.0f} (ours {speed['ours'] / speed['mujoco']:.0f}x)"),
+    ]
+    lines = ["| scenario | quantity | ours | MuJoCo 1 ms |", "|---|---|---|---|"]
+    lines += [f"| {a} | {b} | {c_} | {d} |" for a, b, c_, d in rows]
+    return r, lines
+
+
+def ppo_section() -> tuple[dict[str, Any], list[str]]:
+    from butterfly_gym.bench import ppo
+
+    r = ppo.table()
+    zero = r["zero-cost VecEnv"]
+    lines = ["| env (16 envs, default PPO config) | PPO steps/s | / zero-cost |", "|---|---|---|"]
+    lines += [f"| {name} | {rate:,.0f} | {rate / zero:.2f} |" for name, rate in r.items()]
+    return r, lines
+
+
+def goals(results: dict[str, Any]) -> list[str]:
+    """The goals of the benchmark issue, each with the measured ratio."""
+    checks = []
+    single = results.get("single", {})
+    if "CartPole-v1" in single:
+        checks.append(("single env >= CartPole-v1", single["ButterflyRoll-v0"] / single["CartPole-v1"], 1.0))
+    if "InvertedPendulum-v5" in single:
+        checks.append(("single env >= 5x InvertedPendulum-v5", single["ButterflyRoll-v0"] / single["InvertedPendulum-v5"], 5.0))
+    if "vector" in results:
+        checks.append(("make_vec N=256 >= 1e6 steps/s", results["vector"]["ButterflyRoll-v0 make_vec N=256"] / 1e6, 1.0))
+    if "physics" in results:
+        speed = results["physics"]["speed"]
+        checks.append(("physics >= 20x MuJoCo", speed["ours"] / speed["mujoco"], 20.0))
+    if "ppo" in results:
+        r = results["ppo"]
+        checks.append(("PPO within 5% of zero-cost", r["ButterflyVecEnv"] / r["zero-cost VecEnv"], 0.95))
+    lines = ["| goal | measured | met |", "|---|---|---|"]
+    lines += [f"| {name} | {value:.2f} | {'yes' if value >= target else 'no'} |" for name, value, target in checks]
+    return lines
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    parser = argparse.ArgumentParser(prog="python -m butterfly_gym.bench", description=__doc__)
+    parser.add_argument("--seconds", type=float, default=2.0, help="time per env-speed case [s] (default 2)")
+    parser.add_argument("--sections", default=",".join(SECTIONS), help=f"comma-separated subset of {','.join(SECTIONS)}")
+    parser.add_argument("--json", default="bench.json", help="where to write the results (default bench.json)")
+    args = parser.parse_args(argv)
+    sections = [s.strip() for s in args.sections.split(",") if s.strip()]
+    unknown = set(sections) - set(SECTIONS)
+    if unknown:
+        parser.error(f"unknown sections {sorted(unknown)}; choose from {', '.join(SECTIONS)}")
+    if "physics" in sections and not envs.mujoco_available():
+        print("physics: skipped (MuJoCo not installed: pip install 'butterfly-gym[bench]')")
+        sections.remove("physics")
+    start = time.perf_counter()
+    results: dict[str, Any] = {"machine": machine()}
+    print(f"machine: {results['machine']}\n")
+    runners = {
+        "single": lambda: single_section(args.seconds),
+        "vector": lambda: vector_section(args.seconds),
+        "physics": physics_section,
+        "ppo": ppo_section,
+    }
+    for name in sections:
+        results[name], lines = runners[name]()
+        print("\n".join(lines) + "\n")
+    print("\n".join(goals(results)))
+    results["seconds"] = time.perf_counter() - start
+    print(f"\n{results['seconds']:.0f} s in all")
+    with open(args.json, "w") as f:
+        json.dump(results, f, indent=2)
+    return results
+
+
+if __name__ == "__main__":
+    main()
