@@ -163,15 +163,28 @@ def test_bad_step_arguments_are_value_errors(sim, command, duration, name):
     assert sim.time == 0.0
 
 
-def test_copies_are_independent_and_bit_identical(sim):
+@pytest.mark.parametrize("kind", ["copy", "deepcopy", "pickle"])
+def test_copies_are_independent_and_continue_bit_identically(sim, kind):
     sim.step(0.01, 0.1)
-    twin = copy.deepcopy(sim)
-    sim.step(0.02, 0.3)
-    twin.step(0.02, 0.3)
-    for a, b in zip(sim.get_state(), twin.get_state()):
-        np.testing.assert_array_equal(a, b)
+    twin = {"copy": copy.copy, "deepcopy": copy.deepcopy, "pickle": lambda s: pickle.loads(pickle.dumps(s))}[kind](sim)
+    assert twin.plate.radius(0.3) == sim.plate.radius(0.3) and twin.params == sim.params
+    for i in range(150):  # the torque drops the ball: flight and impacts too
+        torque = 0.08 * np.sin(0.1 * i)
+        sim.step(torque, 0.01)
+        twin.step(torque, 0.01)
+        for a, b in zip(sim.get_state(), twin.get_state()):
+            assert a.tobytes() == b.tobytes(), (kind, i)
+        assert (sim.time, sim.mode, sim.event_counts) == (twin.time, twin.mode, twin.event_counts)
+    assert sim.event_counts["lift_off"] > 0
     sim.step(0.0, 0.1)
     assert sim.time != twin.time
+
+
+def test_corrupt_pickles_are_value_errors(sim):
+    restore, (data, plate) = sim.__reduce__()
+    for bad in (b"", data[: len(data) // 2], b"\xff" * 64):
+        with pytest.raises(ValueError, match="not a simulator snapshot"):
+            restore(bad, plate)
 
 
 def test_step_releases_the_gil():

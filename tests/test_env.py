@@ -207,17 +207,25 @@ def test_observation_noise_is_seeded_and_latency_delays_the_observation():
     np.testing.assert_array_equal(info["q"], history[-1][:4])
 
 
-def test_deepcopy_continues_bit_identically_and_pickle_to_round_off():
-    env = ButterflyRollEnv(observation_mode="raw")
+def test_deepcopy_and_pickle_continue_bit_identically_through_resets():
+    # noise, latency and randomization put state in the generators and the observation history
+    env = gym.make(ENV_ID, observation_noise=1.0, latency=2, domain_randomization=True)
     env.reset(seed=5)
-    for _ in range(20):
-        env.step(np.full(1, 0.05))
-    for kind, tolerance in (("deepcopy", 0.0), ("pickle", 1e-10)):
+    actions = np.random.default_rng(0).uniform(-1, 1, (400, 1)).astype(np.float32)
+    for a in actions[:20]:
+        env.step(a)
+    for kind in ("deepcopy", "pickle"):
+        original = copy.deepcopy(env)
         twin = copy.deepcopy(env) if kind == "deepcopy" else pickle.loads(pickle.dumps(env))
-        for _ in range(30):
-            a, b = env.step(np.full(1, -0.02)), twin.step(np.full(1, -0.02))
-            np.testing.assert_allclose(a[0], b[0], rtol=tolerance, atol=tolerance, err_msg=kind)
-            assert a[1:4] == b[1:4] or kind == "pickle"
+        resets = 0
+        for a in actions[20:]:
+            x, y = original.step(a), twin.step(a)
+            assert x[0].tobytes() == y[0].tobytes() and x[1:4] == y[1:4], kind
+            assert x[4]["q"].tobytes() == y[4]["q"].tobytes() and x[4]["mode"] == y[4]["mode"], kind
+            if x[2] or x[3]:
+                resets += 1
+                assert original.reset()[0].tobytes() == twin.reset()[0].tobytes(), kind
+        assert resets > 0, "the random actions drop the ball"
 
 
 def test_rendered_frames_change_as_the_ball_moves():

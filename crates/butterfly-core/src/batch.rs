@@ -8,6 +8,7 @@ use crate::geometry::Outline;
 use crate::hybrid::ContactMode;
 use crate::params::Params;
 use crate::task::{AsPrimitive, Episode, StepInfo, TaskConfig, ENCODED_DIM, RAW_DIM};
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Number of diagnostic values per episode written by [`Batch::step`].
@@ -31,7 +32,7 @@ pub const INFO_NAMES: [&str; INFO_DIM] = [
 const PARALLEL_FROM: usize = 64;
 
 /// When a finished episode is reset.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Autoreset {
     /// On the call after the one that ended it (that call's action is ignored).
     NextStep,
@@ -42,7 +43,7 @@ pub enum Autoreset {
 }
 
 /// One slot of the batch: an episode and its bookkeeping.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 struct Slot {
     episode: Episode,
     steps: u64,
@@ -116,6 +117,43 @@ pub struct Batch {
     /// Workers beside the calling thread, started at the first parallel step (None before, and
     /// for good if they cannot be started: the batch then steps on the calling thread).
     pool: Option<rayon::ThreadPool>,
+}
+
+/// Everything of a batch but its worker threads (see [`crate::snapshot`]).
+#[derive(Serialize, Deserialize)]
+pub(crate) struct BatchParts {
+    config: TaskConfig,
+    raw: bool,
+    max_steps: Option<u64>,
+    autoreset: Autoreset,
+    slots: Vec<Slot>,
+    threads: Option<usize>,
+}
+
+impl Batch {
+    pub(crate) fn parts(&self) -> BatchParts {
+        BatchParts {
+            config: self.config.clone(),
+            raw: self.raw,
+            max_steps: self.max_steps,
+            autoreset: self.autoreset,
+            slots: self.slots.clone(),
+            threads: self.threads,
+        }
+    }
+
+    pub(crate) fn from_parts(p: BatchParts) -> Result<Self, Error> {
+        p.config.validate()?;
+        if p.slots.is_empty() {
+            return Err(Error::InvalidState("a batch snapshot without episodes".into()));
+        }
+        for slot in &p.slots {
+            slot.episode.sim.check_restored()?;
+        }
+        let thread_count = thread_count(p.threads);
+        let BatchParts { config, raw, max_steps, autoreset, slots, threads } = p;
+        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, thread_count, pool: None })
+    }
 }
 
 impl Clone for Batch {

@@ -9,9 +9,10 @@
 use crate::dynamics::{Coords, Mobility};
 use crate::geometry::{ClosestPoint, Outline};
 use nalgebra::{Matrix2, Vector2, Vector4};
+use serde::{Deserialize, Serialize};
 
 /// Contact kinematics of the ball at one state.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Kinematics {
     /// The outline point closest to the ball centre.
     pub closest: ClosestPoint,
@@ -96,7 +97,7 @@ impl Kinematics {
 }
 
 /// Contact forces and the accelerations they give.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct ContactSolution {
     /// Accelerations `q''`.
     pub accel: Coords,

@@ -7,6 +7,7 @@ use crate::dynamics::{self, Coords, FrameMotion, Mobility};
 use crate::flight::FrameLaw;
 use crate::geometry::{wrap_angle, ClosestPoint, Outline};
 use crate::params::{FrameDrive, Params};
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Slip speed [m/s] below which a slipping ball counts as having stopped slipping, and the
@@ -18,7 +19,7 @@ const FRAME_HYSTERESIS: f64 = 1e-12;
 const LIFT_OFF_DEPTH: f64 = 1e-12;
 
 /// Contact state of the ball.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum ContactMode {
     /// No contact.
     Flight,
@@ -29,7 +30,7 @@ pub enum ContactMode {
 }
 
 /// State of the frame bearing.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum FrameMode {
     /// Turning freely; the value is the sign Coulomb friction opposes (0 without Coulomb friction).
     Free(f64),
@@ -40,7 +41,7 @@ pub enum FrameMode {
 }
 
 /// Both modes.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Modes {
     /// Ball-plate contact.
     pub contact: ContactMode,
@@ -49,7 +50,7 @@ pub struct Modes {
 }
 
 /// What drives the frame during one call to `step`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Drive {
     /// Motor torque [N m] (torque drive).
     pub torque: f64,
@@ -58,7 +59,7 @@ pub struct Drive {
 }
 
 /// Accelerations and forces at one state in given modes.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Eval {
     /// `q''`.
     pub accel: Coords,
@@ -69,7 +70,7 @@ pub struct Eval {
 }
 
 /// Kinds of event, as recorded and counted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum EventKind {
     /// The ball hit the plate (bouncing off or captured into contact).
     Impact,
@@ -90,7 +91,7 @@ pub enum EventKind {
 }
 
 /// The robot: parameters, outline and derived constants.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Model {
     /// Parameters.
     pub params: Params,

@@ -17,6 +17,7 @@ pub mod hybrid;
 pub mod integrator;
 pub mod params;
 pub mod simulator;
+pub mod snapshot;
 pub mod task;
 
 pub use error::Error;

@@ -1,9 +1,10 @@
 //! Physical and numerical parameters, with defaults and their sources (physics.md section 2).
 
 use crate::error::Error;
+use serde::{Deserialize, Serialize};
 
 /// How the motor drives the frame.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FrameDrive {
     /// The command is the motor torque `u` [N m]; the frame is free with bearing friction.
     Torque,
@@ -15,7 +16,7 @@ pub enum FrameDrive {
 
 /// Parameters of the robot and of the integrator, all SI. Build with `Params::default()` and
 /// change fields, then call [`Params::validate`] (the simulator does so on construction).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {
     /// Ball mass `m_b` [kg] (default 3.0e-3, literature values used by the robot's builders).
     pub ball_mass: f64,

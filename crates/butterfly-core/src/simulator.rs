@@ -8,6 +8,7 @@ use crate::geometry::{rotate, ClosestPoint, Outline};
 use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
 use crate::integrator::{dopri5, locate_event, END_ERROR_WEIGHT};
 use crate::params::{FrameDrive, Params};
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// `set_state` treats a gap within this [m] as contact (and projects it away).
@@ -20,7 +21,7 @@ pub const MAX_DURATION: f64 = 1e3;
 pub const MAX_EVENTS_PER_STEP: usize = 10_000;
 
 /// An event located in time.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Event {
     /// Simulated time of the event [s].
     pub time: f64,
@@ -33,7 +34,7 @@ pub struct Event {
 }
 
 /// A state at the end of an integrator step, with what was computed there.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct Point {
     q: Coords,
     v: Coords,
@@ -47,7 +48,7 @@ struct Point {
 }
 
 /// Event-driven simulator of the Butterfly robot's unconstrained polar model.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Simulator {
     model: Model,
     modes: Modes,
@@ -100,6 +101,23 @@ impl Simulator {
         let (q, v) = sim.rest_state(0.0, 0.0);
         sim.set_state(q, v)?;
         Ok(sim)
+    }
+
+    /// Checks a simulator restored from bytes: valid parameters, finite state, time and step.
+    pub(crate) fn check_restored(&self) -> Result<(), Error> {
+        self.model.params.validate()?;
+        let (q, v) = (&self.point.q, &self.point.v);
+        let finite = q.iter().chain(v.iter()).chain([&self.time, &self.next_step]).all(|x| x.is_finite());
+        if !finite || q[1] <= 0.0 || self.next_step <= 0.0 {
+            return Err(Error::InvalidState(format!(
+                "restored simulator has q = {:?}, qd = {:?}, time {}, step {}",
+                q.as_slice(),
+                v.as_slice(),
+                self.time,
+                self.next_step
+            )));
+        }
+        Ok(())
     }
 
     /// The model (parameters, outline, derived constants).

@@ -11,6 +11,7 @@ use crate::simulator::Simulator;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::f64::consts::PI;
 use std::sync::Arc;
@@ -29,7 +30,7 @@ pub const NOISE_SCALE: [f64; RAW_DIM] = [1e-3, 1e-4, 1e-3, 1e-2, 1e-2, 1e-3, 1e-
 
 /// Ranges of domain randomization: each episode multiplies the parameter by a factor drawn
 /// uniformly from `[low, high]` (restitution: adds an offset from the range, clipped to [0, 1]).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Randomization {
     /// Factor on ball mass and ball inertia together (default [0.9, 1.1]).
     pub ball_mass: [f64; 2],
@@ -59,7 +60,7 @@ impl Default for Randomization {
 }
 
 /// Settings of the rolling task (defaults in `Default`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TaskConfig {
     /// Control period [s] (default 0.01).
     pub control_period: f64,
@@ -190,7 +191,7 @@ pub struct StepInfo {
 }
 
 /// One episode of the rolling task.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Episode {
     base: Params,
     outline: Arc<Outline>,

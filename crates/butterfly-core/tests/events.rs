@@ -66,22 +66,54 @@ fn same_inputs_give_bit_identical_trajectories() {
     assert_eq!(va.as_slice(), vb.as_slice());
 }
 
-#[test]
-fn a_clone_continues_bit_identically() {
+/// Steps `a` and `b` alike under a varying torque that drops the ball: same states, modes
+/// and event counts at every step.
+fn assert_continue_alike(mut a: Simulator, mut b: Simulator) {
+    for i in 0..300 {
+        let torque = 0.08 * (i as f64 * 0.1).sin();
+        a.step(torque, 0.01).unwrap();
+        b.step(torque, 0.01).unwrap();
+        assert_eq!(a.state().0.as_slice(), b.state().0.as_slice(), "step {i}");
+        assert_eq!(a.state().1.as_slice(), b.state().1.as_slice(), "step {i}");
+        assert_eq!((a.modes(), a.time(), a.events()), (b.modes(), b.time(), b.events()), "step {i}");
+    }
+    assert!(a.count(EventKind::LiftOff) > 0, "the run drops the ball");
+}
+
+fn rolling_for_half_a_second() -> Simulator {
     let mut sim = sim(Params::default());
     let (q, v) = sim.rest_state(0.2, 0.0);
     sim.set_state(q, v).unwrap();
     for _ in 0..50 {
         sim.step(0.02, 0.01).unwrap();
     }
-    let mut twin = sim.clone();
-    for i in 0..100 {
-        let torque = 0.05 * (i as f64 * 0.1).sin();
-        sim.step(torque, 0.01).unwrap();
-        twin.step(torque, 0.01).unwrap();
-        assert_eq!(sim.state().0.as_slice(), twin.state().0.as_slice(), "step {i}");
-        assert_eq!(sim.state().1.as_slice(), twin.state().1.as_slice(), "step {i}");
+    sim
+}
+
+#[test]
+fn a_clone_continues_bit_identically() {
+    let sim = rolling_for_half_a_second();
+    let twin = sim.clone();
+    assert_continue_alike(sim, twin);
+}
+
+#[test]
+fn a_simulator_restored_from_bytes_continues_bit_identically() {
+    let sim = rolling_for_half_a_second();
+    let restored = Simulator::from_bytes(&sim.to_bytes()).unwrap();
+    assert_continue_alike(sim, restored);
+}
+
+#[test]
+fn bad_snapshot_bytes_are_errors() {
+    let bytes = rolling_for_half_a_second().to_bytes();
+    for bad in [&[][..], &bytes[..bytes.len() / 2], &[0xff; 64][..]] {
+        let err = Simulator::from_bytes(bad).unwrap_err();
+        assert!(err.to_string().contains("not a simulator snapshot"), "{err}");
     }
+    let mut other_version = bytes.clone();
+    other_version[0] = 2;
+    assert!(Simulator::from_bytes(&other_version).unwrap_err().to_string().contains("format 2"));
 }
 
 #[test]

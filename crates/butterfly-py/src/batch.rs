@@ -9,7 +9,7 @@ use butterfly_core::task::{AsPrimitive, Randomization, TaskConfig, ENCODED_DIM, 
 use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
 
 fn randomization(value: &Bound<'_, PyAny>) -> PyResult<Randomization> {
     let mut r = Randomization::default();
@@ -348,6 +348,20 @@ impl PyBatch {
     fn max_torque(&self, index: usize) -> PyResult<f64> {
         self.check(index)?;
         Ok(self.batch.episode(index).max_torque())
+    }
+
+    /// Pickles the whole batch (episodes, generators, bookkeeping): the copy continues bit for bit.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let restore = py.get_type::<PyBatch>().getattr("_restore")?;
+        let bytes = PyBytes::new(py, &self.batch.to_bytes());
+        Ok((restore, (bytes, self.params.clone(), self.plate.clone()).into_pyobject(py)?))
+    }
+
+    /// A batch from the bytes of `__reduce__` (for unpickling).
+    #[staticmethod]
+    fn _restore(bytes: &[u8], params: PyRef<'_, PyParams>, plate: PyRef<'_, PyPlate>) -> PyResult<Self> {
+        let batch = Batch::from_bytes(bytes).map_err(to_py)?;
+        Ok(PyBatch { raw: batch.obs_dim() == RAW_DIM, batch, params: params.clone(), plate: plate.clone() })
     }
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {

@@ -7,7 +7,7 @@ use butterfly_core::dynamics;
 use butterfly_core::{ContactMode, EventKind, FrameMode, Simulator};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
 
 const KINDS: [(EventKind, &str); 8] = [
     (EventKind::Impact, "impact"),
@@ -239,6 +239,21 @@ impl PySimulator {
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
         self.clone()
+    }
+
+    /// Pickles the whole simulator: the copy continues bit for bit.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let restore = py.get_type::<PySimulator>().getattr("_restore")?;
+        let bytes = PyBytes::new(py, &self.sim.to_bytes());
+        Ok((restore, (bytes, self.plate.clone()).into_pyobject(py)?))
+    }
+
+    /// A simulator from the bytes of `__reduce__` on `plate` (for unpickling).
+    #[staticmethod]
+    fn _restore(bytes: &[u8], plate: PyRef<'_, PyPlate>) -> PyResult<Self> {
+        let sim = Simulator::from_bytes(bytes).map_err(to_py)?;
+        let params = PyParams { inner: sim.model().params.clone() };
+        Ok(PySimulator { sim, params, plate: plate.clone() })
     }
 
     fn __repr__(&self) -> String {

@@ -192,16 +192,12 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         twin._window = None
         return twin
 
-    # Pickling keeps the settings, the state (q, qd) and np_random; the ball's modes are
-    # recomputed from the state on unpickling (a continuation agrees to round-off, deepcopy
-    # is bit-identical).
+    # Pickling keeps everything but the renderer and the window: the simulator, generators and
+    # observation history travel as bytes, and the copy continues bit for bit.
     def __getstate__(self) -> dict[str, Any]:
-        sim = self._batch.simulator(0)
-        q, qd = sim.get_state()
-        return {"kwargs": self._kwargs, "render_mode": self.render_mode, "q": q, "qd": qd, "np_random": self._np_random}
+        return {k: v for k, v in self.__dict__.items() if k not in ("_renderer", "_window")}
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        self.__init__(render_mode=state["render_mode"], **state["kwargs"])
-        if state["np_random"] is not None:
-            self.reset(options={"state": (state["q"], state["qd"])})
-            self._np_random = self._buffers.rngs[0] = state["np_random"]
+        self.__dict__.update(state)
+        self._renderer = None
+        self._window = None

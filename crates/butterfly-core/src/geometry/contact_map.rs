@@ -6,6 +6,7 @@
 //! (step clamped, global fallback), which no general root-finding crate offers at this cost.
 
 use super::outline::{Frame, Outline};
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Largest Newton step on the contact angle [rad]; larger steps are clamped.
@@ -14,7 +15,7 @@ const MAX_STEP: f64 = 0.2;
 const MAX_ITER: usize = 12;
 
 /// The outline point closest to a point in the plate frame.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct ClosestPoint {
     /// Contact angle of the closest outline point [rad], continuous with the hint given.
     pub phi: f64,

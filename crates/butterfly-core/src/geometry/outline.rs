@@ -7,11 +7,13 @@
 use crate::error::Error;
 use std::f64::consts::PI;
 
+use serde::{Deserialize, Serialize};
+
 /// Number of outline samples used to validate an outline and to seed global searches.
 pub(crate) const SAMPLES: usize = 1024;
 
 /// A closed plate outline given by its polar radius `delta(phi_p)` [m].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Shape {
     /// `delta = sum_k cos[k] cos(k phi_p) + sin[k] sin(k phi_p)` [m]; `sin[0]` is ignored.
     Fourier {
@@ -41,7 +43,7 @@ pub struct Radius {
 }
 
 /// Outline point, tangent and normal at one contact angle, in the plate frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Outline point `P(phi_p)` [m].
     pub point: [f64; 2],
@@ -59,8 +61,10 @@ pub struct Frame {
     pub speed: f64,
 }
 
-/// A validated plate outline: its shape and samples of it used by global searches.
-#[derive(Clone, Debug)]
+/// A validated plate outline: its shape and samples of it used by global searches. Serialized
+/// as its shape, rebuilt and checked again when deserialized.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(try_from = "Shape", into = "Shape")]
 pub struct Outline {
     shape: Shape,
     /// `(phi_p, x, y)` at `SAMPLES` equally spaced angles on `[0, 2 pi)`.
@@ -219,6 +223,22 @@ impl Outline {
         let lo = golden_min(|x| self.curvature(x), argmin as f64 * h, h);
         let hi = -golden_min(|x| -self.curvature(x), argmax as f64 * h, h);
         (lo.min(kappa[argmin]), hi.max(kappa[argmax]))
+    }
+}
+
+impl TryFrom<Shape> for Outline {
+    type Error = Error;
+    fn try_from(shape: Shape) -> Result<Self, Error> {
+        match shape {
+            Shape::Fourier { cos, sin } => Outline::fourier(cos, sin),
+            Shape::Ellipse { semi_x, semi_y } => Outline::ellipse(semi_x, semi_y),
+        }
+    }
+}
+
+impl From<Outline> for Shape {
+    fn from(outline: Outline) -> Shape {
+        outline.shape
     }
 }
 
