@@ -156,21 +156,39 @@ pub struct Impulse {
     pub sticks: bool,
 }
 
-/// Newton impact: post-impact gap rate `-e g'`; the tangential impulse stops the slip if it
-/// fits the Coulomb bound `mu_static |Lambda_t| <= ...`, else slides at `mu_kinetic`. The `mu`s
-/// include the groove factor.
+/// Impact with Poisson restitution (physics.md section 7): the compression impulse `P` brings
+/// the gap rate to zero, restitution adds `e P` along the normal. The tangential impulse keeps
+/// the contact from slipping (both phases) if the total fits the Coulomb cone `mu_static`, else
+/// it slides at `mu_kinetic` against the slip. A sliding impulse that would add kinetic energy
+/// (possible in this coupled system, where the normal and tangential responses mix) is replaced
+/// by the frictionless one, so an impact never adds energy. The `mu`s include the groove factor.
 pub fn impact(k: &Kinematics, mob: &Mobility, restitution: f64, mu_static: f64, mu_kinetic: f64) -> Impulse {
     let (mn, mt) = (mob.apply(&k.w_n), mob.apply(&k.w_t));
+    // the Delassus matrix: contact velocities (gap rate, slip) change by `a` times the impulse
     let a = Matrix2::new(k.w_n.dot(&mn), k.w_n.dot(&mt), k.w_t.dot(&mn), k.w_t.dot(&mt));
-    let target = Vector2::new(-(1.0 + restitution) * k.gap_rate, -k.slip_velocity);
-    let stick = solve2(&a, &target);
-    if stick[1].abs() <= mu_static * stick[0] {
-        return Impulse { dv: mn * stick[0] + mt * stick[1], normal: stick[0], tangential: stick[1], sticks: true };
+    let before = Vector2::new(k.gap_rate, k.slip_velocity);
+    let impulse = |lambda: Vector2<f64>, sticks: bool| Impulse {
+        dv: mn * lambda[0] + mt * lambda[1],
+        normal: lambda[0],
+        tangential: lambda[1],
+        sticks,
+    };
+    // kinetic energy added by `lambda` [J]: lambda . (u + a lambda / 2)
+    let gain = |lambda: Vector2<f64>| lambda.dot(&(before + a * lambda * 0.5));
+    // rolling: compression stops gap rate and slip; restitution pushes e P more, slip held at 0
+    let plastic = solve2(&a, &-before);
+    let push = restitution * plastic[0];
+    let rolling = Vector2::new(plastic[0] + push, plastic[1] - a[(1, 0)] / a[(1, 1)] * push);
+    if rolling[1].abs() <= mu_static * rolling[0] {
+        return impulse(rolling, true);
     }
-    let sigma = mu_kinetic * stick[1].signum();
-    let mf = mn + mt * sigma;
-    let normal = target[0] / k.w_n.dot(&mf);
-    Impulse { dv: mf * normal, normal, tangential: sigma * normal, sticks: false }
+    let sigma = mu_kinetic * plastic[1].signum();
+    let compression = -k.gap_rate / (a[(0, 0)] + sigma * a[(0, 1)]);
+    let sliding = Vector2::new(1.0, sigma) * ((1.0 + restitution) * compression);
+    if compression > 0.0 && gain(sliding) <= 0.0 {
+        return impulse(sliding, false);
+    }
+    impulse(Vector2::new((1.0 + restitution) * -k.gap_rate / a[(0, 0)], 0.0), false)
 }
 
 /// Solves a 2x2 system by Cramer's rule (the matrices here are symmetric positive definite).
@@ -272,5 +290,43 @@ mod tests {
         assert!(imp.sticks);
         assert_relative_eq!(v[1] + imp.dv[1], 0.3, max_relative = 1e-14);
         assert_relative_eq!(imp.normal, p.ball_mass * 0.8, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn oblique_impacts_on_a_free_frame_never_add_energy() {
+        // a light free frame couples normal and tangential responses: there Newton's law with
+        // a sticking impulse adds energy (found by the step property test); Poisson's does not
+        let m = 4.3e-3;
+        let p = Params {
+            ball_mass: m,
+            ball_inertia: 2.0 / 3.0 * m * 16.55e-3f64.powi(2),
+            frame_inertia: 5e-4,
+            ..Params::default()
+        };
+        let (o, r) = (Outline::butterfly(0.1095, 0.0405).unwrap(), p.effective_radius());
+        let energy = |q: &Coords, v: &Coords| crate::dynamics::kinetic_energy(&p, q, v);
+        let (mut worst, mut impacts) = (f64::NEG_INFINITY, 0);
+        for i in 0..4000 {
+            let x = i as f64;
+            let varphi = -1.2 + 2.4 * (0.37 * x).sin().abs();
+            let phi = o.contact_angle(varphi, r);
+            let (rc, varphi) = o.center_of_ball(phi, r);
+            let q = Vector4::new(0.0, rc, varphi, 0.0);
+            let v = Vector4::new(5.0 * (0.13 * x).sin(), -0.5 * (0.71 * x).cos().abs(), 3.0 * (0.29 * x).sin(), 0.0);
+            let k = Kinematics::new(&o, r, &q, &v, phi);
+            if k.gap_rate >= 0.0 {
+                continue;
+            }
+            impacts += 1;
+            let mob = Mobility::new(&p, &q, FrameMotion::Free);
+            let (e, mu) = ((0.47 * x).sin().abs(), 1.5 * (0.11 * x).cos().abs());
+            let imp = impact(&k, &mob, e, mu, mu * (0.23 * x).sin().abs());
+            let after = v + imp.dv;
+            worst = worst.max(energy(&q, &after) - energy(&q, &v));
+            let kin = Kinematics::new(&o, r, &q, &after, phi);
+            assert!(kin.gap_rate >= -1e-12, "still closing at {} m/s", kin.gap_rate);
+        }
+        assert!(impacts > 1000);
+        assert!(worst <= 1e-15, "an impact added {worst:.3e} J");
     }
 }

@@ -37,7 +37,8 @@ pub struct Params {
     /// Kinetic ball-plate friction coefficient `mu_k` [-] (default 0.4; not published, chosen;
     /// must not exceed `friction_static`).
     pub friction_kinetic: f64,
-    /// Newton coefficient of restitution of ball-plate impacts `e` [-] (default 0.5; chosen).
+    /// Coefficient of restitution of ball-plate impacts `e` [-] (default 0.5; chosen): Poisson's,
+    /// the restitution impulse is `e` times the compression impulse.
     pub restitution: f64,
     /// Viscous frame bearing friction [N m s/rad] (default 0).
     pub frame_viscous: f64,
