@@ -1,6 +1,6 @@
-"""Random states, commands and parameters: no exception but ValueError, no NaN, no penetration."""
+"""Random states, commands and parameters: no exception but ValueError, no NaN, no penetration,
+no energy above the motor's work."""
 
-import math
 
 import numpy as np
 from hypothesis import HealthCheck, example, given, settings
@@ -34,18 +34,18 @@ def test_random_runs_stay_finite_and_out_of_the_plate(varphi, gap, rates, torque
     except ValueError as err:
         assert gap < 0 and "penetrates" in str(err)
         return
-    e0 = sim.energy()
     for u in torques:
+        energy, theta = sim.energy(), sim.get_state()[0][0]
         sim.step(u, 0.01)
         q, qd = sim.get_state()
         assert np.isfinite(q).all() and np.isfinite(qd).all()
         assert sim.gap() > -1e-12, f"penetration {sim.gap()} m in mode {sim.mode}"
         if sim.mode != "flight":
             assert abs(sim.gap()) < 1e-12
-        assert math.isfinite(sim.energy())
-    if drive == "torque" and not any(torques):
-        # no motor work: energy may only fall, up to the integrator's error
-        assert sim.energy() <= e0 + 1e-7 * abs(e0), "energy rose without work"
+        if drive == "torque":
+            # the motor's work over the step is u times the frame's turn; the rest only dissipates
+            work = u * (q[0] - theta)
+            assert sim.energy() - energy - work < 1e-9 + 1e-6 * (abs(energy) + abs(work)), "energy rose above the work"
 
 
 @settings(max_examples=100, deadline=None)
