@@ -109,6 +109,8 @@ def test_plate_queries_and_refusals():
     # from high above the waist the lobes' shoulders are nearer than the waist's floor
     phi, dist = b.closest_point(0.0, 0.2)
     assert abs(phi) > 0.3 and dist < 0.2 - 0.069
+    with pytest.raises(ValueError, match=r"radius must stay within \[0.001, 10000\] m"):
+        bg.Plate.circle(1e-4)
     with pytest.raises(ValueError, match="radius must be > 0"):
         plates.Butterfly(a=0.03, b=0.05)
     with pytest.raises(ValueError, match="semi_x"):
@@ -137,6 +139,9 @@ def test_a_ball_too_large_for_the_waist_is_refused():
         ([0.0, 0.1, 0.0, 0.0], [math.inf, 0.0, 0.0, 0.0], "finite"),
         ([0.0, 0.05, 0.0, 0.0], [0.0] * 4, "penetrates"),
         ([0.0, -0.1, 0.0, 0.0], [0.0] * 4, "R_c"),
+        ([0.0, 2e5, 0.0, 0.0], [0.0] * 4, r"R_c = q\[1\] must be in \(0, 100000"),
+        ([0.0, 0.2, 0.0, 0.0], [0.0, 2e4, 0.0, 0.0], "rates within"),
+        ([3e6, 0.2, 0.0, 0.0], [0.0] * 4, "angles must be within"),
         ([0.0, 0.1, 0.0], [0.0] * 4, r"shape \(4,\)"),
         ([0.0, 0.1, 0.0, 0.0], [0.0] * 5, r"qd must have shape \(4,\)"),
     ],

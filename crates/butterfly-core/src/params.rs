@@ -100,35 +100,34 @@ impl Params {
         self.ball_inertia / (self.ball_mass * r * r)
     }
 
-    /// Checks every field; the error names the field and its valid range.
+    /// Checks every field; the error names the field and its valid range. Upper bounds keep
+    /// the numbers physical (the robot is 0.1 m and grams): beyond them floating point cannot
+    /// resolve a step's motion, and such values are typos, not experiments.
     pub fn validate(&self) -> Result<(), Error> {
-        let positive = [
-            ("ball_mass", self.ball_mass, "> 0 kg"),
-            ("ball_radius", self.ball_radius, "> 0 m"),
-            ("ball_inertia", self.ball_inertia, "> 0 kg m^2"),
-            ("frame_inertia", self.frame_inertia, "> 0 kg m^2"),
-            ("time_step", self.time_step, "> 0 s and <= 0.1 s"),
-            ("tolerance", self.tolerance, "> 0 and <= 1e-3"),
-            ("event_tolerance", self.event_tolerance, "> 0 s and <= 1e-6 s"),
+        // (name, value, lowest, lowest allowed itself, highest, unit)
+        let ranges = [
+            ("ball_mass", self.ball_mass, 0.0, false, 1e3, "kg"),
+            ("ball_radius", self.ball_radius, 0.0, false, 10.0, "m"),
+            ("plate_distance", self.plate_distance, 0.0, true, 20.0, "m"),
+            ("ball_inertia", self.ball_inertia, 0.0, false, 1e3, "kg m^2"),
+            ("frame_inertia", self.frame_inertia, 0.0, false, 1e3, "kg m^2"),
+            ("gravity", self.gravity, 0.0, true, 1e3, "m/s^2"),
+            ("friction_static", self.friction_static, 0.0, true, 1e6, ""),
+            ("friction_kinetic", self.friction_kinetic, 0.0, true, 1e6, ""),
+            ("restitution", self.restitution, 0.0, true, 1.0, ""),
+            ("frame_viscous", self.frame_viscous, 0.0, true, 1e6, "N m s/rad"),
+            ("frame_coulomb", self.frame_coulomb, 0.0, true, 1e6, "N m"),
+            ("time_step", self.time_step, 0.0, false, 0.1, "s"),
+            ("tolerance", self.tolerance, 0.0, false, 1e-3, ""),
+            ("event_tolerance", self.event_tolerance, 0.0, false, 1e-6, "s"),
+            ("capture_speed", self.capture_speed, 0.0, true, 1e3, "m/s"),
         ];
-        for (name, v, range) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(Error::parameter(name, v, range));
-            }
-        }
-        let non_negative = [
-            ("plate_distance", self.plate_distance, ">= 0 m and < 2 ball_radius"),
-            ("gravity", self.gravity, ">= 0 m/s^2"),
-            ("friction_static", self.friction_static, ">= 0"),
-            ("friction_kinetic", self.friction_kinetic, ">= 0 and <= friction_static"),
-            ("restitution", self.restitution, "in [0, 1]"),
-            ("frame_viscous", self.frame_viscous, ">= 0 N m s/rad"),
-            ("frame_coulomb", self.frame_coulomb, ">= 0 N m"),
-            ("capture_speed", self.capture_speed, ">= 0 m/s"),
-        ];
-        for (name, v, range) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(Error::parameter(name, v, range));
+        for (name, v, lo, closed, hi, unit) in ranges {
+            let above = if closed { v >= lo } else { v > lo };
+            if !(v.is_finite() && above && v <= hi) {
+                let bracket = if closed { '[' } else { '(' };
+                let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+                return Err(Error::parameter(name, v, &format!("in {bracket}{lo}, {hi}]{unit}")));
             }
         }
         if self.plate_distance >= 2.0 * self.ball_radius {
@@ -144,18 +143,6 @@ impl Params {
                 self.friction_kinetic,
                 &format!("<= friction_static = {}", self.friction_static),
             ));
-        }
-        if self.restitution > 1.0 {
-            return Err(Error::parameter("restitution", self.restitution, "in [0, 1]"));
-        }
-        if self.time_step > 0.1 {
-            return Err(Error::parameter("time_step", self.time_step, "> 0 s and <= 0.1 s"));
-        }
-        if self.tolerance > 1e-3 {
-            return Err(Error::parameter("tolerance", self.tolerance, "> 0 and <= 1e-3"));
-        }
-        if self.event_tolerance > 1e-6 {
-            return Err(Error::parameter("event_tolerance", self.event_tolerance, "> 0 s and <= 1e-6 s"));
         }
         Ok(())
     }

@@ -15,10 +15,19 @@ use std::sync::Arc;
 pub const CONTACT_TOLERANCE: f64 = 1e-9;
 /// `set_state` treats a normal speed within this [m/s] at contact as resting contact.
 pub const CONTACT_SPEED_TOLERANCE: f64 = 1e-9;
+/// Largest ball-centre distance from the axis `set_state` accepts [m].
+pub const MAX_CENTRE_DISTANCE: f64 = 1e5;
+/// Largest magnitude of an angle `set_state` accepts [rad].
+pub const MAX_ANGLE: f64 = 1e6;
+/// Largest magnitude of a rate `set_state` accepts [rad/s or m/s].
+pub const MAX_RATE: f64 = 1e4;
 /// Longest duration of one call to `step` [s].
 pub const MAX_DURATION: f64 = 1e3;
 /// Most events one call to `step` may contain before it is refused as non-terminating.
 pub const MAX_EVENTS_PER_STEP: usize = 10_000;
+/// Sub-steps one call to `step` may take beyond 100 per `time_step` of its duration before it
+/// is refused (a step size collapsed by the error control or the friction-stiffness bound).
+pub const EXTRA_SUBSTEPS_PER_STEP: u64 = 100_000;
 
 /// An event located in time.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -164,8 +173,18 @@ impl Simulator {
                 v.as_slice()
             )));
         }
-        if q[1].is_nan() || q[1] <= 0.0 {
-            return Err(Error::InvalidState(format!("R_c = q[1] must be > 0 m, got {}", q[1])));
+        if !(q[1] > 0.0 && q[1] <= MAX_CENTRE_DISTANCE) {
+            return Err(Error::InvalidState(format!(
+                "R_c = q[1] must be in (0, {MAX_CENTRE_DISTANCE}] m, got {}",
+                q[1]
+            )));
+        }
+        if [q[0], q[2], q[3]].iter().any(|a| a.abs() > MAX_ANGLE) || v.iter().any(|r| r.abs() > MAX_RATE) {
+            return Err(Error::InvalidState(format!(
+                "angles must be within +-{MAX_ANGLE:.0e} rad and rates within +-{MAX_RATE:.0e} rad/s or m/s, got q = {:?}, qd = {:?}",
+                q.as_slice(),
+                v.as_slice()
+            )));
         }
         let m = &self.model;
         let k = Kinematics::new_global(&m.outline, m.radius, &q, &v);
@@ -235,8 +254,23 @@ impl Simulator {
         let h_max = self.model.params.time_step;
         let mut elapsed = 0.0;
         self.point = self.point_at(self.point.q, self.point.v, self.point.hint, self.point.eval.kin.map(|k| k.closest));
+        let max_substeps = EXTRA_SUBSTEPS_PER_STEP + (100.0 * (duration / h_max).ceil()) as u64;
+        let mut substeps = 0u64;
         while elapsed < duration {
-            let h_mode = h_max.min(self.contact_step_limit()).min(self.next_step);
+            substeps += 1;
+            if substeps > max_substeps {
+                return Err(Error::Simulation(format!(
+                    "more than {max_substeps} sub-steps in one step at t = {:.6} s (mode {:?}, sub-step {:.3e} s)",
+                    self.time,
+                    self.modes,
+                    h_max.min(self.contact_step_limit()).min(self.next_step)
+                )));
+            }
+            // flight is solved exactly: its steps are the longest, whatever contact needed before
+            let h_mode = match self.modes.contact {
+                ContactMode::Flight => h_max,
+                _ => h_max.min(self.contact_step_limit()).min(self.next_step),
+            };
             let mut h = (duration - elapsed).min(h_mode);
             if duration - elapsed - h < 0.01 * h_mode {
                 h = duration - elapsed;

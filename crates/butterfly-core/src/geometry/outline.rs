@@ -9,6 +9,11 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
+/// Smallest polar radius an outline may have anywhere [m].
+pub const MIN_RADIUS: f64 = 1e-3;
+/// Largest polar radius an outline may have anywhere [m].
+pub const MAX_RADIUS: f64 = 1e4;
+
 /// Number of outline samples used to validate an outline and to seed global searches.
 pub(crate) const SAMPLES: usize = 1024;
 
@@ -144,6 +149,15 @@ impl Outline {
             outline.min_radius = outline.min_radius.min(rad.r);
             outline.max_radius = outline.max_radius.max(rad.r);
             outline.samples.push([phi, rad.r * phi.sin(), rad.r * phi.cos()]);
+        }
+        if outline.min_radius < MIN_RADIUS || outline.max_radius > MAX_RADIUS {
+            return Err(Error::parameter_msg(
+                "plate",
+                &format!(
+                    "outline radius must stay within [{MIN_RADIUS}, {MAX_RADIUS}] m, spans [{:.6e}, {:.6e}] m",
+                    outline.min_radius, outline.max_radius
+                ),
+            ));
         }
         let (lo, hi) = outline.curvature_extrema();
         outline.min_curvature = lo;
