@@ -11,6 +11,8 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 
@@ -69,11 +71,34 @@ def rollout(env, seed, steps=300, action_seed=0):
     return out
 
 
+ROLLOUT_DIGEST = """
+import hashlib, sys
+import gymnasium as gym
+import numpy as np
+sys.path.insert(0, {tests!r})
+from test_env import rollout
+env = gym.make("butterfly_gym:ButterflyRoll-v0", domain_randomization=True, observation_noise=1.0)
+print(hashlib.sha256(b"".join(x.tobytes() for x in rollout(env, 7))).hexdigest())
+"""
+
+
 def test_same_seed_same_trajectory_bit_for_bit_and_seeds_differ():
     a, b = rollout(make(), 7), rollout(make(), 7)
     assert all(np.array_equal(x, y) for x, y in zip(a, b))
     c = rollout(make(), 8)
     assert not np.array_equal(a[0], c[0])
+
+
+def test_same_seed_same_trajectory_across_processes():
+    import hashlib
+    import os
+
+    env = make(domain_randomization=True, observation_noise=1.0)
+    here = hashlib.sha256(b"".join(x.tobytes() for x in rollout(env, 7))).hexdigest()
+    code = ROLLOUT_DIGEST.format(tests=os.path.dirname(__file__))
+    digests = [subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip()
+               for _ in range(2)]
+    assert digests == [here, here]
 
 
 def test_reset_starts_rolling_near_the_waist_and_accepts_an_exact_state():
@@ -130,6 +155,23 @@ def test_time_limit_truncates():
     env.reset(seed=0)
     ends = [env.step(np.zeros(1))[3] for _ in range(5)]
     assert ends == [False] * 4 + [True]
+
+
+@settings(max_examples=60, deadline=None)
+@given(action=st.one_of(
+    st.floats(), st.integers(-10, 10), st.text(max_size=3), st.none(),
+    st.lists(st.floats(), max_size=3),
+    st.builds(lambda x, dt: np.asarray(x).astype(dt), st.lists(st.floats(-1e3, 1e3), min_size=0, max_size=3),
+              st.sampled_from(["float16", "float32", "float64", "int8", "int64", "bool", "complex64", "object"])),
+))
+def test_any_action_steps_or_raises_a_type_or_value_error(action):
+    env = make()
+    env.reset(seed=0)
+    try:
+        obs, reward, *_ = env.step(action)
+    except (TypeError, ValueError):
+        return
+    assert np.isfinite(obs).all() and math.isfinite(reward)
 
 
 @pytest.mark.parametrize(
