@@ -105,6 +105,8 @@ class RollConfig:
 
 def check_actions(actions: Any, count: int) -> np.ndarray:
     """Actions as float64 of shape ``(count,)``, clipped to [-1, 1]; clear errors otherwise."""
+    if isinstance(actions, np.ndarray) and actions.dtype.kind == "c":
+        raise TypeError(f"action must be real numbers with shape ({count}, 1), got dtype {actions.dtype}")
     try:
         a = np.asarray(actions, dtype=np.float64)
     except (TypeError, ValueError) as err:
