@@ -75,11 +75,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help="YAML config (default: the default baseline)")
     parser.add_argument("--total-timesteps", type=int, help="override the config's total_timesteps")
     parser.add_argument("--output", type=Path, help="override the config's output folder")
+    parser.add_argument("--seed", type=int, help="override the config's seed")
     parser.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs)")
     args = parser.parse_args(argv)
     config = load_config(args.config)
     if args.total_timesteps is not None:
         config["total_timesteps"] = args.total_timesteps
+    if args.seed is not None:
+        config["seed"] = args.seed
     output = args.output or Path(config["output"])
     train(config, output, progress_bar=not args.no_progress_bar)
 

@@ -150,25 +150,20 @@ impl Batch {
         for slot in &p.slots {
             slot.episode.sim.check_restored()?;
         }
-        let thread_count = thread_count(p.threads);
+        Ok(Batch::assemble(p))
+    }
+
+    /// The batch of `parts`, its workers not started yet.
+    fn assemble(p: BatchParts) -> Self {
         let BatchParts { config, raw, max_steps, autoreset, slots, threads } = p;
-        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, thread_count, pool: None })
+        Batch { config, raw, max_steps, autoreset, slots, threads, thread_count: thread_count(threads), pool: None }
     }
 }
 
 impl Clone for Batch {
     /// An identical copy (episodes, generators and bookkeeping) that starts its own workers.
     fn clone(&self) -> Self {
-        Batch {
-            config: self.config.clone(),
-            raw: self.raw,
-            max_steps: self.max_steps,
-            autoreset: self.autoreset,
-            slots: self.slots.clone(),
-            threads: self.threads,
-            thread_count: self.thread_count,
-            pool: None,
-        }
+        Batch::assemble(self.parts())
     }
 }
 
@@ -208,8 +203,7 @@ impl Batch {
         let outline = Arc::new(outline);
         let episode = Episode::new(params, outline, &config)?;
         let slots = vec![Slot { episode, steps: 0, done: false }; num_envs];
-        let thread_count = thread_count(threads);
-        Ok(Batch { config, raw, max_steps, autoreset, slots, threads, thread_count, pool: None })
+        Ok(Batch::assemble(BatchParts { config, raw, max_steps, autoreset, slots, threads }))
     }
 
     /// Number of episodes.

@@ -238,7 +238,7 @@ fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipa
         flying / kinetic
     );
     assert!(rolling / e0.abs() < 1e-9, "relative drift while rolling {}", rolling / e0.abs());
-    assert!(flying / kinetic < 1e-11, "drift in flight {flying} J of {kinetic} J kinetic");
+    assert!(flying / kinetic < 1e-12, "drift in flight {flying} J of {kinetic} J kinetic");
 }
 
 /// Arc length of the ball-centre curve from contact angle `a` to `b` [rad], by composite

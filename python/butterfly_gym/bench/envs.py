@@ -34,23 +34,28 @@ def _actions(space: gym.Space, count: int) -> list:
     return [space.sample() for _ in range(count)]
 
 
-def single(env_id: str, seconds: float) -> float:
-    """Steps per second of one env made with ``gym.make``, reset by hand when an episode ends."""
-    env = gym.make(env_id)
-    env.reset(seed=0)
-    actions = _actions(env.action_space, 1000)
+def _stepping(env: gym.Env | gym.vector.VectorEnv, actions: list, steps: int, manual_reset: bool) -> Callable[[], int]:
+    """A function that steps ``env`` 10 times through ``actions`` and returns ``steps`` per call
+    (1 for a single env, the batch size for a vector env), resetting by hand if asked."""
     cursor = 0
 
     def run() -> int:
         nonlocal cursor
-        for _ in range(100):
+        for _ in range(10):
             _, _, terminated, truncated, _ = env.step(actions[cursor])
             cursor = (cursor + 1) % len(actions)
-            if terminated or truncated:
+            if manual_reset and (terminated or truncated):
                 env.reset()
-        return 100
+        return 10 * steps
 
-    result = rate(run, seconds)
+    return run
+
+
+def single(env_id: str, seconds: float) -> float:
+    """Steps per second of one env made with ``gym.make``, reset by hand when an episode ends."""
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    result = rate(_stepping(env, _actions(env.action_space, 1000), 1, manual_reset=True), seconds)
     env.close()
     return result
 
@@ -59,17 +64,7 @@ def vector(env_id: str, num_envs: int, seconds: float, mode: str = "vector_entry
     """Env steps per second of ``gym.make_vec(env_id, num_envs, vectorization_mode=mode)``."""
     env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
     env.reset(seed=0)
-    actions = _actions(env.action_space, 100)
-    cursor = 0
-
-    def run() -> int:
-        nonlocal cursor
-        for _ in range(10):
-            env.step(actions[cursor])
-            cursor = (cursor + 1) % len(actions)
-        return 10 * num_envs
-
-    result = rate(run, seconds)
+    result = rate(_stepping(env, _actions(env.action_space, 100), num_envs, manual_reset=False), seconds)
     env.close()
     return result
 
