@@ -5,7 +5,7 @@ env:
   # ButterflyRoll-v0 arguments for training: episodes start with the ball rolling (up to
   # 2 rad/s) so that rolling is seen early; train/evaluate.py measures on the default env
   kwargs: {reset_rate: 2.0}
-seed: 0
+seed: 1
 total_timesteps: 3000000
 normalize: {obs: true, reward: true, gamma: 0.999}
 ppo:

@@ -1,4 +1,5 @@
-//! One 10 ms control step in the default rolling regime, at the default sub-step and at 5 ms.
+//! One 10 ms control step in the default rolling regime, at the default tolerance (1e-9) and
+//! at the reference-grade 1e-11.
 
 use butterfly_core::{Outline, Params, Simulator};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -26,7 +27,7 @@ fn bench_rolling(c: &mut Criterion, name: &str, params: Params) {
 
 fn control_step(c: &mut Criterion) {
     bench_rolling(c, "control_step_10ms_rolling", Params::default());
-    bench_rolling(c, "control_step_10ms_rolling_time_step_5ms", Params { time_step: 5e-3, ..Params::default() });
+    bench_rolling(c, "control_step_10ms_rolling_tolerance_1e-11", Params { tolerance: 1e-11, ..Params::default() });
 }
 
 criterion_group!(benches, control_step);
