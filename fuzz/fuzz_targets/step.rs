@@ -3,6 +3,7 @@
 //! return Ok or a simulation error (never panic), keep the state finite and out of the plate,
 //! and (in torque drive, with the state and command within 1e3 in SI units, where a step's
 //! turn of the frame is resolved in floating point) never gain more energy than the motor's work.
+//! Commands outside the simulator's range are refused with an error naming `command`.
 #![no_main]
 
 use arbitrary::Arbitrary;
@@ -55,11 +56,15 @@ fuzz_target!(|input: Input| {
         let (energy, theta) = (sim.energy(), sim.state().0[0]);
         match sim.step(command, duration) {
             Ok(()) => {}
-            Err(e) if e.to_string().starts_with("simulation failed") || !command.is_finite() => return,
+            Err(e) if e.to_string().starts_with("simulation failed") || e.to_string().starts_with("command") => return,
             Err(e) => panic!("unexpected error {e}"),
         }
         let (q, v) = sim.state();
         assert!(q.iter().chain(v.iter()).all(|x| x.is_finite()), "non-finite state {q:?} {v:?}");
+        if q[0].abs() > 1e6 {
+            // the frame turned more than 1e6 rad: angles keep only 1e-10 rad of resolution
+            return;
+        }
         assert!(sim.gap() > -1e-9, "penetration {} m in {:?}", sim.gap(), sim.modes());
         if sim.modes().contact != ContactMode::Flight {
             assert!(sim.gap().abs() < 1e-9, "gap {} m in contact", sim.gap());

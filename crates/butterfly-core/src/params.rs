@@ -60,6 +60,15 @@ pub struct Params {
     pub capture_speed: f64,
 }
 
+/// A bound as people write it: `0`, `0.1`, `1e-6`, `1e3`.
+fn short(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e3).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 impl Default for Params {
     fn default() -> Self {
         Params {
@@ -106,11 +115,11 @@ impl Params {
     pub fn validate(&self) -> Result<(), Error> {
         // (name, value, lowest, lowest allowed itself, highest, unit)
         let ranges = [
-            ("ball_mass", self.ball_mass, 0.0, false, 1e3, "kg"),
-            ("ball_radius", self.ball_radius, 0.0, false, 10.0, "m"),
+            ("ball_mass", self.ball_mass, 1e-6, true, 1e3, "kg"),
+            ("ball_radius", self.ball_radius, 1e-4, true, 10.0, "m"),
             ("plate_distance", self.plate_distance, 0.0, true, 20.0, "m"),
-            ("ball_inertia", self.ball_inertia, 0.0, false, 1e3, "kg m^2"),
-            ("frame_inertia", self.frame_inertia, 0.0, false, 1e3, "kg m^2"),
+            ("ball_inertia", self.ball_inertia, 1e-15, true, 1e3, "kg m^2"),
+            ("frame_inertia", self.frame_inertia, 1e-6, true, 1e3, "kg m^2"),
             ("gravity", self.gravity, 0.0, true, 1e3, "m/s^2"),
             ("friction_static", self.friction_static, 0.0, true, 1e6, ""),
             ("friction_kinetic", self.friction_kinetic, 0.0, true, 1e6, ""),
@@ -127,6 +136,7 @@ impl Params {
             if !(v.is_finite() && above && v <= hi) {
                 let bracket = if closed { '[' } else { '(' };
                 let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
+                let (lo, hi) = (short(lo), short(hi));
                 return Err(Error::parameter(name, v, &format!("in {bracket}{lo}, {hi}]{unit}")));
             }
         }

@@ -21,6 +21,8 @@ pub const MAX_CENTRE_DISTANCE: f64 = 1e5;
 pub const MAX_ANGLE: f64 = 1e6;
 /// Largest magnitude of a rate `set_state` accepts [rad/s or m/s].
 pub const MAX_RATE: f64 = 1e4;
+/// Largest motor torque a command may ask for in torque drive [N m].
+pub const MAX_TORQUE: f64 = 10.0;
 /// Longest duration of one call to `step` [s].
 pub const MAX_DURATION: f64 = 1e3;
 /// Most events one call to `step` may contain before it is refused as non-terminating.
@@ -237,13 +239,14 @@ impl Simulator {
     /// Advances the simulation by `duration` [s] under `command`: motor torque [N m] in torque
     /// drive, frame angular velocity [rad/s] reached at the end of the step in velocity drive.
     pub fn step(&mut self, command: f64, duration: f64) -> Result<(), Error> {
-        if !command.is_finite() {
-            return Err(Error::parameter("command", command, "a finite number"));
+        let velocity_drive = self.model.params.frame_drive == FrameDrive::Velocity;
+        let (limit, unit) = if velocity_drive { (MAX_RATE, "rad/s") } else { (MAX_TORQUE, "N m") };
+        if !(command.abs() <= limit) {
+            return Err(Error::parameter("command", command, &format!("finite and within +-{limit} {unit}")));
         }
         if !(duration > 0.0 && duration <= MAX_DURATION) {
             return Err(Error::parameter("duration", duration, &format!("> 0 s and <= {MAX_DURATION} s")));
         }
-        let velocity_drive = self.model.params.frame_drive == FrameDrive::Velocity;
         self.drive = if velocity_drive {
             Drive { torque: 0.0, alpha: (command - self.point.v[0]) / duration }
         } else {

@@ -120,7 +120,7 @@ impl TaskConfig {
                 self.control_period > 0.0 && self.control_period <= 1.0,
                 "in (0, 1] s",
             ),
-            ("max_torque", self.max_torque, self.max_torque > 0.0, "> 0 N m"),
+            ("max_torque", self.max_torque, self.max_torque > 0.0 && self.max_torque <= 5.0, "in (0, 5] N m"),
             (
                 "direction",
                 self.direction,
@@ -157,6 +157,12 @@ impl TaskConfig {
                 ("frame_friction", r.frame_friction, 0.0),
                 ("max_torque", r.max_torque, 0.0),
             ];
+            if self.max_torque * r.max_torque[1] > crate::simulator::MAX_TORQUE {
+                return Err(Error::parameter_msg(
+                    "domain_randomization.max_torque",
+                    &format!("max_torque times its high factor must be <= {} N m", crate::simulator::MAX_TORQUE),
+                ));
+            }
             for (name, [lo, hi], floor) in ranges {
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi && lo > floor - if floor < 0.0 { 1e-12 } else { 0.0 })
                 {
