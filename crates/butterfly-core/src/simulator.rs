@@ -241,7 +241,7 @@ impl Simulator {
     pub fn step(&mut self, command: f64, duration: f64) -> Result<(), Error> {
         let velocity_drive = self.model.params.frame_drive == FrameDrive::Velocity;
         let (limit, unit) = if velocity_drive { (MAX_RATE, "rad/s") } else { (MAX_TORQUE, "N m") };
-        if !(command.abs() <= limit) {
+        if !command.is_finite() || command.abs() > limit {
             return Err(Error::parameter("command", command, &format!("finite and within +-{limit} {unit}")));
         }
         if !(duration > 0.0 && duration <= MAX_DURATION) {
