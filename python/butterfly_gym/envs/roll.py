@@ -87,7 +87,7 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
     - ``params`` (``Params``), ``plate`` (``Plate``): physics and outline (defaults: ``Params()``,
       ``plates.Butterfly()``).
-    - ``control_period`` [s] 0.01; ``max_torque`` [N m] 0.1; ``direction`` "forward" (varphi
+    - ``control_period`` [s] 0.01; ``max_torque`` [N m] 0.1 (up to 5); ``direction`` "forward" (varphi
       increasing) or "backward".
     - ``target_speed`` [rad/s] None; ``progress_weight`` 10; ``torque_cost`` 0.01;
       ``drop_penalty`` 10; ``drop_distance`` [m] 0.02; ``reset_angle`` [rad] 0.05;
