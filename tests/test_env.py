@@ -14,7 +14,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from gymnasium.utils.env_checker import check_env
-from gymnasium.vector import AutoresetMode
 
 import butterfly_gym  # noqa: F401  (registers the env)
 from butterfly_gym.envs import ButterflyRollEnv

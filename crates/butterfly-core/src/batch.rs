@@ -9,7 +9,7 @@ use crate::hybrid::ContactMode;
 use crate::params::Params;
 use crate::task::{AsPrimitive, Episode, StepInfo, TaskConfig, ENCODED_DIM, RAW_DIM};
 use serde::{Deserialize, Serialize};
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 /// Number of diagnostic values per episode written by [`Batch::step`].
 pub const INFO_DIM: usize = 12;
@@ -114,9 +114,9 @@ pub struct Batch {
     threads: Option<usize>,
     /// Threads stepping the batch, the caller's included (`threads` or one per core).
     thread_count: usize,
-    /// Workers beside the calling thread, started at the first parallel step (None before, and
-    /// for good if they cannot be started: the batch then steps on the calling thread).
-    pool: Option<rayon::ThreadPool>,
+    /// Workers beside the calling thread, started at the first parallel step (None for good if
+    /// they cannot be started: the batch then steps on the calling thread).
+    pool: OnceLock<Option<rayon::ThreadPool>>,
 }
 
 /// Everything of a batch but its worker threads (see [`crate::snapshot`]).
@@ -156,7 +156,16 @@ impl Batch {
     /// The batch of `parts`, its workers not started yet.
     fn assemble(p: BatchParts) -> Self {
         let BatchParts { config, raw, max_steps, autoreset, slots, threads } = p;
-        Batch { config, raw, max_steps, autoreset, slots, threads, thread_count: thread_count(threads), pool: None }
+        Batch {
+            config,
+            raw,
+            max_steps,
+            autoreset,
+            slots,
+            threads,
+            thread_count: thread_count(threads),
+            pool: OnceLock::new(),
+        }
     }
 }
 
@@ -230,6 +239,12 @@ impl Batch {
         &self.slots[index].episode
     }
 
+    /// Writes the info row of episode `index` as a reset leaves it: the state's quantities, no
+    /// step's torque or events.
+    pub fn info(&self, index: usize, out: &mut [f64]) {
+        write_info(&self.slots[index].episode, &self.config, &StepInfo::default(), out);
+    }
+
     /// Resets episode `index` (seeded if `seed`, at `state` if given) and writes its observation.
     pub fn reset<T: Copy>(
         &mut self,
@@ -266,10 +281,9 @@ impl Batch {
         if part.slots.len() < PARALLEL_FROM || self.thread_count == 1 {
             return part.run(&settings);
         }
-        if self.pool.is_none() {
-            self.pool = thread_pool(self.thread_count);
-        }
-        let Some(pool) = &self.pool else { return part.run(&settings) };
+        let Some(pool) = self.pool.get_or_init(|| thread_pool(self.thread_count)) else {
+            return part.run(&settings);
+        };
         let parts = self.thread_count;
         // the calling thread steps the first part while the workers step the others
         let settings = &settings;

@@ -54,8 +54,6 @@ struct Point {
     flight: Option<Kinematics>,
     events: [f64; 3],
     hint: f64,
-    /// Local error of the step that ended here relative to the tolerance (0 in flight: exact).
-    error: f64,
 }
 
 /// Event-driven simulator of the Butterfly robot's unconstrained polar model.
@@ -96,16 +94,8 @@ impl Simulator {
         let zero = Coords::zeros();
         let modes = Modes { contact: ContactMode::Flight, frame: FrameMode::Free(0.0) };
         let eval = model.evaluate(&zero, &zero, modes, &drive, 0.0);
-        let point = Point {
-            q: zero,
-            v: zero,
-            eval,
-            frame_torque: 0.0,
-            flight: None,
-            events: [f64::INFINITY; 3],
-            hint: 0.0,
-            error: 0.0,
-        };
+        let point =
+            Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
         let next_step = model.params.time_step;
         let mut sim =
             Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new(), next_step };
@@ -256,7 +246,7 @@ impl Simulator {
         let t0 = self.time;
         let h_max = self.model.params.time_step;
         let mut elapsed = 0.0;
-        self.point = self.point_at(self.point.q, self.point.v, self.point.hint, self.point.eval.kin.map(|k| k.closest));
+        self.reevaluate();
         let max_substeps = EXTRA_SUBSTEPS_PER_STEP + (100.0 * (duration / h_max).ceil()) as u64;
         let mut substeps = 0u64;
         while elapsed < duration {
@@ -266,19 +256,15 @@ impl Simulator {
                     "more than {max_substeps} sub-steps in one step at t = {:.6} s (mode {:?}, sub-step {:.3e} s)",
                     self.time,
                     self.modes,
-                    h_max.min(self.contact_step_limit()).min(self.next_step)
+                    self.step_limit()
                 )));
             }
-            // flight is solved exactly: its steps are the longest, whatever contact needed before
-            let h_mode = match self.modes.contact {
-                ContactMode::Flight => h_max,
-                _ => h_max.min(self.contact_step_limit()).min(self.next_step),
-            };
+            let h_mode = self.step_limit();
             let mut h = (duration - elapsed).min(h_mode);
             if duration - elapsed - h < 0.01 * h_mode {
                 h = duration - elapsed;
             }
-            let end = self.trial(&self.point, h);
+            let (end, error) = self.trial(&self.point, h);
             if end.q.iter().chain(end.v.iter()).any(|x| !x.is_finite()) {
                 return Err(Error::Simulation(format!(
                     "the state became non-finite at t = {:.6} s in mode {:?}",
@@ -286,8 +272,8 @@ impl Simulator {
                 )));
             }
             if self.modes.contact != ContactMode::Flight {
-                let mut next = h * step_factor(end.error);
-                if end.error > 1.0 {
+                let mut next = h * step_factor(error);
+                if error > 1.0 {
                     self.next_step = next;
                     continue;
                 }
@@ -307,9 +293,9 @@ impl Simulator {
                 |p: &Point| (0..3).filter(|&i| end.events[i] < 0.0).map(|i| p.events[i]).fold(f64::INFINITY, f64::min);
             let start = self.point;
             let tau = locate_event(triggered(&start), triggered(&end), h, self.model.params.event_tolerance, |t| {
-                triggered(&self.trial(&start, t))
+                triggered(&self.trial(&start, t).0)
             });
-            let at = self.trial(&start, tau);
+            let (at, _) = self.trial(&start, tau);
             let index = (0..3)
                 .filter(|&i| end.events[i] < 0.0)
                 .min_by(|&a, &b| at.events[a].total_cmp(&at.events[b]))
@@ -328,8 +314,7 @@ impl Simulator {
         self.time = t0 + duration;
         if velocity_drive {
             self.point.v[0] = command;
-            self.point =
-                self.point_at(self.point.q, self.point.v, self.point.hint, self.point.eval.kin.map(|k| k.closest));
+            self.reevaluate();
         }
         Ok(())
     }
@@ -350,45 +335,53 @@ impl Simulator {
         };
         let frame_torque = m.frame_torque(&q, &v, self.modes.frame, &self.drive, &eval.accel);
         let events = m.events(&v, self.modes, &eval, frame_torque, flight.as_ref());
-        Point { q, v, eval, frame_torque, flight, events, hint, error: 0.0 }
+        Point { q, v, eval, frame_torque, flight, events, hint }
     }
 
-    /// Longest sub-step in contact [s] besides the error control: the ball's angle about the
-    /// axis may turn by at most `MAX_TURN` per step (so each closest-point search starts near its
-    /// answer; below 5 rad/s this allows the default 10 ms), and while slipping the step must also stay below
-    /// the stability bound of kinetic friction, which feeds back on itself through the normal
-    /// force at a rate of about `mu kappa |c'|` [1/s].
-    fn contact_step_limit(&self) -> f64 {
+    /// Evaluates the current point again under the current drive (its closest point stays).
+    fn reevaluate(&mut self) {
+        let p = &self.point;
+        self.point = self.point_at(p.q, p.v, p.hint, p.eval.kin.map(|k| k.closest));
+    }
+
+    /// Longest next sub-step [s]: `time_step` in flight (solved exactly, whatever contact needed
+    /// before); in contact also the error control's proposal, a turn of the ball's angle about
+    /// the axis of at most `MAX_TURN` (so each closest-point search starts near its answer;
+    /// below 5 rad/s this allows the default 10 ms), and while slipping the stability bound of
+    /// kinetic friction, which feeds back on itself through the normal force at a rate of about
+    /// `mu kappa |c'|` [1/s].
+    fn step_limit(&self) -> f64 {
         const MAX_TURN: f64 = 0.05;
+        let h_max = self.model.params.time_step;
+        if self.modes.contact == ContactMode::Flight {
+            return h_max;
+        }
         let (q, v) = (&self.point.q, &self.point.v);
         let turning = v[2].abs() + (v[1] / q[1]).abs();
-        let mut limit = MAX_TURN / turning.max(1e-9);
-        match self.modes.contact {
-            ContactMode::Flight => return f64::INFINITY,
-            ContactMode::Slip(_) => {
-                let m = &self.model;
-                let (kmin, kmax) = m.outline.curvature_range();
-                let kappa = kmax.max(-kmin).max(1.0 / (m.outline.radius_range().0 + m.radius));
-                let speed = v[1].hypot(q[1] * v[2]) + m.radius * v[3].abs() + 1e-3;
-                limit = limit.min(0.25 / (m.mu_kinetic * kappa * speed));
-            }
-            ContactMode::Stick => {}
+        let mut limit = h_max.min(self.next_step).min(MAX_TURN / turning.max(1e-9));
+        if let ContactMode::Slip(_) = self.modes.contact {
+            let m = &self.model;
+            let (kmin, kmax) = m.outline.curvature_range();
+            let kappa = kmax.max(-kmin).max(1.0 / (m.outline.radius_range().0 + m.radius));
+            let speed = v[1].hypot(q[1] * v[2]) + m.radius * v[3].abs() + 1e-3;
+            limit = limit.min(0.25 / (m.mu_kinetic * kappa * speed));
         }
         limit
     }
 
-    /// The state `h` [s] after `start` in the current modes: in contact one Dormand-Prince step projected
-    /// onto the constraint manifold, in flight the exact solution.
-    fn trial(&self, start: &Point, h: f64) -> Point {
+    /// The state `h` [s] after `start` in the current modes, with its local error relative to
+    /// the tolerance: in contact one Dormand-Prince step projected onto the constraint manifold,
+    /// in flight the exact solution (error 0).
+    fn trial(&self, start: &Point, h: f64) -> (Point, f64) {
         if h == 0.0 {
-            return *start;
+            return (*start, 0.0);
         }
         let m = &self.model;
         let (modes, drive, hint) = (self.modes, &self.drive, start.hint);
         if modes.contact == ContactMode::Flight {
             let law = m.flight_law(modes.frame, drive);
             let (q, v) = flight::propagate(&start.q, &start.v, h, m.params.gravity, law);
-            return self.point_at(q, v, hint, None);
+            return (self.point_at(q, v, hint, None), 0.0);
         }
         // the contact angle, integrated along, warm-starts each stage's closest-point search
         let rate = start.eval.kin.map_or(0.0, |k| k.contact_angle_rate);
@@ -406,17 +399,17 @@ impl Simulator {
         });
         let (mut q, mut v) = (step.q, step.v);
         let known = m.project(&mut q, &mut v, modes, phi);
-        let mut end = self.point_at(q, v, hint, known);
+        let end = self.point_at(q, v, hint, known);
         let error_q = step.error_q + end.v * (h * END_ERROR_WEIGHT);
         let error_v = step.error_v + end.eval.accel * (h * END_ERROR_WEIGHT);
         let tolerance = m.params.tolerance;
-        end.error = (0..4)
+        let error = (0..4)
             .map(|i| {
                 let rate_scale = tolerance * (1.0 + start.v[i].abs().max(end.v[i].abs()));
                 (error_q[i].abs() / tolerance).max(error_v[i].abs() / rate_scale)
             })
             .fold(0.0, f64::max);
-        end
+        (end, error)
     }
 
     fn record(&mut self, kind: EventKind, q: Coords, v: Coords) {

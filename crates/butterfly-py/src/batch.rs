@@ -312,21 +312,19 @@ impl PyBatch {
         } else {
             self.step_single::<f32>(py, action, &mut reward, &mut terminated, &mut info)?.into_any()
         };
-        let dict = PyDict::new(py);
-        for (name, value) in INFO_NAMES.iter().zip(info) {
-            match *name {
-                "mode" => dict.set_item(name, MODES[value as usize])?,
-                "impacts" | "slip_starts" | "lift_offs" => dict.set_item(name, value as u64)?,
-                _ => dict.set_item(name, value)?,
-            }
-        }
-        let (q, v) = self.batch.episode(0).sim.state();
-        dict.set_item("q", array4(py, &q))?;
-        dict.set_item("qd", array4(py, &v))?;
+        let dict = self.info_dict(py, 0, &info)?;
         if terminated && info[0] != 0.0 {
             dict.set_item("sim_error", true)?;
         }
         Ok((obs, reward, terminated, dict))
+    }
+
+    /// The info dict of episode `index` as a reset leaves it (`ButterflyRollEnv.reset`'s info).
+    fn info<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyDict>> {
+        self.check(index)?;
+        let mut row = [0.0; INFO_DIM];
+        self.batch.info(index, &mut row);
+        self.info_dict(py, index, &row)
     }
 
     /// State `(q, qd)` of episode `index`.
@@ -377,6 +375,23 @@ impl PyBatch {
 }
 
 impl PyBatch {
+    /// An info row of episode `index` as a dict: named values (mode as its name, event counts as
+    /// integers) and the state `q`, `qd`.
+    fn info_dict<'py>(&self, py: Python<'py>, index: usize, row: &[f64; INFO_DIM]) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (name, &value) in INFO_NAMES.iter().zip(row) {
+            match *name {
+                "mode" => dict.set_item(name, MODES[value as usize])?,
+                "impacts" | "slip_starts" | "lift_offs" => dict.set_item(name, value as u64)?,
+                _ => dict.set_item(name, value)?,
+            }
+        }
+        let (q, v) = self.batch.episode(index).sim.state();
+        dict.set_item("q", array4(py, &q))?;
+        dict.set_item("qd", array4(py, &v))?;
+        Ok(dict)
+    }
+
     fn check(&self, index: usize) -> PyResult<()> {
         if index < self.batch.len() {
             Ok(())

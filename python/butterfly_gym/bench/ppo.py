@@ -40,25 +40,24 @@ def zero_cost_env(num_envs: int):
             self._obs = np.zeros((num_envs, *self.observation_space.shape), dtype=np.float32)
             self._rewards = np.zeros(num_envs, dtype=np.float32)
             self._dones = np.zeros(num_envs, dtype=bool)
-            self._infos = [{} for _ in range(num_envs)]
 
         def reset(self):
             return self._obs.copy()
 
         def step_async(self, actions):
-            pass
+            """The actions change nothing."""
 
         def step_wait(self):
-            return self._obs.copy(), self._rewards.copy(), self._dones.copy(), [{} for _ in self._infos]
+            return self._obs.copy(), self._rewards.copy(), self._dones.copy(), [{} for _ in range(num_envs)]
 
         def close(self):
-            pass
+            """Nothing to release."""
 
         def get_attr(self, attr_name, indices=None):
             return [None] * num_envs
 
         def set_attr(self, attr_name, value, indices=None):
-            pass
+            """The sub-envs have no attributes to set."""
 
         def env_method(self, method_name, *args, indices=None, **kwargs):
             return [None] * num_envs

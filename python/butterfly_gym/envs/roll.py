@@ -140,7 +140,7 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
             self._renderer.clear()
         if self.render_mode == "human":
             self.render()
-        return self._buffers.obs[0].copy(), self._info_dict()
+        return self._buffers.obs[0].copy(), self._batch.info(0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         self._last_action = check_action(action)
@@ -152,16 +152,6 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
             if self.render_mode == "human":
                 self.render()
         return obs, reward, terminated, False, info
-
-    def _info_dict(self) -> dict[str, Any]:
-        """The info of ``reset``: the current state's quantities, no events yet."""
-        q, qd = self._batch.state(0)
-        sim = self._batch.simulator(0)
-        values = [sim.mode, sim.gap(), sim.contact_angle(), sim.normal_force(), sim.friction_force(),
-                  sim.slip_velocity(), sim.energy(), 0.0, 0.0, 0, 0, 0]
-        info: dict[str, Any] = dict(zip(self._batch.info_names(), values))
-        info["q"], info["qd"] = q, qd
-        return info
 
     def simulator(self):
         """A copy of the current simulator (for analysis; changing it does not change the env)."""
