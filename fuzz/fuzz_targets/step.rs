@@ -1,6 +1,7 @@
 //! Fuzz target of the step: any parameters, plate, state and commands the fuzzer makes up.
 //! Construction and `set_state` may refuse them with an error; once accepted, every step must
-//! return Ok or a simulation error (never panic), keep the state finite and out of the plate,
+//! return Ok or a simulation error (never panic), keep the state finite and out of the plate
+//! (at the step's end and, through a copy stepped in four parts, inside it),
 //! and (in torque drive, with the state and command within 1e3 in SI units, where a step's
 //! turn of the frame is resolved in floating point) never gain more energy than the motor's work.
 //! Commands outside the simulator's range are refused with an error naming `command`.
@@ -51,9 +52,22 @@ fuzz_target!(|input: Input| {
     if sim.set_state(Vector4::from(input.q), Vector4::from(input.v)).is_err() {
         return;
     }
+    let mut dense = Some(sim.clone());
     for (command, length) in input.commands.into_iter().take(50) {
         let duration = 1e-3 * (1 + length % 50) as f64;
         let (energy, theta) = (sim.energy(), sim.state().0[0]);
+        if let Some(d) = dense.as_mut() {
+            let speed = d.state().1[0];
+            for k in 1..=4 {
+                // velocity drive: the same ramp to the command, in four parts
+                let part = if input.velocity_drive { speed + (command - speed) * k as f64 / 4.0 } else { command };
+                if d.step(part, 0.25 * duration).is_err() || d.state().0[0].abs() > 1e6 {
+                    dense = None;
+                    break;
+                }
+                assert!(d.gap() > -1e-9, "penetration {} m inside a step in {:?}", d.gap(), d.modes());
+            }
+        }
         match sim.step(command, duration) {
             Ok(()) => {}
             Err(e) if e.to_string().starts_with("simulation failed") || e.to_string().starts_with("command") => return,

@@ -1,13 +1,21 @@
-//! One 10 ms control step in the default rolling regime, at the default tolerance (1e-9) and
-//! at the reference-grade 1e-11.
+//! One 10 ms control step in three regimes that training produces: the ball rolling in the
+//! waist (and at the reference-grade tolerance 1e-11), a trained policy's recorded torques
+//! (`tests/data/policy_seed*.csv`, replayed from their start states), and uniform random
+//! torques within the env's 0.1 N m with a reset to a rolling start after a drop.
 
 use butterfly_core::{Outline, Params, Simulator};
 use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::Vector4;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
+fn simulator(params: Params) -> Simulator {
+    Simulator::new(params, Outline::butterfly(0.1095, 0.0405).unwrap()).unwrap()
+}
+
 fn bench_rolling(c: &mut Criterion, name: &str, params: Params) {
-    let outline = Outline::butterfly(0.1095, 0.0405).unwrap();
-    let mut sim = Simulator::new(params, outline).unwrap();
+    let mut sim = simulator(params);
     let (q, v) = sim.rest_state(0.3, 0.0);
     sim.set_state(q, v).unwrap();
     let start = sim.clone();
@@ -25,9 +33,61 @@ fn bench_rolling(c: &mut Criterion, name: &str, params: Params) {
     });
 }
 
+/// Start states and torques of the recorded policy runs.
+fn recorded() -> Vec<(Vector4<f64>, Vector4<f64>, Vec<f64>)> {
+    ["policy_seed9.csv", "policy_seed3.csv", "policy_seed17.csv"]
+        .iter()
+        .map(|name| {
+            let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+            let text = std::fs::read_to_string(path).unwrap();
+            let mut rows = text.lines().filter(|l| !l.starts_with('#'));
+            let s: Vec<f64> = rows.next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+            let torques = rows.map(|l| l.parse().unwrap()).collect();
+            (Vector4::new(s[0], s[1], s[2], s[3]), Vector4::new(s[4], s[5], s[6], s[7]), torques)
+        })
+        .collect()
+}
+
+fn bench_policy(c: &mut Criterion) {
+    let runs = recorded();
+    let mut sim = simulator(Params::default());
+    let (mut run, mut step) = (0, usize::MAX);
+    c.bench_function("control_step_10ms_policy_replay", |b| {
+        b.iter(|| {
+            if step >= runs[run].2.len() {
+                run = (run + 1) % runs.len();
+                sim.set_state(runs[run].0, runs[run].1).unwrap();
+                step = 0;
+            }
+            sim.step(black_box(runs[run].2[step]), 0.01).unwrap();
+            step += 1;
+        })
+    });
+}
+
+fn bench_random(c: &mut Criterion) {
+    let mut sim = simulator(Params::default());
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut steps = usize::MAX;
+    c.bench_function("control_step_10ms_random_torque", |b| {
+        b.iter(|| {
+            // a rolling start near the waist after a drop or 20 s, as the env resets
+            if steps >= 2000 || sim.gap() > 0.02 {
+                let (q, v) = sim.rolling_state(rng.random_range(-0.05..0.05), 0.0, rng.random_range(-2.0..2.0), 0.0);
+                sim.set_state(q, v).unwrap();
+                steps = 0;
+            }
+            sim.step(black_box(rng.random_range(-0.1..0.1)), 0.01).unwrap();
+            steps += 1;
+        })
+    });
+}
+
 fn control_step(c: &mut Criterion) {
     bench_rolling(c, "control_step_10ms_rolling", Params::default());
     bench_rolling(c, "control_step_10ms_rolling_tolerance_1e-11", Params { tolerance: 1e-11, ..Params::default() });
+    bench_policy(c);
+    bench_random(c);
 }
 
 criterion_group!(benches, control_step);

@@ -17,6 +17,9 @@ pub(crate) const SLIP_HYSTERESIS: f64 = 1e-12;
 const FRAME_HYSTERESIS: f64 = 1e-12;
 /// A ball this deep [m] in the plate while separating is not an impact (round-off of lift-off).
 const LIFT_OFF_DEPTH: f64 = 1e-12;
+/// A ball closing on the plate slower than this [m/s] is separating (round-off of a plastic
+/// impact or a lift-off, whose normal speed is zero).
+const LIFT_OFF_SPEED: f64 = 1e-12;
 
 /// Contact state of the ball.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -211,14 +214,30 @@ impl Model {
         }
     }
 
-    /// Contact kinematics of a ball in flight (global search once it is far from the hint's point).
+    /// Contact kinematics of a ball in flight (global search once it is farther from the hint's
+    /// point than the ball's radius or than the smooth band of [`Model::flight_band`]).
     pub fn flight_kinematics(&self, q: &Coords, v: &Coords, hint: f64) -> Kinematics {
         let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
-        if k.gap > self.radius {
+        if k.gap > self.radius.min(self.flight_band().0) {
             Kinematics::new_global(&self.outline, self.radius, q, v)
         } else {
             k
         }
+    }
+
+    /// The band of gaps [m] next to the plate where the gap is a smooth function of the ball
+    /// centre, and the factor `K` [1/m] that bounds its curvature there: the centre stays within
+    /// half way from the ball's radius to the outline's outer reach, so on the closest point the
+    /// curvature term of `g'' = n . c'' + (tau . c')^2 kappa / (1 + rho kappa)` is at least
+    /// `-K |c'|^2` (0 on convex outlines, whose band is unbounded).
+    pub fn flight_band(&self) -> (f64, f64) {
+        let reach = self.outline.outer_reach();
+        if !reach.is_finite() {
+            return (f64::INFINITY, 0.0);
+        }
+        let distance = 0.5 * (reach + self.radius);
+        let concave = (-self.outline.curvature_range().0).max(0.0);
+        (distance - self.radius, concave / (1.0 - distance * concave))
     }
 
     /// Event functions: an event happens where one goes from `>= 0` to `< 0`.
@@ -236,7 +255,7 @@ impl Model {
         match modes.contact {
             ContactMode::Flight => {
                 if let Some(k) = flight {
-                    let separating = k.gap_rate >= 0.0 && k.gap >= -LIFT_OFF_DEPTH;
+                    let separating = k.gap_rate >= -LIFT_OFF_SPEED && k.gap >= -LIFT_OFF_DEPTH;
                     e[0] = if separating { k.gap.abs() } else { k.gap };
                 }
             }

@@ -53,7 +53,8 @@ pub struct Params {
     /// Local error tolerance of each contact sub-step (default 1e-9): on every coordinate [m or
     /// rad], and on every rate [m/s or rad/s] relative to `1 + |rate|`.
     pub tolerance: f64,
-    /// Event times are located to this width [s] (default 1e-12).
+    /// Event times are located to this width [s] (default 1e-14: an impact located to it meets the
+    /// plate at a normal speed known to its normal acceleration times 1e-14 s).
     pub event_tolerance: f64,
     /// Impacts whose rebound normal speed would be below this are plastic and the ball stays in
     /// contact [m/s] (default 1e-2): this ends bouncing in finite time (no Zeno chatter).
@@ -86,7 +87,7 @@ impl Default for Params {
             frame_drive: FrameDrive::Torque,
             time_step: 1e-2,
             tolerance: 1e-9,
-            event_tolerance: 1e-12,
+            event_tolerance: 1e-14,
             capture_speed: 1e-2,
         }
     }

@@ -1,6 +1,7 @@
 //! Property tests of the step over random parameters, plates, states and commands: no panic,
-//! finite states (or a clean error), no penetration beyond round-off, rolling without slip, and
-//! energy never above the start's plus the work the motor did.
+//! finite states (or a clean error), no penetration beyond round-off at the ends of steps or
+//! inside them, rolling without slip, energy never above the start's plus the work the motor
+//! did, and the default settings following refined ones.
 
 use butterfly_core::{ContactMode, FrameDrive, Outline, Params, Simulator};
 use nalgebra::Vector4;
@@ -69,9 +70,22 @@ proptest! {
             (q, Vector4::new(rates[0], 0.2 * rates[1], rates[2], rates[3]))
         };
         sim.set_state(q, v).unwrap();
+        // the same run in steps of 1 ms, to look for penetration inside the 10 ms steps
+        let mut dense = sim.clone();
+        let mut dense_failed = false;
         for &c in &commands {
             // torques up to 0.1 N m (the env's limit), frame speeds up to 10 rad/s
             let command = if torque_drive { 0.1 * c } else { 10.0 * c };
+            let speed = dense.state().1[0];
+            for k in 1..=10 {
+                // velocity drive: the same ramp to the command, in ten parts
+                let part = if torque_drive { command } else { speed + (command - speed) * k as f64 / 10.0 };
+                if dense_failed || dense.step(part, 1e-3).is_err() {
+                    dense_failed = true;
+                    break;
+                }
+                prop_assert!(dense.gap() > -ROUND_OFF, "penetration {} m inside a step in {:?}", dense.gap(), dense.modes());
+            }
             let (energy, theta) = (sim.energy(), sim.state().0[0]);
             if let Err(err) = sim.step(command, 0.01) {
                 prop_assert!(err.to_string().contains("simulation failed"), "{err}");
@@ -97,5 +111,49 @@ proptest! {
                     "energy rose {excess:.3e} J above the motor work {work:.3e} J in {:?}", sim.modes());
             }
         }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// Over chaotic runs (elastic bouncing) two refined settings part too, their 1e-12 local
+    /// errors amplified; the default's tolerance is 1e3 times theirs, so it must follow the
+    /// refined run to 1e-6 plus 1e3 times that spread (a missed event is off by far more).
+    #[test]
+    fn default_settings_follow_refined_ones(
+        p in params(),
+        which in 0usize..4,
+        varphi in -1.3f64..1.3,
+        rates in prop::array::uniform2(-3.0f64..3.0),
+        commands in prop::collection::vec(-1.0f64..1.0, 1..20),
+    ) {
+        let torque_drive = p.frame_drive == FrameDrive::Torque;
+        let settings = [(p.time_step, p.tolerance), (1e-4, 1e-12), (1e-3, 1e-12)];
+        let mut runs: Vec<Simulator> = settings
+            .iter()
+            .map(|&(time_step, tolerance)| Simulator::new(Params { time_step, tolerance, ..p.clone() }, plate(which)).unwrap())
+            .collect();
+        let (q, v) = runs[0].rolling_state(varphi, 0.0, rates[0], rates[1]);
+        for sim in &mut runs {
+            sim.set_state(q, v).unwrap();
+        }
+        'commands: for &c in &commands {
+            let command = if torque_drive { 0.1 * c } else { 10.0 * c };
+            for sim in &mut runs {
+                if sim.step(command, 0.01).is_err() {
+                    break 'commands;
+                }
+            }
+            if runs.iter().any(|sim| sim.gap() > 0.1) {
+                break;
+            }
+        }
+        let difference = |a: &Simulator, b: &Simulator| {
+            let ((qa, va), (qb, vb)) = (a.state(), b.state());
+            (0..4).map(|i| (qa[i] - qb[i]).abs().max((va[i] - vb[i]).abs() / (1.0 + va[i].abs()))).fold(0.0, f64::max)
+        };
+        let (worst, spread) = (difference(&runs[0], &runs[1]), difference(&runs[1], &runs[2]));
+        prop_assert!(worst < 1e-6 + 1e3 * spread, "default and refined runs differ by {worst:.3e} (refined ones by {spread:.3e})");
     }
 }

@@ -78,6 +78,7 @@ pub struct Outline {
     max_radius: f64,
     min_curvature: f64,
     max_curvature: f64,
+    outer_reach: f64,
 }
 
 impl Outline {
@@ -136,6 +137,7 @@ impl Outline {
             max_radius: f64::NEG_INFINITY,
             min_curvature: f64::INFINITY,
             max_curvature: f64::NEG_INFINITY,
+            outer_reach: f64::INFINITY,
         };
         for i in 0..SAMPLES {
             let phi = 2.0 * PI * i as f64 / SAMPLES as f64;
@@ -162,6 +164,7 @@ impl Outline {
         let (lo, hi) = outline.curvature_extrema();
         outline.min_curvature = lo;
         outline.max_curvature = hi;
+        outline.outer_reach = outline.sampled_outer_reach().min(if lo < 0.0 { -1.0 / lo } else { f64::INFINITY });
         Ok(outline)
     }
 
@@ -178,6 +181,31 @@ impl Outline {
     /// Most negative (most concave) and largest curvature over the outline [1/m].
     pub fn curvature_range(&self) -> (f64, f64) {
         (self.min_curvature, self.max_curvature)
+    }
+
+    /// Outer reach [m]: within this distance outside the outline every point has one closest
+    /// outline point, so the distance to the outline is smooth there. The smaller of the
+    /// tightest concave radius of curvature and the reach of 256 outline samples (each
+    /// sample's outward normal ray up to where another sample becomes as close).
+    pub fn outer_reach(&self) -> f64 {
+        self.outer_reach
+    }
+
+    fn sampled_outer_reach(&self) -> f64 {
+        const N: usize = 256;
+        let frames: Vec<Frame> = (0..N).map(|i| self.frame(2.0 * PI * i as f64 / N as f64)).collect();
+        let mut reach = f64::INFINITY;
+        for (i, a) in frames.iter().enumerate() {
+            for (j, b) in frames.iter().enumerate() {
+                let d = [b.point[0] - a.point[0], b.point[1] - a.point[1]];
+                let towards = d[0] * a.normal[0] + d[1] * a.normal[1];
+                if i != j && towards > 0.0 {
+                    // c = P_a + s n_a is as close to P_b as to P_a at s = |d|^2 / (2 d . n_a)
+                    reach = reach.min((d[0] * d[0] + d[1] * d[1]) / (2.0 * towards));
+                }
+            }
+        }
+        reach
     }
 
     pub(crate) fn samples(&self) -> &[[f64; 3]] {
@@ -337,6 +365,18 @@ mod tests {
         // the waist curvature in closed form: r'' = 4b, r' = 0 at phi = 0
         let (r, ddr) = (0.069, 4.0 * 0.0405);
         assert_relative_eq!(o.curvature(0.0), (r * r - r * ddr) / (r * r * r), max_relative = 1e-13);
+        // nothing beyond the waist's circle of curvature limits the reach outside
+        assert_relative_eq!(o.outer_reach(), -1.0 / kmin, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn outer_reach_of_convex_and_pinched_outlines() {
+        assert_eq!(Outline::circle(0.1).unwrap().outer_reach(), f64::INFINITY);
+        assert_eq!(Outline::ellipse(0.13, 0.09).unwrap().outer_reach(), f64::INFINITY);
+        // the samples alone find the waist's circle of curvature, to their spacing
+        let o = Outline::butterfly(0.1095, 0.0405).unwrap();
+        let waist = -1.0 / o.curvature_range().0;
+        assert!((o.sampled_outer_reach() / waist - 1.0).abs() < 0.01, "{} vs {waist}", o.sampled_outer_reach());
     }
 
     #[test]
