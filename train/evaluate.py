@@ -2,14 +2,18 @@
 
     python train/evaluate.py --policy runs/ppo_default [--episodes 100] [--out DIR] [env options]
     python train/evaluate.py --controller classical|zero|random [--episodes 100] [--out DIR]
+    python train/evaluate.py --policy models/ppo_default --corners      # the table of physics corners
+    python train/evaluate.py --policy models/ppo_default --curves       # robustness curves (PNG)
 
-Runs seeded episodes on seeds 1_000_000 + i (never used in training), prints one markdown table
-row (success rate, laps per episode, mean time per half lap, drop rate, mean and max |u|, fraction
-of time slipping), writes ``DIR/results.json``, plots of one episode (``DIR/trajectory.png``:
-theta, R_c, varphi, psi against time with contact modes shaded; ``DIR/phase.png``), the
-learning curve when the policy folder has one (``DIR/learning_curve.png``) and a GIF of one
-episode (``DIR/episode.gif``). Success: at least 3 laps (2 pi each of progress in varphi) within
-the episode and no drop.
+Runs episodes on seeds 1_000_000 + i (never used in training or validation), prints one markdown
+table row (success, laps, half-lap time, drops, torques, time slipping and in flight, impacts per
+lap, seconds per frame revolution), writes ``DIR/results.json``, plots of one episode
+(``trajectory.png``: theta, R_c, varphi, psi with contact modes shaded; ``phase.png``), the gait
+of every episode against the real robot's envelope (``gait.png``), the learning curve when the
+policy folder has one and a GIF of one episode. Success: at least 3 laps (2 pi each of progress
+in varphi) within the episode and no drop. ``--robot`` evaluates under the robot distribution
+(``domain_randomization="robot"``); ``--corners`` and ``--curves`` vary one physical quantity at
+a time (``corners.json``, ``curves.json`` and ``curve_<name>.png``).
 """
 
 from __future__ import annotations
@@ -19,107 +23,70 @@ import json
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
 import numpy as np
 
-import butterfly_gym  # noqa: F401  (registers the env)
-from butterfly_gym.controllers import RandomTorque, VirtualConstraint, ZeroTorque
+from butterfly_gym import Params, plates
+from evaluation import ROBOT_ENVELOPE, TEST_SEED, ControllerAgent, PolicyAgent, run_episodes, summarize
 
-SEED_BASE = 1_000_000
-COLUMNS = ("success", "laps", "half_lap_s", "drop", "mean_abs_u", "max_abs_u", "slip_fraction")
-HEADER = "| agent | episodes | success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] | time slipping |"
+HEADER = ("| agent | episodes | success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
+          "| time slipping | time in flight | impacts/lap | s per frame turn |")
 
-
-class PolicyAgent:
-    """A saved PPO model with its observation normalization, acting on encoded observations."""
-
-    def __init__(self, folder: Path) -> None:
-        from stable_baselines3 import PPO
-        from stable_baselines3.common.vec_env import VecNormalize
-
-        self.model = PPO.load(folder / "model.zip", device="cpu")
-        with open(folder / "vecnormalize.pkl", "rb") as f:
-            import pickle
-
-            self.norm: VecNormalize = pickle.load(f)
-
-    def act(self, obs: np.ndarray) -> float:
-        normalized = self.norm.normalize_obs(obs[None, :])
-        action, _ = self.model.predict(normalized, deterministic=True)
-        return float(np.asarray(action).reshape(-1)[0])
+#: Physics corners of the robust-learning goal: (label, env arguments).
+CORNERS = [
+    ("default env", {}),
+    ("frame inertia 8.8e-4 kg m^2 (identified)", {"params": Params(frame_inertia=8.8e-4)}),
+    ("frame inertia 1.581e-3 kg m^2 (literature)", {"params": Params(frame_inertia=1.581e-3)}),
+    ("measured outline", {"plate": plates.Measured()}),
+    ("friction 0.3 static / 0.25 kinetic", {"params": Params(friction_static=0.3, friction_kinetic=0.25)}),
+    ("latency 1 step", {"latency": 1}),
+    ("observation noise x2", {"observation_noise": 2.0}),
+    ("robot distribution", {"domain_randomization": "robot"}),
+]
 
 
-def run_episode(env: gym.Env, act, seed: int, record: bool = False) -> dict[str, Any]:
-    """One episode; returns its statistics (and the trajectory when ``record``)."""
-    obs, info = env.reset(seed=seed)
-    period = env.unwrapped.config.control_period
-    max_torque = env.unwrapped.config.max_torque
-    start = info["q"][2]
-    sign = 1.0 if env.unwrapped.config.direction == "forward" else -1.0
-    crossings, torques, slipping, frames, rows = [], [], 0, [], []
-    half_laps_done = 0
-    terminated = truncated = False
-    steps = 0
-    while not (terminated or truncated):
-        action = act(obs, info)
-        obs, _, terminated, truncated, info = env.step(np.array([action], dtype=np.float32))
-        steps += 1
-        torques.append(abs(info["torque"]))
-        slipping += info["mode"] == "slip"
-        progress = sign * (info["q"][2] - start)
-        while progress >= (half_laps_done + 1) * np.pi:
-            half_laps_done += 1
-            crossings.append(steps * period)
-        if record:
-            rows.append((steps * period, *info["q"], info["mode"]))
-            if steps % 4 == 0 and env.render_mode == "rgb_array":
-                frames.append(env.render())
-    laps = info["laps"]
-    intervals = np.diff([0.0, *crossings])
-    stats = {
-        "success": bool(laps >= 3 and not terminated),
-        "laps": float(laps),
-        "half_lap_s": float(intervals.mean()) if len(intervals) else float("nan"),
-        "drop": bool(terminated),
-        "mean_abs_u": float(np.mean(torques)),
-        "max_abs_u": float(np.max(torques)),
-        "slip_fraction": slipping / steps,
-        "max_torque_limit": max_torque,
-    }
-    if record:
-        stats["rows"], stats["frames"] = rows, frames
-    return stats
-
-
-def summarize(name: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
-    """Aggregates episode statistics into one row."""
-    half = [e["half_lap_s"] for e in episodes if np.isfinite(e["half_lap_s"])]
+def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]]]]]:
+    """Robustness curves: per quantity, its axis label and (value, env arguments) points, the
+    rest nominal. Friction points keep kinetic at 0.8 of static."""
     return {
-        "agent": name,
-        "episodes": len(episodes),
-        "success": float(np.mean([e["success"] for e in episodes])),
-        "laps": float(np.mean([e["laps"] for e in episodes])),
-        "half_lap_s": float(np.mean(half)) if half else float("nan"),
-        "drop": float(np.mean([e["drop"] for e in episodes])),
-        "mean_abs_u": float(np.mean([e["mean_abs_u"] for e in episodes])),
-        "max_abs_u": float(np.max([e["max_abs_u"] for e in episodes])),
-        "slip_fraction": float(np.mean([e["slip_fraction"] for e in episodes])),
+        "frame_inertia": ("frame inertia [kg m^2]",
+                          [(v, {"params": Params(frame_inertia=v)}) for v in np.linspace(7.5e-4, 1.8e-3, 8)]),
+        "friction": ("static friction coefficient (kinetic 0.8 of it)",
+                     [(v, {"params": Params(friction_static=v, friction_kinetic=0.8 * v)}) for v in np.linspace(0.2, 1.0, 9)]),
+        "restitution": ("restitution", [(v, {"params": Params(restitution=v)}) for v in np.linspace(0.0, 0.8, 9)]),
+        "max_torque": ("torque limit [N m]", [(v, {"max_torque": v}) for v in np.linspace(0.09, 0.11, 5)]),
+        "outline": ("outline", [("butterfly", {}), ("measured", {"plate": plates.Measured()}),
+                                ("robot draws", {"domain_randomization": "robot",
+                                                 "robot_ranges": {"frame_inertia": (1.581e-3, 1.581e-3),
+                                                                  "friction_static": (0.5, 0.5), "friction_kinetic": (0.4, 0.4),
+                                                                  "restitution": (0.5, 0.5), "frame_coulomb": (0.002, 0.002),
+                                                                  "ball_mass": (1.0, 1.0), "max_torque": (1.0, 1.0),
+                                                                  "observation_noise": (0.0, 0.0), "latency": (0, 0)}})]),
     }
 
 
 def table_row(row: dict[str, Any]) -> str:
     """The summary as a markdown table row."""
     return (f"| {row['agent']} | {row['episodes']} | {100 * row['success']:.0f}% | {row['laps']:.2f} | {row['half_lap_s']:.2f} | "
-            f"{100 * row['drop']:.0f}% | {row['mean_abs_u']:.4f} | {row['max_abs_u']:.4f} | {100 * row['slip_fraction']:.1f}% |")
+            f"{100 * row['drop']:.0f}% | {row['mean_abs_u']:.4f} | {row['max_abs_u']:.4f} | {100 * row['slip_fraction']:.1f}% | "
+            f"{100 * row['flight_fraction']:.1f}% | {row['impacts_per_lap']:.2f} | {row['frame_revolution_s']:.2f} |")
 
 
-def plots(episode: dict[str, Any], out: Path, policy: Path | None) -> None:
-    """Trajectory, phase portrait and learning curve (PNG), GIF of the episode."""
+def make_agent(agent: str, policy: Path | None):
+    if agent == "ppo":
+        if policy is None:
+            raise ValueError("--policy FOLDER is needed for a PPO evaluation")
+        return PolicyAgent(policy)
+    return ControllerAgent(agent)
+
+
+def plots(episodes: list[dict[str, Any]], out: Path, policy: Path | None) -> None:
+    """Trajectory, phase portrait, gait against the robot's envelope, learning curve (PNG), GIF."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    episode = episodes[0]
     rows = episode["rows"]
     t = np.array([r[0] for r in rows])
     q = np.array([r[1:5] for r in rows])
@@ -136,12 +103,28 @@ def plots(episode: dict[str, Any], out: Path, policy: Path | None) -> None:
     fig.savefig(out / "trajectory.png", dpi=100)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(5, 4))
-    dvarphi = np.gradient(q[:, 2], t)
+    dvarphi = np.gradient(q[:, 2], t) if len(t) > 1 else np.zeros(len(t))
     ax.plot(np.mod(q[:, 2], 2 * np.pi), dvarphi, ".", ms=1)
     ax.set_xlabel("varphi mod 2 pi [rad]")
     ax.set_ylabel("varphi' [rad/s]")
     fig.tight_layout()
     fig.savefig(out / "phase.png", dpi=100)
+    plt.close(fig)
+    gait = [("half_lap_s", "half lap [s]"), ("frame_revolution_s", "s per frame revolution"), ("max_abs_u", "max |u| [N m]"),
+            ("mean_abs_u", "mean |u| [N m]"), ("slip_fraction", "time slipping"), ("flight_fraction", "time in flight"),
+            ("impacts_per_lap", "impacts per lap"), ("laps", "laps in the episode")]
+    fig, axes = plt.subplots(2, 4, figsize=(14, 6))
+    for ax, (key, label) in zip(axes.flat, gait):
+        values = [e[key] for e in episodes if np.isfinite(e[key])]
+        if values:
+            ax.hist(values, bins=20, color="tab:blue")
+        if key in ROBOT_ENVELOPE:
+            ax.axvspan(*ROBOT_ENVELOPE[key], color="green", alpha=0.25, label="real robot")
+            ax.legend(fontsize=8)
+        ax.set_xlabel(label)
+    axes[0, 0].set_ylabel("episodes")
+    fig.tight_layout()
+    fig.savefig(out / "gait.png", dpi=100)
     plt.close(fig)
     curve = None if policy is None else policy / "eval" / "evaluations.npz"
     if curve is not None and curve.exists():
@@ -149,7 +132,7 @@ def plots(episode: dict[str, Any], out: Path, policy: Path | None) -> None:
         fig, ax = plt.subplots(figsize=(6, 4))
         ax.plot(data["timesteps"], data["results"].mean(axis=1))
         ax.set_xlabel("training env steps")
-        ax.set_ylabel("mean evaluation return")
+        ax.set_ylabel("mean validation return")
         fig.tight_layout()
         fig.savefig(out / "learning_curve.png", dpi=100)
         plt.close(fig)
@@ -160,37 +143,75 @@ def plots(episode: dict[str, Any], out: Path, policy: Path | None) -> None:
         images[0].save(out / "episode.gif", save_all=True, append_images=images[1:], duration=40, loop=0)
 
 
-def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, env_kwargs: dict[str, Any] | None = None) -> dict[str, Any]:
+def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, env_kwargs: dict[str, Any] | None = None,
+             seed: int = TEST_SEED) -> dict[str, Any]:
     """Runs the episodes, prints the table row, writes results and pictures into ``out``."""
     kwargs = dict(env_kwargs or {})
+    max_steps = kwargs.pop("max_episode_steps", 2000)
     out.mkdir(parents=True, exist_ok=True)
-    if agent == "ppo":
-        if policy is None:
-            raise ValueError("--policy FOLDER is needed for a PPO evaluation")
-        brain = PolicyAgent(policy)
-        act = lambda obs, info: brain.act(obs)  # noqa: E731
-        env = gym.make("ButterflyRoll-v0", render_mode="rgb_array", **kwargs)
-    else:
-        controller = {"classical": VirtualConstraint, "zero": ZeroTorque, "random": RandomTorque}[agent]()
-        act = lambda obs, info: controller(info["q"], info["qd"])  # noqa: E731
-        env = gym.make("ButterflyRoll-v0", render_mode="rgb_array", **kwargs)
-    results = []
-    for i in range(episodes):
-        if agent != "ppo":
-            controller.reset(SEED_BASE + i)
-        results.append(run_episode(env, act, SEED_BASE + i, record=i == 0))
-    first = results[0]
-    plots(first, out, policy)
-    row = summarize(agent if agent != "ppo" else f"ppo ({policy.name})", results)
-    row["env_kwargs"] = kwargs
+    brain = make_agent(agent, policy)
+    results = run_episodes(brain, episodes, kwargs, seed=seed, max_steps=max_steps, record=True)
+    plots(results, out, policy)
+    row = summarize(brain.name, results)
+    row["env_kwargs"] = {k: repr(v) for k, v in kwargs.items()}
     print(HEADER)
-    print("|---" * 9 + "|")
+    print("|---" * 12 + "|")
     print(table_row(row))
     for e in results:
         e.pop("rows", None)
         e.pop("frames", None)
     (out / "results.json").write_text(json.dumps({"summary": row, "episodes": results}, indent=2))
     return row
+
+
+def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000) -> list[dict[str, Any]]:
+    """One row per physics corner (:data:`CORNERS`); prints the table, writes ``corners.json``."""
+    brain = make_agent(agent, policy)
+    rows = []
+    print(HEADER.replace("| agent |", "| physics |"))
+    print("|---" * 12 + "|")
+    for label, kwargs in CORNERS:
+        row = summarize(label, run_episodes(brain, episodes, kwargs, max_steps=max_steps))
+        print(table_row(row))
+        rows.append(row)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "corners.json").write_text(json.dumps(rows, indent=2))
+    return rows
+
+
+def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000) -> dict[str, Any]:
+    """Success and mean laps against each quantity of :func:`curve_cases`: one PNG each."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    brain = make_agent(agent, policy)
+    out.mkdir(parents=True, exist_ok=True)
+    data: dict[str, Any] = {}
+    for name, (label, points) in curve_cases().items():
+        rows = [summarize(str(v), run_episodes(brain, episodes, kwargs, max_steps=max_steps)) for v, kwargs in points]
+        values = [v for v, _ in points]
+        data[name] = [{"value": v if isinstance(v, str) else float(v), "success": r["success"], "laps": r["laps"]}
+                      for v, r in zip(values, rows)]
+        fig, ax = plt.subplots(figsize=(6, 4))
+        x = np.arange(len(values)) if isinstance(values[0], str) else np.array(values, dtype=float)
+        ax.plot(x, [100 * r["success"] for r in rows], "o-", color="tab:blue")
+        ax.set_ylabel("success [%]", color="tab:blue")
+        ax.set_ylim(-5, 105)
+        twin = ax.twinx()
+        twin.plot(x, [r["laps"] for r in rows], "s--", color="tab:orange")
+        twin.set_ylabel("mean laps", color="tab:orange")
+        if isinstance(values[0], str):
+            ax.set_xticks(x, values)
+        ax.set_xlabel(label)
+        ax.set_title(f"{brain.name}, {episodes} episodes per point")
+        fig.tight_layout()
+        fig.savefig(out / f"curve_{name}.png", dpi=100)
+        plt.close(fig)
+        print(name, " ".join(f"{d['value']}: {100 * d['success']:.0f}%" for d in data[name]))
+    (out / "curves.json").write_text(json.dumps(data, indent=2))
+    return data
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -200,17 +221,31 @@ def main(argv: list[str] | None = None) -> None:
     who.add_argument("--controller", choices=["classical", "zero", "random"], help="a named controller")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--out", type=Path, help="where to write results and pictures (default: eval/<agent>)")
-    parser.add_argument("--domain-randomization", action="store_true", help="evaluate under the default randomization")
+    what = parser.add_mutually_exclusive_group()
+    what.add_argument("--corners", action="store_true", help="one row per physics corner of the robust-learning goal")
+    what.add_argument("--curves", action="store_true", help="robustness curves, one PNG per physical quantity")
+    parser.add_argument("--robot", action="store_true", help="evaluate under the robot distribution")
+    parser.add_argument("--domain-randomization", action="store_true", help="evaluate under the factor ranges")
     parser.add_argument("--observation-noise", type=float, default=0.0, help="observation noise scale")
+    parser.add_argument("--latency", type=int, default=0, help="sensing delay [control steps]")
     args = parser.parse_args(argv)
     kwargs: dict[str, Any] = {}
-    if args.domain_randomization:
+    if args.robot:
+        kwargs["domain_randomization"] = "robot"
+    elif args.domain_randomization:
         kwargs["domain_randomization"] = True
     if args.observation_noise:
         kwargs["observation_noise"] = args.observation_noise
+    if args.latency:
+        kwargs["latency"] = args.latency
     agent = "ppo" if args.policy else args.controller
     out = args.out or Path("eval") / (args.policy.name if args.policy else args.controller)
-    evaluate(agent, args.episodes, out, policy=args.policy, env_kwargs=kwargs)
+    if args.corners:
+        corners(agent, args.episodes, out, policy=args.policy)
+    elif args.curves:
+        curves(agent, args.episodes, out, policy=args.policy)
+    else:
+        evaluate(agent, args.episodes, out, policy=args.policy, env_kwargs=kwargs)
 
 
 if __name__ == "__main__":

@@ -16,10 +16,11 @@ import time
 from pathlib import Path
 from typing import Any
 
+import torch
 import yaml
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
-from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
 from butterfly_gym.sb3 import ButterflyVecEnv
 
@@ -32,12 +33,21 @@ def load_config(path: Path) -> dict[str, Any]:
         return yaml.safe_load(f)
 
 
-def make_env(config: dict[str, Any], num_envs: int, seed: int) -> VecMonitor:
-    """The native vector env of the config, seeded."""
+def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str, Any] | None = None):
+    """The native vector env of the config, seeded, with ``env.frame_stack`` observations stacked."""
     env_config = config["env"]
-    env = ButterflyVecEnv(num_envs, max_episode_steps=env_config["max_episode_steps"], **env_config.get("kwargs", {}))
+    kwargs = env_config.get("kwargs", {}) if kwargs is None else kwargs
+    env = ButterflyVecEnv(num_envs, max_episode_steps=env_config["max_episode_steps"], **kwargs)
     env.seed(seed)
-    return VecMonitor(env)
+    env = VecMonitor(env)
+    stack = env_config.get("frame_stack", 1)
+    return VecFrameStack(env, stack) if stack > 1 else env
+
+
+def learning_rate(ppo: dict[str, Any]):
+    """The learning rate, decaying linearly to 0 over training when ``anneal_lr``."""
+    rate = float(ppo.pop("learning_rate"))
+    return (lambda progress: progress * rate) if ppo.pop("anneal_lr", False) else rate
 
 
 def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PPO:
@@ -48,7 +58,8 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PP
     env = VecNormalize(make_env(config, config["env"]["num_envs"], config["seed"]),
                        norm_obs=norm["obs"], norm_reward=norm["reward"], gamma=norm["gamma"])
     evaluation = config["eval"]
-    eval_env = VecNormalize(make_env(config, 1, evaluation["seed"]), norm_obs=norm["obs"], norm_reward=False, training=False)
+    eval_env = VecNormalize(make_env(config, 1, evaluation["seed"], evaluation.get("kwargs")), norm_obs=norm["obs"],
+                            norm_reward=False, training=False)
     eval_env.obs_rms = env.obs_rms
     steps_per_call = config["env"]["num_envs"]
     callbacks = [
@@ -58,7 +69,11 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PP
                            name_prefix="ppo", save_vecnormalize=True),
     ]
     ppo = dict(config["ppo"])
-    model = PPO(ppo.pop("policy"), env, seed=config["seed"], tensorboard_log=str(output / "tb"), verbose=0, device="cpu", **ppo)
+    rate = learning_rate(ppo)
+    if "torch_threads" in config:
+        torch.set_num_threads(config["torch_threads"])
+    model = PPO(ppo.pop("policy"), env, learning_rate=rate, seed=config["seed"], tensorboard_log=str(output / "tb"), verbose=0,
+                device="cpu", **ppo)
     start = time.perf_counter()
     model.learn(total_timesteps=config["total_timesteps"], callback=callbacks, progress_bar=progress_bar)
     elapsed = time.perf_counter() - start

@@ -60,7 +60,7 @@ impl Slot {
         let ok = self.episode.reset(config, None, None).is_ok();
         self.steps = 0;
         self.done = !ok;
-        self.episode.observe(config, raw, obs);
+        self.episode.observe(raw, obs);
         ok
     }
 }
@@ -261,7 +261,7 @@ impl Batch {
         slot.episode.reset(config, seed, state)?;
         slot.steps = 0;
         slot.done = false;
-        slot.episode.observe(config, raw, obs);
+        slot.episode.observe(raw, obs);
         Ok(())
     }
 
@@ -408,7 +408,7 @@ fn step_slot<T: Copy>(
     *reward = step.reward;
     *terminated = step.terminated;
     *truncated = !step.terminated && max_steps.is_some_and(|m| slot.steps >= m);
-    slot.episode.observe(config, raw, obs);
+    slot.episode.observe(raw, obs);
     write_info(&slot.episode, config, &step, info);
     slot.done = *terminated || *truncated;
     if slot.done && autoreset == Autoreset::SameStep {

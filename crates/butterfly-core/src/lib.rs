@@ -16,6 +16,7 @@ pub mod geometry;
 pub mod hybrid;
 pub mod integrator;
 pub mod params;
+pub mod randomization;
 pub mod simulator;
 pub mod snapshot;
 pub mod task;

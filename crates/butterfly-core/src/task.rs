@@ -7,6 +7,8 @@ use crate::error::Error;
 use crate::geometry::Outline;
 use crate::hybrid::{ContactMode, EventKind};
 use crate::params::Params;
+pub use crate::randomization::Randomization;
+use crate::randomization::RobotRanges;
 use crate::simulator::Simulator;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -28,37 +30,6 @@ pub const RAW_BOUND: f64 = 1e6;
 /// theta [rad], R_c [m], varphi [rad], psi [rad], and their rates [rad/s, m/s, rad/s, rad/s].
 pub const NOISE_SCALE: [f64; RAW_DIM] = [1e-3, 1e-4, 1e-3, 1e-2, 1e-2, 1e-3, 1e-2, 1e-1];
 
-/// Ranges of domain randomization: each episode multiplies the parameter by a factor drawn
-/// uniformly from `[low, high]` (restitution: adds an offset from the range, clipped to [0, 1]).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Randomization {
-    /// Factor on ball mass and ball inertia together (default [0.9, 1.1]).
-    pub ball_mass: [f64; 2],
-    /// Factor on frame inertia (default [0.5, 1.1]: covers the 8.80e-4 kg m^2 identified on a real robot).
-    pub frame_inertia: [f64; 2],
-    /// Factor on both friction coefficients (default [0.6, 1.4]).
-    pub friction: [f64; 2],
-    /// Offset added to the restitution (default [-0.2, 0.2]).
-    pub restitution: [f64; 2],
-    /// Factor on both frame bearing frictions (default [0.5, 1.5]).
-    pub frame_friction: [f64; 2],
-    /// Factor on the torque limit (default [0.9, 1.1]).
-    pub max_torque: [f64; 2],
-}
-
-impl Default for Randomization {
-    fn default() -> Self {
-        Randomization {
-            ball_mass: [0.9, 1.1],
-            frame_inertia: [0.5, 1.1],
-            friction: [0.6, 1.4],
-            restitution: [-0.2, 0.2],
-            frame_friction: [0.5, 1.5],
-            max_torque: [0.9, 1.1],
-        }
-    }
-}
-
 /// Settings of the rolling task (defaults in `Default`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TaskConfig {
@@ -74,6 +45,10 @@ pub struct TaskConfig {
     pub torque_cost: f64,
     /// Penalty when the ball is dropped (default 10).
     pub drop_penalty: f64,
+    /// Cost of a step that ends with the ball in flight (default 0).
+    pub flight_cost: f64,
+    /// Cost of a step that ends with the ball slipping (default 0).
+    pub slip_cost: f64,
     /// Rolling speed to track [rad/s] instead of maximal progress (default none).
     pub target_speed: Option<f64>,
     /// The ball is dropped once its gap exceeds this [m] (default 0.02, about twice R).
@@ -82,8 +57,11 @@ pub struct TaskConfig {
     pub reset_angle: f64,
     /// Half-width of the uniform reset perturbation of varphi' and theta' [rad/s] (default 0.05).
     pub reset_rate: f64,
-    /// Domain randomization per episode (default off).
+    /// Domain randomization per episode by factor ranges (default off).
     pub randomization: Option<Randomization>,
+    /// The robot distribution per episode (default off; excludes `randomization`): parameters,
+    /// plate, observation noise and latency drawn from these ranges.
+    pub robot: Option<RobotRanges>,
     /// Scale of Gaussian observation noise, times [`NOISE_SCALE`] (default 0).
     pub observation_noise: f64,
     /// The observation shows the state of this many control steps ago (default 0).
@@ -99,11 +77,14 @@ impl Default for TaskConfig {
             progress_weight: 10.0,
             torque_cost: 0.01,
             drop_penalty: 10.0,
+            flight_cost: 0.0,
+            slip_cost: 0.0,
             target_speed: None,
             drop_distance: 0.02,
             reset_angle: 0.05,
             reset_rate: 0.05,
             randomization: None,
+            robot: None,
             observation_noise: 0.0,
             latency: 0,
         }
@@ -113,7 +94,7 @@ impl Default for TaskConfig {
 impl TaskConfig {
     /// Checks every field; the error names the field and its valid range.
     pub fn validate(&self) -> Result<(), Error> {
-        let checks: [(&str, f64, bool, &str); 10] = [
+        let checks: [(&str, f64, bool, &str); 12] = [
             (
                 "control_period",
                 self.control_period,
@@ -130,6 +111,8 @@ impl TaskConfig {
             ("progress_weight", self.progress_weight, self.progress_weight >= 0.0, ">= 0"),
             ("torque_cost", self.torque_cost, self.torque_cost >= 0.0, ">= 0"),
             ("drop_penalty", self.drop_penalty, self.drop_penalty >= 0.0, ">= 0"),
+            ("flight_cost", self.flight_cost, self.flight_cost >= 0.0, ">= 0"),
+            ("slip_cost", self.slip_cost, self.slip_cost >= 0.0, ">= 0"),
             ("drop_distance", self.drop_distance, self.drop_distance > 0.0, "> 0 m"),
             ("reset_angle", self.reset_angle, (0.0..=0.5).contains(&self.reset_angle), "in [0, 0.5] rad"),
             ("reset_rate", self.reset_rate, (0.0..=5.0).contains(&self.reset_rate), "in [0, 5] rad/s"),
@@ -147,6 +130,15 @@ impl TaskConfig {
         }
         if self.latency > 100 {
             return Err(Error::parameter("latency", self.latency as f64, "an integer in [0, 100] steps"));
+        }
+        if let Some(r) = &self.robot {
+            if self.randomization.is_some() {
+                return Err(Error::parameter_msg(
+                    "domain_randomization",
+                    "is either the factor ranges or the robot distribution, not both",
+                ));
+            }
+            r.validate(self.max_torque)?;
         }
         if let Some(r) = &self.randomization {
             let ranges = [
@@ -205,6 +197,8 @@ pub struct Episode {
     pub sim: Simulator,
     rng: ChaCha8Rng,
     max_torque: f64,
+    observation_noise: f64,
+    latency: usize,
     start_varphi: f64,
     history: VecDeque<[f64; RAW_DIM]>,
 }
@@ -220,6 +214,8 @@ impl Episode {
             sim,
             rng: ChaCha8Rng::seed_from_u64(0),
             max_torque: config.max_torque,
+            observation_noise: config.observation_noise,
+            latency: config.latency,
             start_varphi: 0.0,
             history: VecDeque::new(),
         };
@@ -239,7 +235,13 @@ impl Episode {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
         }
         self.max_torque = config.max_torque;
-        if let Some(r) = &config.randomization {
+        self.observation_noise = config.observation_noise;
+        self.latency = config.latency;
+        if let Some(r) = &config.robot {
+            let d = r.draw(&mut self.rng, &self.base, &self.outline, config.max_torque);
+            (self.max_torque, self.observation_noise, self.latency) = (d.max_torque, d.observation_noise, d.latency);
+            self.sim = Simulator::with_outline(d.params, d.outline)?;
+        } else if let Some(r) = &config.randomization {
             let mut p = self.base.clone();
             let mut draw = |[lo, hi]: [f64; 2]| if hi > lo { self.rng.random_range(lo..hi) } else { lo };
             let mass = draw(r.ball_mass);
@@ -255,7 +257,7 @@ impl Episode {
             p.frame_coulomb *= bearing;
             self.max_torque = config.max_torque * draw(r.max_torque);
             self.sim = Simulator::with_outline(p, self.outline.clone())?;
-        } else if self.sim.model().params != self.base {
+        } else if self.sim.model().params != self.base || !Arc::ptr_eq(&self.sim.model().outline, &self.outline) {
             self.sim = Simulator::with_outline(self.base.clone(), self.outline.clone())?;
         }
         let (q, v) = match state {
@@ -272,7 +274,7 @@ impl Episode {
         self.start_varphi = self.sim.state().0[2];
         self.history.clear();
         let raw = self.raw();
-        for _ in 0..=config.latency {
+        for _ in 0..=self.latency {
             self.history.push_back(raw);
         }
         Ok(())
@@ -291,6 +293,16 @@ impl Episode {
     /// Torque limit of this episode [N m] (randomized with domain randomization).
     pub fn max_torque(&self) -> f64 {
         self.max_torque
+    }
+
+    /// Sensing delay of this episode [control steps] (drawn by the robot distribution).
+    pub fn latency(&self) -> usize {
+        self.latency
+    }
+
+    /// Observation noise scale of this episode (drawn by the robot distribution).
+    pub fn observation_noise(&self) -> f64 {
+        self.observation_noise
     }
 
     /// One control step under action `action` (clipped to [-1, 1]; NaN counts as 0).
@@ -313,11 +325,16 @@ impl Episode {
             }
         };
         reward -= config.torque_cost * a * a;
+        match self.sim.modes().contact {
+            ContactMode::Flight => reward -= config.flight_cost,
+            ContactMode::Slip(_) => reward -= config.slip_cost,
+            ContactMode::Stick => {}
+        }
         if dropped {
             reward -= config.drop_penalty;
         }
         self.history.push_back(self.raw());
-        while self.history.len() > config.latency + 1 {
+        while self.history.len() > self.latency + 1 {
             self.history.pop_front();
         }
         StepInfo {
@@ -333,15 +350,15 @@ impl Episode {
 
     /// Writes the observation: raw `(q, q')` or the encoded vector (see the env's docstring),
     /// of the state `latency` steps ago, with observation noise.
-    pub fn observe<T: Copy>(&mut self, config: &TaskConfig, raw: bool, out: &mut [T])
+    pub fn observe<T: Copy>(&mut self, raw: bool, out: &mut [T])
     where
         f64: AsPrimitive<T>,
     {
         let mut x = *self.history.front().unwrap_or(&[0.0; RAW_DIM]);
-        if config.observation_noise > 0.0 {
+        if self.observation_noise > 0.0 {
             for (xi, scale) in x.iter_mut().zip(NOISE_SCALE) {
                 let z: f64 = self.rng.sample(StandardNormal);
-                *xi += config.observation_noise * scale * z;
+                *xi += self.observation_noise * scale * z;
             }
         }
         if raw {

@@ -5,17 +5,19 @@ use crate::params::PyParams;
 use crate::plate::PyPlate;
 use crate::simulator::{PySimulator, State};
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
+use butterfly_core::randomization::RobotRanges;
 use butterfly_core::task::{AsPrimitive, Randomization, TaskConfig, ENCODED_DIM, RAW_DIM};
 use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
+use std::sync::Arc;
 
 fn randomization(value: &Bound<'_, PyAny>) -> PyResult<Randomization> {
     let mut r = Randomization::default();
     let dict = value.cast::<PyDict>().map_err(|_| {
         PyTypeError::new_err(
-            "domain_randomization must be None, True (default ranges) or a dict of name -> (low, high)",
+            "domain_randomization must be None, True (default factor ranges), a dict of name -> (low, high) or 'robot'",
         )
     })?;
     for (key, range) in dict.iter() {
@@ -42,6 +44,58 @@ fn randomization(value: &Bound<'_, PyAny>) -> PyResult<Randomization> {
     Ok(r)
 }
 
+/// The robot distribution's ranges: the defaults with the entries of `overrides` (a dict of
+/// name -> (low, high), `plates` -> list of Plate, `outline_deviation` -> float).
+fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
+    let mut r = RobotRanges::default();
+    let Some(overrides) = overrides else { return Ok(r) };
+    let dict = overrides.cast::<PyDict>().map_err(|_| PyTypeError::new_err("robot_ranges must be a dict"))?;
+    for (key, value) in dict.iter() {
+        let name: String = key.extract()?;
+        let pair = || -> PyResult<[f64; 2]> {
+            let (lo, hi): (f64, f64) = value.extract().map_err(|_| {
+                PyTypeError::new_err(format!("robot_ranges[{name:?}] must be a (low, high) pair of numbers"))
+            })?;
+            Ok([lo, hi])
+        };
+        match name.as_str() {
+            "frame_inertia" => r.frame_inertia = pair()?,
+            "friction_static" => r.friction_static = pair()?,
+            "friction_kinetic" => r.friction_kinetic = pair()?,
+            "restitution" => r.restitution = pair()?,
+            "frame_coulomb" => r.frame_coulomb = pair()?,
+            "ball_mass" => r.ball_mass = pair()?,
+            "max_torque" => r.max_torque = pair()?,
+            "observation_noise" => r.observation_noise = pair()?,
+            "latency" => {
+                let (lo, hi): (usize, usize) = value.extract().map_err(|_| {
+                    PyTypeError::new_err("robot_ranges['latency'] must be a (low, high) pair of step counts >= 0")
+                })?;
+                r.latency = [lo, hi];
+            }
+            "outline_deviation" => {
+                r.outline_deviation = value
+                    .extract()
+                    .map_err(|_| PyTypeError::new_err("robot_ranges['outline_deviation'] must be a number [m]"))?
+            }
+            "plates" => {
+                let plates: Vec<PyRef<'_, PyPlate>> = value.extract().map_err(|_| {
+                    PyTypeError::new_err("robot_ranges['plates'] must be a list of butterfly_gym.Plate")
+                })?;
+                r.plates = plates.iter().map(|p| Arc::new(p.inner.clone())).collect();
+            }
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "robot_ranges has no entry {other:?}; entries are frame_inertia, friction_static, \
+                     friction_kinetic, restitution, frame_coulomb, ball_mass, max_torque, observation_noise, \
+                     latency, outline_deviation, plates"
+                )))
+            }
+        }
+    }
+    Ok(r)
+}
+
 /// The task settings from keyword arguments (names as in `TaskConfig`).
 fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
     let mut c = TaskConfig::default();
@@ -58,6 +112,8 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
             "progress_weight" => c.progress_weight = number()?,
             "torque_cost" => c.torque_cost = number()?,
             "drop_penalty" => c.drop_penalty = number()?,
+            "flight_cost" => c.flight_cost = number()?,
+            "slip_cost" => c.slip_cost = number()?,
             "drop_distance" => c.drop_distance = number()?,
             "reset_angle" => c.reset_angle = number()?,
             "reset_rate" => c.reset_rate = number()?,
@@ -73,7 +129,19 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
                     Ok(true) => Some(Randomization::default()),
                     Ok(false) => None,
                     Err(_) if value.is_none() => None,
+                    Err(_) if value.extract::<String>().is_ok_and(|v| v == "robot") => {
+                        c.robot = Some(robot_ranges(kwargs.get_item("robot_ranges")?.as_ref())?);
+                        None
+                    }
                     Err(_) => Some(randomization(&value)?),
+                }
+            }
+            "robot_ranges" => {
+                let robot = kwargs
+                    .get_item("domain_randomization")?
+                    .is_some_and(|v| v.extract::<String>().is_ok_and(|v| v == "robot"));
+                if !robot && !value.is_none() {
+                    return Err(PyValueError::new_err("robot_ranges needs domain_randomization='robot'"));
                 }
             }
             other => return Err(PyTypeError::new_err(format!("unexpected task argument {other:?}"))),
@@ -339,13 +407,27 @@ impl PyBatch {
         self.check(index)?;
         let sim = self.batch.episode(index).sim.clone();
         let params = PyParams { inner: sim.model().params.clone() };
-        Ok(PySimulator::from_parts(sim, params, self.plate.clone()))
+        let outline = sim.model().outline.as_ref();
+        let plate = if *outline == self.plate.inner { self.plate.clone() } else { PyPlate::from_outline(outline) };
+        Ok(PySimulator::from_parts(sim, params, plate))
     }
 
     /// Torque limit of episode `index` [N m] (randomized with domain randomization).
     fn max_torque(&self, index: usize) -> PyResult<f64> {
         self.check(index)?;
         Ok(self.batch.episode(index).max_torque())
+    }
+
+    /// Sensing delay of episode `index` [control steps] (drawn by the robot distribution).
+    fn latency(&self, index: usize) -> PyResult<usize> {
+        self.check(index)?;
+        Ok(self.batch.episode(index).latency())
+    }
+
+    /// Observation noise scale of episode `index` (drawn by the robot distribution).
+    fn observation_noise(&self, index: usize) -> PyResult<f64> {
+        self.check(index)?;
+        Ok(self.batch.episode(index).observation_noise())
     }
 
     /// Pickles the whole batch (episodes, generators, bookkeeping): the copy continues bit for bit.

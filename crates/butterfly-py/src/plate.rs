@@ -28,6 +28,15 @@ impl PyPlate {
         Self::butterfly(0.1095, 0.0405)
     }
 
+    /// The plate of an outline (a randomized episode's, say), as a Fourier or ellipse plate.
+    pub fn from_outline(outline: &Outline) -> Self {
+        let (kind, args) = match outline.shape() {
+            Shape::Fourier { cos, sin } => ("fourier", vec![cos.clone(), sin.clone()]),
+            Shape::Ellipse { semi_x, semi_y } => ("ellipse", vec![vec![*semi_x], vec![*semi_y]]),
+        };
+        PyPlate { inner: outline.clone(), kind, args }
+    }
+
     fn build(kind: &'static str, args: Vec<Vec<f64>>) -> PyResult<Self> {
         let inner = match kind {
             "butterfly" => Outline::butterfly(scalar(&args, 0), scalar(&args, 1)),

@@ -12,6 +12,7 @@ from gymnasium.utils import seeding
 
 from butterfly_gym._native import Batch, Params, Plate
 from butterfly_gym.plates import Butterfly
+from butterfly_gym.randomization import robot_ranges
 
 #: Bound of the scaled entries of the encoded observation (values are clipped to it).
 ENCODED_BOUND = 10.0
@@ -34,11 +35,14 @@ class RollConfig:
     progress_weight: float = 10.0
     torque_cost: float = 0.01
     drop_penalty: float = 10.0
+    flight_cost: float = 0.0
+    slip_cost: float = 0.0
     drop_distance: float = 0.02
     reset_angle: float = 0.05
     reset_rate: float = 0.05
     observation_mode: str = "encoded"
-    domain_randomization: bool | dict[str, tuple[float, float]] | None = None
+    domain_randomization: bool | str | dict[str, tuple[float, float]] | None = None
+    robot_ranges: dict[str, Any] | None = None
     observation_noise: float = 0.0
     latency: int = 0
 
@@ -49,11 +53,17 @@ class RollConfig:
             raise TypeError(f"plate must be a butterfly_gym.Plate (see butterfly_gym.plates), got {type(self.plate).__name__}")
         if self.direction not in ("forward", "backward"):
             raise ValueError(f"direction = {self.direction!r} is invalid: must be 'forward' or 'backward'")
+        if isinstance(self.domain_randomization, str) and self.domain_randomization != "robot":
+            raise ValueError(f"domain_randomization = {self.domain_randomization!r} is invalid: must be None, True, a dict "
+                             "of factor ranges or 'robot'")
+        if self.robot_ranges is not None and self.domain_randomization != "robot":
+            raise ValueError("robot_ranges needs domain_randomization='robot'")
         if self.observation_mode not in ("encoded", "raw"):
             raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded' or 'raw'")
         if isinstance(self.latency, bool) or not isinstance(self.latency, (int, np.integer)) or not 0 <= self.latency <= 100:
             raise ValueError(f"latency = {self.latency!r} is invalid: must be an integer number of steps in [0, 100]")
-        for name in ("control_period", "max_torque", "progress_weight", "torque_cost", "drop_penalty", "drop_distance",
+        for name in ("control_period", "max_torque", "progress_weight", "torque_cost", "drop_penalty", "flight_cost", "slip_cost",
+                     "drop_distance",
                      "reset_angle", "reset_rate", "observation_noise"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
@@ -80,10 +90,13 @@ class RollConfig:
             progress_weight=float(self.progress_weight),
             torque_cost=float(self.torque_cost),
             drop_penalty=float(self.drop_penalty),
+            flight_cost=float(self.flight_cost),
+            slip_cost=float(self.slip_cost),
             drop_distance=float(self.drop_distance),
             reset_angle=float(self.reset_angle),
             reset_rate=float(self.reset_rate),
             domain_randomization=self.domain_randomization,
+            robot_ranges=robot_ranges(self.plate, self.robot_ranges) if self.domain_randomization == "robot" else None,
             observation_noise=float(self.observation_noise),
             latency=int(self.latency),
             **batch_kwargs,

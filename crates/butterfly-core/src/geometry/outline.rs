@@ -6,6 +6,7 @@
 
 use crate::error::Error;
 use std::f64::consts::PI;
+use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
@@ -78,7 +79,8 @@ pub struct Outline {
     max_radius: f64,
     min_curvature: f64,
     max_curvature: f64,
-    outer_reach: f64,
+    /// Computed at its first use (only flight near the plate needs it).
+    outer_reach: OnceLock<f64>,
 }
 
 impl Outline {
@@ -137,7 +139,7 @@ impl Outline {
             max_radius: f64::NEG_INFINITY,
             min_curvature: f64::INFINITY,
             max_curvature: f64::NEG_INFINITY,
-            outer_reach: f64::INFINITY,
+            outer_reach: OnceLock::new(),
         };
         for i in 0..SAMPLES {
             let phi = 2.0 * PI * i as f64 / SAMPLES as f64;
@@ -164,7 +166,6 @@ impl Outline {
         let (lo, hi) = outline.curvature_extrema();
         outline.min_curvature = lo;
         outline.max_curvature = hi;
-        outline.outer_reach = outline.sampled_outer_reach().min(if lo < 0.0 { -1.0 / lo } else { f64::INFINITY });
         Ok(outline)
     }
 
@@ -188,7 +189,10 @@ impl Outline {
     /// tightest concave radius of curvature and the reach of 256 outline samples (each
     /// sample's outward normal ray up to where another sample becomes as close).
     pub fn outer_reach(&self) -> f64 {
-        self.outer_reach
+        *self.outer_reach.get_or_init(|| {
+            let kmin = self.min_curvature;
+            self.sampled_outer_reach().min(if kmin < 0.0 { -1.0 / kmin } else { f64::INFINITY })
+        })
     }
 
     fn sampled_outer_reach(&self) -> f64 {
@@ -257,7 +261,7 @@ impl Outline {
 
     /// Extrema of the curvature: dense sampling refined by golden-section search.
     fn curvature_extrema(&self) -> (f64, f64) {
-        const N: usize = 4096;
+        const N: usize = SAMPLES;
         let h = 2.0 * PI / N as f64;
         let kappa: Vec<f64> = (0..N).map(|i| self.curvature(i as f64 * h)).collect();
         let argmin = (0..N).min_by(|&a, &b| kappa[a].total_cmp(&kappa[b])).unwrap_or(0);
@@ -265,6 +269,13 @@ impl Outline {
         let lo = golden_min(|x| self.curvature(x), argmin as f64 * h, h);
         let hi = -golden_min(|x| -self.curvature(x), argmax as f64 * h, h);
         (lo.min(kappa[argmin]), hi.max(kappa[argmax]))
+    }
+}
+
+/// Outlines are equal when their shapes are (the rest is computed from the shape).
+impl PartialEq for Outline {
+    fn eq(&self, other: &Self) -> bool {
+        self.shape == other.shape
     }
 }
 

@@ -1,0 +1,220 @@
+//! Per-episode draws of the physics: the factor ranges of `domain_randomization=True`
+//! ([`Randomization`]) and the robot distribution ([`RobotRanges`]), which covers what is
+//! uncertain about a real Butterfly robot, its plate outline, sensing noise and delay included.
+
+use crate::error::Error;
+use crate::geometry::{Outline, Shape};
+use crate::params::Params;
+use crate::simulator::MAX_TORQUE;
+use rand::RngExt;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// Ranges of `domain_randomization=True`: each episode multiplies the parameter by a factor
+/// drawn uniformly from `[low, high]` (restitution: adds an offset from the range, clipped to [0, 1]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Randomization {
+    /// Factor on ball mass and ball inertia together (default [0.9, 1.1]).
+    pub ball_mass: [f64; 2],
+    /// Factor on frame inertia (default [0.5, 1.1]: covers the 8.80e-4 kg m^2 identified on a real robot).
+    pub frame_inertia: [f64; 2],
+    /// Factor on both friction coefficients (default [0.6, 1.4]).
+    pub friction: [f64; 2],
+    /// Offset added to the restitution (default [-0.2, 0.2]).
+    pub restitution: [f64; 2],
+    /// Factor on both frame bearing frictions (default [0.5, 1.5]).
+    pub frame_friction: [f64; 2],
+    /// Factor on the torque limit (default [0.9, 1.1]).
+    pub max_torque: [f64; 2],
+}
+
+impl Default for Randomization {
+    fn default() -> Self {
+        Randomization {
+            ball_mass: [0.9, 1.1],
+            frame_inertia: [0.5, 1.1],
+            friction: [0.6, 1.4],
+            restitution: [-0.2, 0.2],
+            frame_friction: [0.5, 1.5],
+            max_torque: [0.9, 1.1],
+        }
+    }
+}
+
+/// The robot distribution: every episode draws each quantity uniformly from its range.
+/// Ranges are absolute values unless they say factor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RobotRanges {
+    /// Frame inertia [kg m^2] (default [7.5e-4, 1.8e-3]: the identified 8.8e-4, the literature's
+    /// 1.581e-3 and around them).
+    pub frame_inertia: [f64; 2],
+    /// Static ball-plate friction coefficient [-] (default [0.2, 1.0]).
+    pub friction_static: [f64; 2],
+    /// Kinetic friction coefficient [-] (default [0.2, 1.0]), drawn no higher than the static one.
+    pub friction_kinetic: [f64; 2],
+    /// Restitution [-] (default [0, 0.8]).
+    pub restitution: [f64; 2],
+    /// Coulomb frame bearing friction [N m] (default [0, 0.005]).
+    pub frame_coulomb: [f64; 2],
+    /// Factor on ball mass and ball inertia together (default [0.9, 1.1]).
+    pub ball_mass: [f64; 2],
+    /// Factor on the torque limit (default [0.9, 1.1]).
+    pub max_torque: [f64; 2],
+    /// Plates drawn with equal probability (default empty: the env's own plate).
+    pub plates: Vec<Arc<Outline>>,
+    /// Largest deviation [m] of the drawn plate's polar radius (default 5e-4, a manufacturing
+    /// tolerance): harmonics 1 to 6 with random phases and weights falling as 1/k, scaled to a
+    /// peak drawn uniformly up to this; a deviation the ball does not fit is halved (at most
+    /// four times, then dropped). Needs Fourier plates (others are used as they are).
+    pub outline_deviation: f64,
+    /// Observation noise scale, times the task's per-component scales (default [0, 2]).
+    pub observation_noise: [f64; 2],
+    /// Sensing delay in control steps, both ends included (default [0, 2]).
+    pub latency: [usize; 2],
+}
+
+impl Default for RobotRanges {
+    fn default() -> Self {
+        RobotRanges {
+            frame_inertia: [7.5e-4, 1.8e-3],
+            friction_static: [0.2, 1.0],
+            friction_kinetic: [0.2, 1.0],
+            restitution: [0.0, 0.8],
+            frame_coulomb: [0.0, 0.005],
+            ball_mass: [0.9, 1.1],
+            max_torque: [0.9, 1.1],
+            plates: Vec::new(),
+            outline_deviation: 5e-4,
+            observation_noise: [0.0, 2.0],
+            latency: [0, 2],
+        }
+    }
+}
+
+/// What one draw of the robot distribution gives an episode.
+pub struct RobotDraw {
+    /// Parameters of the episode.
+    pub params: Params,
+    /// Its plate.
+    pub outline: Arc<Outline>,
+    /// Its torque limit [N m].
+    pub max_torque: f64,
+    /// Its observation noise scale.
+    pub observation_noise: f64,
+    /// Its sensing delay [control steps].
+    pub latency: usize,
+}
+
+/// Harmonics of the outline deviation.
+const DEVIATION_HARMONICS: usize = 6;
+
+fn uniform(rng: &mut ChaCha8Rng, [lo, hi]: [f64; 2]) -> f64 {
+    if hi > lo {
+        rng.random_range(lo..hi)
+    } else {
+        lo
+    }
+}
+
+fn check_range(name: &str, [lo, hi]: [f64; 2], floor: f64, ceiling: f64) -> Result<(), Error> {
+    if lo.is_finite() && hi.is_finite() && floor <= lo && lo <= hi && hi <= ceiling {
+        return Ok(());
+    }
+    Err(Error::parameter_msg(
+        &format!("robot_ranges.{name}"),
+        &format!("range [{lo}, {hi}] is invalid: must have {floor} <= low <= high <= {ceiling}"),
+    ))
+}
+
+impl RobotRanges {
+    /// Checks every range against the physical bounds of the parameters; the error names it.
+    pub fn validate(&self, max_torque: f64) -> Result<(), Error> {
+        check_range("frame_inertia", self.frame_inertia, 1e-6, 1e3)?;
+        check_range("friction_static", self.friction_static, 0.0, 1e6)?;
+        check_range("friction_kinetic", self.friction_kinetic, 0.0, 1e6)?;
+        check_range("restitution", self.restitution, 0.0, 1.0)?;
+        check_range("frame_coulomb", self.frame_coulomb, 0.0, 1e6)?;
+        check_range("ball_mass", self.ball_mass, 1e-3, 1e3)?;
+        check_range("max_torque", self.max_torque, 1e-6, MAX_TORQUE / max_torque)?;
+        check_range("observation_noise", self.observation_noise, 0.0, 1e3)?;
+        check_range("outline_deviation", [0.0, self.outline_deviation], 0.0, 5e-3)?;
+        let [lo, hi] = self.latency;
+        if lo > hi || hi > 100 {
+            return Err(Error::parameter_msg(
+                "robot_ranges.latency",
+                &format!("range [{lo}, {hi}] is invalid: must have 0 <= low <= high <= 100 steps"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// One episode's draw around `base` parameters on the env's `outline` with torque limit
+    /// `max_torque` [N m].
+    pub fn draw(&self, rng: &mut ChaCha8Rng, base: &Params, outline: &Arc<Outline>, max_torque: f64) -> RobotDraw {
+        let mut p = base.clone();
+        let mass = uniform(rng, self.ball_mass);
+        p.ball_mass *= mass;
+        p.ball_inertia *= mass;
+        p.frame_inertia = uniform(rng, self.frame_inertia);
+        p.friction_static = uniform(rng, self.friction_static);
+        let [lo, hi] = self.friction_kinetic;
+        p.friction_kinetic = uniform(rng, [lo.min(p.friction_static), hi.min(p.friction_static)]);
+        p.restitution = uniform(rng, self.restitution);
+        p.frame_coulomb = uniform(rng, self.frame_coulomb);
+        let torque = max_torque * uniform(rng, self.max_torque);
+        let plate = if self.plates.is_empty() {
+            outline.clone()
+        } else {
+            self.plates[rng.random_range(0..self.plates.len())].clone()
+        };
+        let outline = self.deviate(rng, &plate, p.effective_radius());
+        let observation_noise = uniform(rng, self.observation_noise);
+        let latency = rng.random_range(self.latency[0]..=self.latency[1]);
+        RobotDraw { params: p, outline, max_torque: torque, observation_noise, latency }
+    }
+
+    /// `plate` with a random smooth deviation of its radius (see `outline_deviation`) that a
+    /// ball of effective radius `radius` [m] fits.
+    fn deviate(&self, rng: &mut ChaCha8Rng, plate: &Arc<Outline>, radius: f64) -> Arc<Outline> {
+        let Shape::Fourier { cos, sin } = plate.shape() else { return plate.clone() };
+        if self.outline_deviation == 0.0 {
+            return plate.clone();
+        }
+        let terms: [(f64, f64); DEVIATION_HARMONICS] = std::array::from_fn(|i| {
+            let (weight, phase) = (1.0 / (i + 1) as f64, rng.random_range(0.0..2.0 * PI));
+            (weight * phase.cos(), weight * phase.sin())
+        });
+        // 64 samples resolve harmonics up to 6 to within a few per cent of their peak
+        let peak = (0..64)
+            .map(|j| {
+                let phi = 2.0 * PI * j as f64 / 64.0;
+                terms
+                    .iter()
+                    .enumerate()
+                    .map(|(i, (a, b))| a * ((i + 1) as f64 * phi).cos() + b * ((i + 1) as f64 * phi).sin())
+                    .sum::<f64>()
+                    .abs()
+            })
+            .fold(0.0, f64::max);
+        let mut scale = rng.random_range(0.0..self.outline_deviation) / peak;
+        for _ in 0..5 {
+            let n = cos.len().max(DEVIATION_HARMONICS + 1);
+            let (mut c, mut s) = (cos.clone(), sin.clone());
+            c.resize(n, 0.0);
+            s.resize(n, 0.0);
+            for (i, (a, b)) in terms.iter().enumerate() {
+                c[i + 1] += scale * a;
+                s[i + 1] += scale * b;
+            }
+            if let Ok(o) = Outline::fourier(c, s) {
+                if o.check_ball_fits(radius).is_ok() {
+                    return Arc::new(o);
+                }
+            }
+            scale *= 0.5;
+        }
+        plate.clone()
+    }
+}

@@ -1,0 +1,59 @@
+"""The robot distribution: what is uncertain about a real Butterfly robot, drawn per episode.
+
+``gym.make("ButterflyRoll-v0", domain_randomization="robot")`` draws, at every reset and from
+the env's seed, each entry of :data:`ROBOT_RANGES` uniformly from its range;
+``robot_ranges={...}`` replaces entries. Where the ranges come from:
+
+- ``frame_inertia`` [kg m^2]: the literature's 1.581e-3 and the 8.8e-4 identified on one real
+  robot, and around them.
+- ``friction_static``, ``friction_kinetic`` [-]: not published; kinetic is drawn no higher than
+  static.
+- ``restitution`` [-], ``frame_coulomb`` [N m] (about 0.002 seen on a real robot).
+- ``ball_mass``, ``max_torque``: factors on the env's values (ball inertia scales with the mass).
+- ``plates``: drawn with equal probability, then deviated by a smooth random change of the polar
+  radius with a peak drawn up to ``outline_deviation`` [m] (a manufacturing tolerance: harmonics 1
+  to 6, kept only where the ball still touches at one point).
+- ``observation_noise``: scale of the env's observation noise; ``latency`` [control steps]:
+  sensing delay, both ends included.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from butterfly_gym._native import Plate
+from butterfly_gym.plates import Butterfly, Measured
+
+__all__ = ["ROBOT_RANGES", "robot_ranges"]
+
+#: Default ranges of ``domain_randomization="robot"`` (see the module docstring). ``plates``
+#: ``None`` means the nominal butterfly and the measured outline when the env's plate is the
+#: nominal butterfly, else the env's plate alone.
+ROBOT_RANGES: dict[str, Any] = {
+    "frame_inertia": (7.5e-4, 1.8e-3),
+    "friction_static": (0.2, 1.0),
+    "friction_kinetic": (0.2, 1.0),
+    "restitution": (0.0, 0.8),
+    "frame_coulomb": (0.0, 0.005),
+    "ball_mass": (0.9, 1.1),
+    "max_torque": (0.9, 1.1),
+    "plates": None,
+    "outline_deviation": 5e-4,
+    "observation_noise": (0.0, 2.0),
+    "latency": (0, 2),
+}
+
+
+def robot_ranges(plate: Plate, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The ranges of the robot distribution for an env on ``plate``: :data:`ROBOT_RANGES` with
+    ``overrides`` (checked by name here, by value in the native batch)."""
+    if overrides is not None and not isinstance(overrides, dict):
+        raise TypeError(f"robot_ranges must be a dict, got {type(overrides).__name__}")
+    unknown = set(overrides or {}) - set(ROBOT_RANGES)
+    if unknown:
+        raise ValueError(f"robot_ranges has no entries {sorted(unknown)}; entries are {sorted(ROBOT_RANGES)}")
+    ranges = {**ROBOT_RANGES, **(overrides or {})}
+    if ranges["plates"] is None:
+        ranges["plates"] = [Butterfly(), Measured()] if repr(plate) == repr(Butterfly()) else [plate]
+    ranges["plates"] = list(ranges["plates"])
+    return ranges

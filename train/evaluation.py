@@ -1,0 +1,162 @@
+"""Batched evaluation of agents on ButterflyRoll-v0: episodes, their gait statistics, summaries.
+
+All episodes of one evaluation step together in one native batch (the policy acts on all of
+them in one forward pass), each seeded as a single env reset with that seed would be, so that
+results equal a loop over ``gym.make(...).reset(seed=s)`` episodes and cost a fraction of it.
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from butterfly_gym.controllers import RandomTorque, VirtualConstraint, ZeroTorque
+from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig
+
+#: Test episodes use seeds TEST_SEED + i, validation episodes VALIDATION_SEED + i; training never
+#: uses either range (its envs are seeded from the config's small seeds).
+TEST_SEED = 1_000_000
+VALIDATION_SEED = 2_000_000
+#: The real robot's gait (physics.md section 2): half lap [s], frame revolution [s], torque [N m].
+ROBOT_ENVELOPE = {"half_lap_s": (1.4, 2.1), "frame_revolution_s": (2.9, 4.4), "max_abs_u": (0.0, 0.031)}
+FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
+CONTROLLERS = {"classical": VirtualConstraint, "zero": ZeroTorque, "random": RandomTorque}
+
+
+class PolicyAgent:
+    """A saved PPO model with its observation normalization and frame stacking (from the
+    folder's ``config.yaml``), acting deterministically on a batch of encoded observations."""
+
+    def __init__(self, folder: Path) -> None:
+        from stable_baselines3 import PPO
+
+        self.model = PPO.load(folder / "model.zip", device="cpu")
+        with open(folder / "vecnormalize.pkl", "rb") as f:
+            self.norm = pickle.load(f)
+        config_file = folder / "config.yaml"
+        config = yaml.safe_load(config_file.read_text()) if config_file.exists() else {}
+        self.stack = int(config.get("env", {}).get("frame_stack", 1))
+        self.name = f"ppo ({folder.name})"
+        self.frames: np.ndarray | None = None
+
+    def start(self, obs: np.ndarray) -> None:
+        """New episodes in every env: empty stacks, as SB3's ``VecFrameStack`` has them."""
+        self.frames = np.zeros((obs.shape[0], self.stack * obs.shape[1]), dtype=obs.dtype)
+        self.frames[:, -obs.shape[1]:] = obs
+
+    def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
+        dim = obs.shape[1]
+        self.frames = np.roll(self.frames, -dim, axis=1)
+        self.frames[:, -dim:] = obs
+        action, _ = self.model.predict(self.norm.normalize_obs(self.frames), deterministic=True)
+        return np.asarray(action, dtype=np.float64).reshape(-1)
+
+
+class ControllerAgent:
+    """A named controller of ``butterfly_gym.controllers``, one instance per env, acting on the
+    true state ``(q, qd)``."""
+
+    def __init__(self, name: str) -> None:
+        self.name, self.factory, self.controllers = name, CONTROLLERS[name], []
+
+    def start(self, obs: np.ndarray) -> None:
+        self.controllers = [self.factory() for _ in range(obs.shape[0])]
+        for i, c in enumerate(self.controllers):
+            c.reset(TEST_SEED + i)
+
+    def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
+        return np.array([c(*states(i)) for i, c in enumerate(self.controllers)])
+
+
+def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST_SEED, max_steps: int = 2000,
+                 record: bool = False) -> list[dict[str, Any]]:
+    """``count`` episodes seeded ``seed + i``, stepped together; one dict of gait statistics each
+    (and the trajectory of the first when ``record``)."""
+    config = RollConfig(**env_kwargs)
+    # next-step autoreset: a finished episode's last state stays until the next step
+    batch = config.batch(count, max_episode_steps=max_steps, autoreset="next_step")
+    buffers = BatchBuffers(batch, config.observation_space().dtype)
+    for i in range(count):
+        buffers.reset(i, seed + i, None)
+    names = buffers.names
+    col = {n: names.index(n) for n in ("mode", "laps", "torque", "impacts")}
+    agent.start(buffers.obs)
+    theta0 = np.array([batch.state(i)[0][0] for i in range(count)])
+    steps = np.zeros(count, dtype=int)
+    flight, slipping, impacts = np.zeros(count), np.zeros(count), np.zeros(count)
+    sum_u, max_u = np.zeros(count), np.zeros(count)
+    crossings: list[list[float]] = [[] for _ in range(count)]
+    results: list[dict[str, Any] | None] = [None] * count
+    rows, frames, renderer = [], [], None
+    alive = np.ones(count, dtype=bool)
+    period = config.control_period
+    while alive.any():
+        actions = agent.act(buffers.obs, batch.state)
+        buffers.step(np.clip(actions, -1.0, 1.0))
+        info = buffers.info
+        live = alive
+        steps[live] += 1
+        mode = info[:, col["mode"]]
+        flight[live] += mode[live] == FLIGHT
+        slipping[live] += mode[live] == SLIP
+        impacts[live] += info[live, col["impacts"]]
+        u = np.abs(info[:, col["torque"]])
+        sum_u[live] += u[live]
+        max_u[live] = np.maximum(max_u[live], u[live])
+        for i in np.flatnonzero(live):
+            while info[i, col["laps"]] * 2.0 >= len(crossings[i]) + 1:
+                crossings[i].append(steps[i] * period)
+        if record and alive[0]:
+            if renderer is None:
+                from butterfly_gym.render import Renderer
+
+                renderer = Renderer()
+            q = batch.state(0)[0]
+            renderer.record(q)
+            rows.append((steps[0] * period, *q, MODES[int(mode[0])]))
+            if steps[0] % 4 == 0:
+                frames.append(renderer.frame(batch.simulator(0), float(actions[0])))
+        done = live & (buffers.terminated | buffers.truncated)
+        for i in np.flatnonzero(done):
+            laps = float(info[i, col["laps"]])
+            theta_end = batch.state(i)[0][0]
+            half = np.diff([0.0, *crossings[i]])
+            revolutions = abs(theta_end - theta0[i]) / (2.0 * np.pi)
+            duration = steps[i] * period
+            results[i] = {
+                "seed": int(seed + i),
+                "success": bool(laps >= 3 and not buffers.terminated[i]),
+                "laps": laps,
+                "half_lap_s": float(half.mean()) if len(half) else float("nan"),
+                "drop": bool(buffers.terminated[i]),
+                "mean_abs_u": float(sum_u[i] / steps[i]),
+                "max_abs_u": float(max_u[i]),
+                "slip_fraction": float(slipping[i] / steps[i]),
+                "flight_fraction": float(flight[i] / steps[i]),
+                "impacts_per_lap": float(impacts[i] / max(abs(laps), 1e-9)) if abs(laps) >= 0.5 else float("nan"),
+                "frame_revolutions": float(revolutions),
+                "frame_revolution_s": float(duration / revolutions) if revolutions >= 0.5 else float("nan"),
+                "max_torque_limit": float(batch.max_torque(i)),
+            }
+            alive[i] = False
+    if record:
+        results[0]["rows"], results[0]["frames"] = rows, frames
+    return results  # type: ignore[return-value]
+
+
+def summarize(name: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
+    """Aggregates episode statistics into one row (means; ``max_abs_u`` the largest)."""
+    def mean(key: str) -> float:
+        values = [e[key] for e in episodes if np.isfinite(e[key])]
+        return float(np.mean(values)) if values else float("nan")
+
+    row = {"agent": name, "episodes": len(episodes)}
+    for key in ("success", "laps", "half_lap_s", "drop", "mean_abs_u", "slip_fraction", "flight_fraction",
+                "impacts_per_lap", "frame_revolution_s"):
+        row[key] = mean(key)
+    row["max_abs_u"] = float(np.max([e["max_abs_u"] for e in episodes]))
+    return row
