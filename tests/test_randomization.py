@@ -104,3 +104,25 @@ def test_the_default_env_stays_nominal():
     p, plate, max_torque, latency, noise = draw(gym.make(ENV_ID), 0)
     assert p == butterfly_gym.Params() and repr(plate) == repr(plates.Butterfly())
     assert (max_torque, latency, noise) == (0.1, 0, 0.0)
+
+
+def test_scale_narrows_the_distribution_to_the_nominal_robot():
+    nominal = gym.make(ENV_ID, domain_randomization="robot", robot_ranges={"scale": 0.0})
+    p, plate, max_torque, latency, noise = draw(nominal, 7)
+    assert p == butterfly_gym.Params() and repr(plate) == repr(plates.Butterfly())
+    assert (max_torque, latency, noise) == (0.1, 0, 0.0)
+    half = gym.make(ENV_ID, domain_randomization="robot", robot_ranges={"scale": 0.5})
+    for seed in range(30):
+        p, _, _, latency, noise = draw(half, seed)
+        lo, hi = ROBOT_RANGES["frame_inertia"]
+        assert 1.581e-3 + 0.5 * (lo - 1.581e-3) <= p.frame_inertia <= 1.581e-3 + 0.5 * (hi - 1.581e-3)
+        assert latency <= 1 and noise <= 1.0
+    venv = ButterflyVecEnv(2, domain_randomization="robot")
+    venv.set_robot_scale(0.0)
+    venv.seed(0)
+    venv.reset()
+    assert venv.robot_scale == 0.0 and venv.env_method("simulator", indices=[1])[0].params == butterfly_gym.Params()
+    with pytest.raises(ValueError, match="scale"):
+        venv.set_robot_scale(1.5)
+    with pytest.raises(ValueError, match="robot"):
+        ButterflyVecEnv(1).set_robot_scale(0.5)

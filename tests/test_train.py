@@ -9,6 +9,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "train"))
 
 import evaluate  # noqa: E402
 import ppo  # noqa: E402
+import sweep  # noqa: E402
 
 
 @pytest.mark.slow
@@ -25,7 +26,7 @@ def test_train_save_load_and_evaluate(tmp_path):
     assert list((out / "checkpoints").glob("*.zip")) and list((out / "tb").iterdir())
     row = evaluate.evaluate("ppo", 2, tmp_path / "eval", policy=out, env_kwargs={"max_episode_steps": 100})
     assert row["episodes"] == 2 and 0.0 <= row["success"] <= 1.0
-    for name in ("results.json", "trajectory.png", "phase.png", "learning_curve.png", "episode.gif"):
+    for name in ("results.json", "trajectory.png", "phase.png", "gait.png", "learning_curve.png", "episode.gif"):
         assert (tmp_path / "eval" / name).exists(), name
 
 
@@ -53,3 +54,70 @@ def test_committed_default_model_rolls_the_ball(tmp_path):
     row = evaluate.evaluate("ppo", 2, tmp_path, policy=folder, env_kwargs={"max_episode_steps": 300})
     # 3 s per episode: no drop and well over a half lap (the policy does 1.04 s per half lap)
     assert row["drop"] == 0.0 and row["laps"] > 0.75, row
+
+
+def small_config(**env_kwargs):
+    config = ppo.load_config(ppo.DEFAULT_CONFIG)
+    config.update(total_timesteps=2048, checkpoint_every_steps=1024)
+    config["env"].update(num_envs=4, max_episode_steps=200, kwargs=env_kwargs)
+    config["ppo"].update(n_steps=256, batch_size=256, n_epochs=1)
+    config["eval"].update(every_steps=1024, episodes=2)
+    return config
+
+
+@pytest.mark.slow
+def test_sweep_trains_selects_on_validation_and_tabulates(tmp_path):
+    config_file = tmp_path / "small.yaml"
+    config_file.write_text(ppo.yaml.safe_dump(small_config()))
+    sweep.main(["--config", str(config_file), "--seeds", "2", "--workers", "2", "--output", str(tmp_path / "sweep"),
+                "--episodes", "3", "--validation-episodes", "2"])
+    result = ppo.json.loads((tmp_path / "sweep" / "sweep.json").read_text())
+    assert result["seeds"] == [0, 1] and len(result["results"]) == 2
+    for r in result["results"]:
+        # every checkpoint and the final model were scored on validation episodes, and the
+        # test rows are over the test episodes
+        assert len(r["validation"]) >= 2 and all("score" in v for v in r["validation"])
+        assert r["nominal"]["episodes"] == 3 and r["robot"]["episodes"] == 3
+        assert (Path(r["folder"]) / "selected" / "model.zip").exists()
+    text = (tmp_path / "sweep" / "sweep.md").read_text()
+    assert "IQM success, default env" in text and "| 1 |" in text
+
+
+def test_iqm_and_its_interval():
+    iqm, lo, hi = sweep.iqm_interval([0.0, 0.5, 0.6, 0.7, 1.0])
+    assert iqm == pytest.approx((0.5 + 0.6 + 0.7) / 3) and lo <= iqm <= hi and 0.0 <= lo and hi <= 1.0
+    assert sweep.iqm_interval([0.9, 0.9]) == (0.9, 0.9, 0.9)
+
+
+def test_curriculum_widens_the_robot_distribution_as_episodes_succeed():
+    from stable_baselines3 import PPO
+
+    from butterfly_gym.sb3 import ButterflyVecEnv
+
+    env = ButterflyVecEnv(2, domain_randomization="robot")
+    callback = ppo.Curriculum(start=0.0, step=0.25, threshold=0.5, window=4)
+    from stable_baselines3.common.logger import configure
+
+    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64)
+    model.set_logger(configure(None, []))
+    callback.init_callback(model)
+    callback.on_training_start({}, {})
+    assert env.robot_scale == 0.0
+    success = {"TimeLimit.truncated": True, "laps": 3.5}
+    drop = {"TimeLimit.truncated": False, "laps": 0.2}
+    for infos in ([drop, drop], [success, drop]):
+        callback.update_locals({"dones": [True, True], "infos": infos})
+        callback.on_step()
+    assert env.robot_scale == 0.0, "one success in four"
+    callback.update_locals({"dones": [True, True], "infos": [success, success]})
+    callback.on_step()
+    assert env.robot_scale == 0.25, "three successes in the last four"
+
+
+def test_corners_and_curves_write_their_outputs(tmp_path):
+    rows = evaluate.corners("zero", 2, tmp_path, max_steps=50)
+    assert [r["agent"] for r in rows] == [label for label, _ in evaluate.CORNERS]
+    data = evaluate.curves("zero", 2, tmp_path, max_steps=50)
+    for name in ("frame_inertia", "friction", "restitution", "max_torque", "outline"):
+        assert (tmp_path / f"curve_{name}.png").exists() and all(0.0 <= p["success"] <= 1.0 for p in data[name])
+    assert (tmp_path / "corners.json").exists() and (tmp_path / "curves.json").exists()

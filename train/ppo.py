@@ -19,7 +19,7 @@ from typing import Any
 import torch
 import yaml
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import CheckpointCallback, EvalCallback
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
 from butterfly_gym.sb3 import ButterflyVecEnv
@@ -42,6 +42,32 @@ def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str,
     env = VecMonitor(env)
     stack = env_config.get("frame_stack", 1)
     return VecFrameStack(env, stack) if stack > 1 else env
+
+
+class Curriculum(BaseCallback):
+    """Widens the robot distribution as the policy succeeds: it starts at width ``start`` and
+    grows by ``step`` (up to 1) each time ``threshold`` of the last ``window`` training episodes
+    were successes (3 laps without a drop)."""
+
+    def __init__(self, start: float = 0.0, step: float = 0.1, threshold: float = 0.8, window: int = 64) -> None:
+        super().__init__()
+        self.scale, self.step, self.threshold, self.window = float(start), float(step), float(threshold), int(window)
+        self.outcomes: list[bool] = []
+
+    def _on_training_start(self) -> None:
+        self.training_env.unwrapped.set_robot_scale(self.scale)
+
+    def _on_step(self) -> bool:
+        for done, info in zip(self.locals["dones"], self.locals["infos"]):
+            if done:
+                self.outcomes.append(bool(info.get("TimeLimit.truncated", False) and info["laps"] >= 3))
+        if len(self.outcomes) >= self.window and self.scale < 1.0:
+            if sum(self.outcomes[-self.window:]) >= self.threshold * self.window:
+                self.scale = min(1.0, self.scale + self.step)
+                self.training_env.unwrapped.set_robot_scale(self.scale)
+                self.outcomes.clear()
+        self.logger.record("curriculum/scale", self.scale)
+        return True
 
 
 def learning_rate(ppo: dict[str, Any]):
@@ -68,6 +94,8 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PP
         CheckpointCallback(save_freq=max(config["checkpoint_every_steps"] // steps_per_call, 1), save_path=str(output / "checkpoints"),
                            name_prefix="ppo", save_vecnormalize=True),
     ]
+    if "curriculum" in config:
+        callbacks.append(Curriculum(**config["curriculum"]))
     ppo = dict(config["ppo"])
     rate = learning_rate(ppo)
     if "torch_threads" in config:

@@ -15,6 +15,10 @@ the env's seed, each entry of :data:`ROBOT_RANGES` uniformly from its range;
   to 6, kept only where the ball still touches at one point).
 - ``observation_noise``: scale of the env's observation noise; ``latency`` [control steps]:
   sensing delay, both ends included.
+- ``scale`` in [0, 1]: the width of the whole distribution. Every range is pulled towards the
+  nominal robot (the env's parameters and plate, no noise, no delay) by this factor, the outline
+  deviation scaled, the other plates drawn with this factor times their probability; 0 is the
+  nominal robot. A curriculum widens it: ``ButterflyVecEnv.set_robot_scale``.
 """
 
 from __future__ import annotations
@@ -41,6 +45,7 @@ ROBOT_RANGES: dict[str, Any] = {
     "outline_deviation": 5e-4,
     "observation_noise": (0.0, 2.0),
     "latency": (0, 2),
+    "scale": 1.0,
 }
 
 

@@ -59,6 +59,16 @@ class ButterflyVecEnv(VecEnv):
             infos[i]["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
         return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
 
+    def set_robot_scale(self, scale: float) -> None:
+        """Width in [0, 1] of the robot distribution for episodes that start from now on (see
+        ``butterfly_gym.randomization``); a curriculum calls it during training."""
+        self._batch.set_robot_scale(float(scale))
+
+    @property
+    def robot_scale(self) -> float | None:
+        """Width of the robot distribution (None without it)."""
+        return self._batch.robot_scale()
+
     def close(self) -> None:
         self._renderer = None
 

@@ -73,6 +73,11 @@ pub struct RobotRanges {
     pub observation_noise: [f64; 2],
     /// Sensing delay in control steps, both ends included (default [0, 2]).
     pub latency: [usize; 2],
+    /// Width of the distribution (default 1, the ranges as given; 0: the nominal robot): every
+    /// range is pulled towards the nominal value (the env's parameters and plate, no noise or
+    /// delay) by this factor, the outline deviation scaled and the other plates drawn with
+    /// this factor times their probability. A curriculum widens it during training.
+    pub scale: f64,
 }
 
 impl Default for RobotRanges {
@@ -89,6 +94,7 @@ impl Default for RobotRanges {
             outline_deviation: 5e-4,
             observation_noise: [0.0, 2.0],
             latency: [0, 2],
+            scale: 1.0,
         }
     }
 }
@@ -140,6 +146,7 @@ impl RobotRanges {
         check_range("max_torque", self.max_torque, 1e-6, MAX_TORQUE / max_torque)?;
         check_range("observation_noise", self.observation_noise, 0.0, 1e3)?;
         check_range("outline_deviation", [0.0, self.outline_deviation], 0.0, 5e-3)?;
+        check_range("scale", [self.scale, self.scale], 0.0, 1.0)?;
         let [lo, hi] = self.latency;
         if lo > hi || hi > 100 {
             return Err(Error::parameter_msg(
@@ -153,25 +160,31 @@ impl RobotRanges {
     /// One episode's draw around `base` parameters on the env's `outline` with torque limit
     /// `max_torque` [N m].
     pub fn draw(&self, rng: &mut ChaCha8Rng, base: &Params, outline: &Arc<Outline>, max_torque: f64) -> RobotDraw {
+        let s = self.scale;
+        let scaled = |[lo, hi]: [f64; 2], nominal: f64| [nominal + s * (lo - nominal), nominal + s * (hi - nominal)];
         let mut p = base.clone();
-        let mass = uniform(rng, self.ball_mass);
+        let mass = uniform(rng, scaled(self.ball_mass, 1.0));
         p.ball_mass *= mass;
         p.ball_inertia *= mass;
-        p.frame_inertia = uniform(rng, self.frame_inertia);
-        p.friction_static = uniform(rng, self.friction_static);
-        let [lo, hi] = self.friction_kinetic;
+        p.frame_inertia = uniform(rng, scaled(self.frame_inertia, base.frame_inertia));
+        p.friction_static = uniform(rng, scaled(self.friction_static, base.friction_static));
+        let [lo, hi] = scaled(self.friction_kinetic, base.friction_kinetic);
         p.friction_kinetic = uniform(rng, [lo.min(p.friction_static), hi.min(p.friction_static)]);
-        p.restitution = uniform(rng, self.restitution);
-        p.frame_coulomb = uniform(rng, self.frame_coulomb);
-        let torque = max_torque * uniform(rng, self.max_torque);
-        let plate = if self.plates.is_empty() {
-            outline.clone()
-        } else {
-            self.plates[rng.random_range(0..self.plates.len())].clone()
+        p.restitution = uniform(rng, scaled(self.restitution, base.restitution));
+        p.frame_coulomb = uniform(rng, scaled(self.frame_coulomb, base.frame_coulomb));
+        let torque = max_torque * uniform(rng, scaled(self.max_torque, 1.0));
+        // the first plate is the nominal one; each other comes with probability s / n
+        let n = self.plates.len() as f64;
+        let u = uniform(rng, [0.0, 1.0]);
+        let plate = match self.plates.first() {
+            None => outline.clone(),
+            Some(first) if u >= s * (n - 1.0) / n => first.clone(),
+            Some(_) => self.plates[(1 + (u * n / s) as usize).min(self.plates.len() - 1)].clone(),
         };
         let outline = self.deviate(rng, &plate, p.effective_radius());
-        let observation_noise = uniform(rng, self.observation_noise);
-        let latency = rng.random_range(self.latency[0]..=self.latency[1]);
+        let observation_noise = uniform(rng, scaled(self.observation_noise, 0.0));
+        let [lo, hi] = self.latency.map(|l| (s * l as f64).round() as usize);
+        let latency = rng.random_range(lo..=hi);
         RobotDraw { params: p, outline, max_torque: torque, observation_noise, latency }
     }
 
@@ -179,7 +192,7 @@ impl RobotRanges {
     /// ball of effective radius `radius` [m] fits.
     fn deviate(&self, rng: &mut ChaCha8Rng, plate: &Arc<Outline>, radius: f64) -> Arc<Outline> {
         let Shape::Fourier { cos, sin } = plate.shape() else { return plate.clone() };
-        if self.outline_deviation == 0.0 {
+        if self.outline_deviation * self.scale == 0.0 {
             return plate.clone();
         }
         let terms: [(f64, f64); DEVIATION_HARMONICS] = std::array::from_fn(|i| {
@@ -198,7 +211,7 @@ impl RobotRanges {
                     .abs()
             })
             .fold(0.0, f64::max);
-        let mut scale = rng.random_range(0.0..self.outline_deviation) / peak;
+        let mut scale = self.scale * rng.random_range(0.0..self.outline_deviation) / peak;
         for _ in 0..5 {
             let n = cos.len().max(DEVIATION_HARMONICS + 1);
             let (mut c, mut s) = (cos.clone(), sin.clone());

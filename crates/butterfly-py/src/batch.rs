@@ -53,10 +53,10 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
     for (key, value) in dict.iter() {
         let name: String = key.extract()?;
         let pair = || -> PyResult<[f64; 2]> {
-            let (lo, hi): (f64, f64) = value.extract().map_err(|_| {
+            let v: Vec<f64> = value.extract().ok().filter(|v: &Vec<f64>| v.len() == 2).ok_or_else(|| {
                 PyTypeError::new_err(format!("robot_ranges[{name:?}] must be a (low, high) pair of numbers"))
             })?;
-            Ok([lo, hi])
+            Ok([v[0], v[1]])
         };
         match name.as_str() {
             "frame_inertia" => r.frame_inertia = pair()?,
@@ -68,10 +68,13 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
             "max_torque" => r.max_torque = pair()?,
             "observation_noise" => r.observation_noise = pair()?,
             "latency" => {
-                let (lo, hi): (usize, usize) = value.extract().map_err(|_| {
+                let v: Vec<usize> = value.extract().ok().filter(|v: &Vec<usize>| v.len() == 2).ok_or_else(|| {
                     PyTypeError::new_err("robot_ranges['latency'] must be a (low, high) pair of step counts >= 0")
                 })?;
-                r.latency = [lo, hi];
+                r.latency = [v[0], v[1]];
+            }
+            "scale" => {
+                r.scale = value.extract().map_err(|_| PyTypeError::new_err("robot_ranges['scale'] must be a number"))?
             }
             "outline_deviation" => {
                 r.outline_deviation = value
@@ -88,7 +91,7 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
                 return Err(PyValueError::new_err(format!(
                     "robot_ranges has no entry {other:?}; entries are frame_inertia, friction_static, \
                      friction_kinetic, restitution, frame_coulomb, ball_mass, max_torque, observation_noise, \
-                     latency, outline_deviation, plates"
+                     latency, outline_deviation, plates, scale"
                 )))
             }
         }
@@ -416,6 +419,24 @@ impl PyBatch {
     fn max_torque(&self, index: usize) -> PyResult<f64> {
         self.check(index)?;
         Ok(self.batch.episode(index).max_torque())
+    }
+
+    /// Sets the width of the robot distribution for the episodes that start from now on (a
+    /// curriculum): `scale` in [0, 1], see `robot_ranges`.
+    fn set_robot_scale(&mut self, scale: f64) -> PyResult<()> {
+        let Some(robot) = self.batch.config.robot.as_mut() else {
+            return Err(PyValueError::new_err("set_robot_scale needs domain_randomization='robot'"));
+        };
+        if !(0.0..=1.0).contains(&scale) {
+            return Err(PyValueError::new_err(format!("scale = {scale} is invalid: must be in [0, 1]")));
+        }
+        robot.scale = scale;
+        Ok(())
+    }
+
+    /// Width of the robot distribution (None without it).
+    fn robot_scale(&self) -> Option<f64> {
+        self.batch.config.robot.as_ref().map(|r| r.scale)
     }
 
     /// Sensing delay of episode `index` [control steps] (drawn by the robot distribution).
