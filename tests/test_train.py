@@ -3,6 +3,7 @@
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "train"))
@@ -121,3 +122,36 @@ def test_corners_and_curves_write_their_outputs(tmp_path):
     for name in ("frame_inertia", "friction", "restitution", "max_torque", "outline"):
         assert (tmp_path / f"curve_{name}.png").exists() and all(0.0 <= p["success"] <= 1.0 for p in data[name])
     assert (tmp_path / "corners.json").exists() and (tmp_path / "curves.json").exists()
+
+
+def test_policy_agent_sees_what_the_training_wrappers_give():
+    """Action history and frame stacking in evaluation equal VecActionHistory and VecFrameStack."""
+    from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor
+
+    from butterfly_gym.sb3 import ButterflyVecEnv, VecActionHistory
+    from evaluation import PolicyAgent, run_episodes
+
+    def policy(t):
+        return np.array([0.3 * np.sin(0.1 * t), -0.2 * np.cos(0.07 * t)])
+
+    class Recorder:
+        def __init__(self):
+            self.seen = []
+
+        def predict(self, obs, deterministic):
+            self.seen.append(obs.copy())
+            return policy(len(self.seen) - 1).reshape(-1, 1), None
+
+    agent = PolicyAgent.__new__(PolicyAgent)
+    agent.model, agent.stack, agent.history_length, agent.name = Recorder(), 3, 2, "recorder"
+    agent.norm = type("Identity", (), {"normalize_obs": staticmethod(lambda obs: obs)})()
+    run_episodes(agent, 2, {}, seed=50, max_steps=40)
+    venv = VecFrameStack(VecActionHistory(VecMonitor(ButterflyVecEnv(2, max_episode_steps=40)), 2), 3)
+    venv.seed(50)
+    obs = venv.reset()
+    for t in range(40):
+        np.testing.assert_array_equal(agent.model.seen[t], obs, err_msg=f"step {t}")
+        obs, _, dones, _ = venv.step(policy(t).reshape(-1, 1))
+        if dones.any():
+            break
+    assert venv.observation_space.shape == (3 * (13 + 2),)

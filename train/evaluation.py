@@ -39,21 +39,28 @@ class PolicyAgent:
             self.norm = pickle.load(f)
         config_file = folder / "config.yaml"
         config = yaml.safe_load(config_file.read_text()) if config_file.exists() else {}
-        self.stack = int(config.get("env", {}).get("frame_stack", 1))
+        env = config.get("env", {})
+        self.stack, self.history_length = int(env.get("frame_stack", 1)), int(env.get("action_history", 0))
         self.name = f"ppo ({folder.name})"
-        self.frames: np.ndarray | None = None
+        self.frames = self.history = np.zeros((0, 0))
 
     def start(self, obs: np.ndarray) -> None:
-        """New episodes in every env: empty stacks, as SB3's ``VecFrameStack`` has them."""
-        self.frames = np.zeros((obs.shape[0], self.stack * obs.shape[1]), dtype=obs.dtype)
-        self.frames[:, -obs.shape[1]:] = obs
+        """New episodes in every env: empty action histories and stacks, as the training's
+        ``VecActionHistory`` and SB3's ``VecFrameStack`` have them."""
+        self.history = np.zeros((obs.shape[0], self.history_length), dtype=obs.dtype)
+        self.frames = np.zeros((obs.shape[0], self.stack * (obs.shape[1] + self.history_length)), dtype=obs.dtype)
 
     def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
-        dim = obs.shape[1]
+        full = np.concatenate([obs, self.history], axis=1)
+        dim = full.shape[1]
         self.frames = np.roll(self.frames, -dim, axis=1)
-        self.frames[:, -dim:] = obs
+        self.frames[:, -dim:] = full
         action, _ = self.model.predict(self.norm.normalize_obs(self.frames), deterministic=True)
-        return np.asarray(action, dtype=np.float64).reshape(-1)
+        action = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
+        if self.history_length:
+            self.history = np.roll(self.history, -1, axis=1)
+            self.history[:, -1] = action
+        return action
 
 
 class ControllerAgent:

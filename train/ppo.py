@@ -22,7 +22,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
-from butterfly_gym.sb3 import ButterflyVecEnv
+from butterfly_gym.sb3 import ButterflyVecEnv, VecActionHistory
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo_default.yaml"
 
@@ -34,12 +34,16 @@ def load_config(path: Path) -> dict[str, Any]:
 
 
 def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str, Any] | None = None):
-    """The native vector env of the config, seeded, with ``env.frame_stack`` observations stacked."""
+    """The native vector env of the config, seeded, its observations extended by the last
+    ``env.action_history`` actions and ``env.frame_stack`` of them stacked."""
     env_config = config["env"]
     kwargs = env_config.get("kwargs", {}) if kwargs is None else kwargs
     env = ButterflyVecEnv(num_envs, max_episode_steps=env_config["max_episode_steps"], **kwargs)
     env.seed(seed)
     env = VecMonitor(env)
+    history = env_config.get("action_history", 0)
+    if history:
+        env = VecActionHistory(env, history)
     stack = env_config.get("frame_stack", 1)
     return VecFrameStack(env, stack) if stack > 1 else env
 
@@ -84,8 +88,9 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PP
     env = VecNormalize(make_env(config, config["env"]["num_envs"], config["seed"]),
                        norm_obs=norm["obs"], norm_reward=norm["reward"], gamma=norm["gamma"])
     evaluation = config["eval"]
-    eval_env = VecNormalize(make_env(config, 1, evaluation["seed"], evaluation.get("kwargs")), norm_obs=norm["obs"],
-                            norm_reward=False, training=False)
+    # the validation episodes step together, one per sub-env
+    eval_env = VecNormalize(make_env(config, evaluation["episodes"], evaluation["seed"], evaluation.get("kwargs")),
+                            norm_obs=norm["obs"], norm_reward=False, training=False)
     eval_env.obs_rms = env.obs_rms
     steps_per_call = config["env"]["num_envs"]
     callbacks = [

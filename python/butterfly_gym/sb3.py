@@ -14,7 +14,8 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
+from gymnasium import spaces
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvWrapper
 
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions
 from butterfly_gym.render import Renderer
@@ -98,3 +99,40 @@ class ButterflyVecEnv(VecEnv):
 
     def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._indices(indices)]
+
+
+class VecActionHistory(VecEnvWrapper):
+    """Appends the last ``length`` actions (oldest first, zeros before an episode's first step)
+    to every observation: under a sensing delay of ``d`` steps the policy observes a state from
+    before its last ``d`` actions, and this tells it what they were. Terminal observations in
+    ``infos`` get the finished episode's actions."""
+
+    def __init__(self, venv: VecEnv, length: int) -> None:
+        if isinstance(length, bool) or not isinstance(length, (int, np.integer)) or length < 1:
+            raise ValueError(f"length = {length!r} is invalid: must be an integer >= 1")
+        box = venv.observation_space
+        low = np.concatenate([box.low, np.full(length, -1.0, box.dtype)])
+        high = np.concatenate([box.high, np.full(length, 1.0, box.dtype)])
+        super().__init__(venv, observation_space=spaces.Box(low, high, dtype=box.dtype))
+        self.length = int(length)
+        self.history = np.zeros((venv.num_envs, self.length), dtype=box.dtype)
+
+    def _with_history(self, obs: np.ndarray) -> np.ndarray:
+        return np.concatenate([obs, self.history], axis=1)
+
+    def reset(self) -> np.ndarray:
+        self.history[:] = 0.0
+        return self._with_history(self.venv.reset())
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self.history = np.roll(self.history, -1, axis=1)
+        self.history[:, -1] = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs), -1.0, 1.0)
+        self.venv.step_async(actions)
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i in np.flatnonzero(dones):
+            if "terminal_observation" in infos[i]:
+                infos[i]["terminal_observation"] = np.concatenate([infos[i]["terminal_observation"], self.history[i]])
+            self.history[i] = 0.0
+        return self._with_history(obs), rewards, dones, infos
