@@ -1,25 +1,31 @@
-# PPO baseline on ButterflyRoll-v0 (defaults of the env). Run: python train/ppo.py
+# PPO baseline on ButterflyRoll-v0, trained for the robot: python train/ppo.py
+# Training episodes draw the robot distribution (domain_randomization: robot), widened from the
+# nominal robot by the curriculum as training episodes succeed. Reward: progress towards a
+# target speed of 6 rad/s, a cost on steps ending slipping or in flight. Validation (the
+# training-time evaluation) is on the full robot distribution; train/evaluate.py tests on the
+# default env and its corners.
 env:
   num_envs: 16
   max_episode_steps: 2000
-  # ButterflyRoll-v0 arguments for training: episodes start with the ball rolling (up to
-  # 2 rad/s) so that rolling is seen early; train/evaluate.py measures on the default env
-  kwargs: {reset_rate: 2.0}
-seed: 1
-total_timesteps: 3000000
-normalize: {obs: true, reward: true, gamma: 0.999}
+  frame_stack: 1
+  kwargs: {domain_randomization: robot, target_speed: 6.0, slip_cost: 0.05, flight_cost: 0.2}
+seed: 0
+total_timesteps: 2500000
+normalize: {obs: true, reward: true, gamma: 0.99}
+torch_threads: 1
+curriculum: {start: 0.0, step: 0.1, threshold: 0.8, window: 64}
 ppo:
   policy: MlpPolicy
-  n_steps: 256
-  batch_size: 1024
+  n_steps: 128
+  batch_size: 256
   n_epochs: 10
   learning_rate: 3.0e-4
-  # a 10 s horizon: with shorter ones throwing the ball forward and dropping it pays more
-  gamma: 0.999
+  anneal_lr: true
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
-eval: {every_steps: 100000, episodes: 10, seed: 10000}
-checkpoint_every_steps: 500000
+  policy_kwargs: {net_arch: [64, 64], log_std_init: 0.0}
+eval: {every_steps: 100000, episodes: 16, seed: 10000, kwargs: {domain_randomization: robot, target_speed: 6.0}}
+checkpoint_every_steps: 250000
 output: runs/ppo_default

@@ -1,18 +1,19 @@
-# rl-zoo3 hyperparameters of the PPO baseline (same as train/configs/ppo_default.yaml). Run:
+# rl-zoo3 hyperparameters of the PPO baseline (the PPO settings of train/configs/ppo_default.yaml;
+# the curriculum over the robot distribution is train/ppo.py's own). Run:
 #   python -m rl_zoo3.train --algo ppo --env ButterflyRoll-v0 --gym-packages butterfly_gym \
-#       --conf-file train/hyperparams/ppo.yml --env-kwargs reset_rate:2.0
+#       --conf-file train/hyperparams/ppo.yml --env-kwargs target_speed:6.0 slip_cost:0.05 flight_cost:0.2
 # (rl-zoo3 takes env arguments on the command line, not in this file)
 ButterflyRoll-v0:
   n_envs: 16
-  n_timesteps: !!float 3e6
+  n_timesteps: !!float 2.5e6
   policy: 'MlpPolicy'
-  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.999}"
-  n_steps: 256
-  batch_size: 1024
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.99}"
+  n_steps: 128
+  batch_size: 256
   n_epochs: 10
-  learning_rate: !!float 3e-4
-  gamma: 0.999
+  learning_rate: lin_3e-4
+  gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
   ent_coef: 0.0
-  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-1.0)"
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=0.0)"

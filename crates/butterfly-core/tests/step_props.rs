@@ -72,7 +72,6 @@ proptest! {
         sim.set_state(q, v).unwrap();
         // the same run in steps of 1 ms, to look for penetration inside the 10 ms steps
         let mut dense = sim.clone();
-        let mut dense_failed = false;
         for &c in &commands {
             // torques up to 0.1 N m (the env's limit), frame speeds up to 10 rad/s
             let command = if torque_drive { 0.1 * c } else { 10.0 * c };
@@ -80,16 +79,15 @@ proptest! {
             for k in 1..=10 {
                 // velocity drive: the same ramp to the command, in ten parts
                 let part = if torque_drive { command } else { speed + (command - speed) * k as f64 / 10.0 };
-                if dense_failed || dense.step(part, 1e-3).is_err() {
-                    dense_failed = true;
-                    break;
+                if let Err(err) = dense.step(part, 1e-3) {
+                    prop_assert!(false, "a 1 ms step refused inside the documented ranges: {err}");
                 }
                 prop_assert!(dense.gap() > -ROUND_OFF, "penetration {} m inside a step in {:?}", dense.gap(), dense.modes());
             }
             let (energy, theta) = (sim.energy(), sim.state().0[0]);
+            // every parameter here is inside its documented range: an error is a failure
             if let Err(err) = sim.step(command, 0.01) {
-                prop_assert!(err.to_string().contains("simulation failed"), "{err}");
-                break;
+                prop_assert!(false, "step refused inside the documented ranges: {err}");
             }
             let (q, v) = sim.state();
             prop_assert!(q.iter().chain(v.iter()).all(|x| x.is_finite()), "{q:?} {v:?}");
@@ -138,11 +136,11 @@ proptest! {
         for sim in &mut runs {
             sim.set_state(q, v).unwrap();
         }
-        'commands: for &c in &commands {
+        for &c in &commands {
             let command = if torque_drive { 0.1 * c } else { 10.0 * c };
             for sim in &mut runs {
-                if sim.step(command, 0.01).is_err() {
-                    break 'commands;
+                if let Err(err) = sim.step(command, 0.01) {
+                    prop_assert!(false, "step refused inside the documented ranges: {err}");
                 }
             }
             if runs.iter().any(|sim| sim.gap() > 0.1) {

@@ -58,7 +58,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
         r = progress_weight * dvarphi - torque_cost * a^2 - drop_penalty * [dropped]
 
-    (defaults 10 per rad, 0.01, 10). With ``target_speed=v`` [rad/s] the progress term becomes
+    (defaults 10 per rad, 0.01, 10), minus ``flight_cost`` or ``slip_cost`` when the step ends in
+    flight or slipping (default 0). With ``target_speed=v`` [rad/s] the progress term becomes
     ``progress_weight * (v dt - |dvarphi - v dt|)``, largest when rolling at ``v``. A step's reward
     lies in ``[-progress_weight |dvarphi| - torque_cost - drop_penalty, progress_weight |dvarphi|]``;
     at the real robot's speed (pi in 1.4 s) and 0.01 s steps the progress term is about 0.22.
@@ -93,10 +94,18 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       ``drop_penalty`` 10; ``drop_distance`` [m] 0.02; ``reset_angle`` [rad] 0.05;
       ``reset_rate`` [rad/s] 0.05.
     - ``observation_mode`` "encoded" or "raw".
-    - ``domain_randomization``: None, True (default ranges) or a dict of ``name -> (low, high)``
-      factors for ``ball_mass`` (mass and inertia, [0.9, 1.1]), ``frame_inertia`` ([0.5, 1.1]),
-      ``friction`` ([0.6, 1.4]), ``frame_friction`` ([0.5, 1.5]), ``max_torque`` ([0.9, 1.1]), and
-      an offset range for ``restitution`` ([-0.2, 0.2]); drawn per episode from the env's seed.
+    - ``domain_randomization``: None; ``"robot"``, the robot distribution of
+      ``butterfly_gym.randomization.ROBOT_RANGES`` (frame inertia 7.5e-4 to 1.8e-3 kg m^2,
+      friction 0.2 to 1.0, restitution 0 to 0.8, frame Coulomb friction 0 to 0.005 N m, ball mass
+      and torque limit +-10%, the nominal or the measured plate with smooth deviations up to 0.5
+      mm, observation noise scale 0 to 2, latency 0 to 2 steps), entries replaced by
+      ``robot_ranges={...}`` (``"scale"`` narrows it towards the nominal robot); True (factor
+      ranges) or a dict of ``name -> (low, high)`` factors for ``ball_mass`` (mass and inertia,
+      [0.9, 1.1]), ``frame_inertia`` ([0.5, 1.1]), ``friction`` ([0.6, 1.4]), ``frame_friction``
+      ([0.5, 1.5]), ``max_torque`` ([0.9, 1.1]), and an offset range for ``restitution``
+      ([-0.2, 0.2]). Drawn per episode from the env's seed.
+    - ``flight_cost``, ``slip_cost``: costs of a step that ends with the ball in flight or
+      slipping (default 0).
     - ``observation_noise``: scale of Gaussian noise on the observed state, times per-component
       standard deviations (1e-3 rad, 1e-4 m, 1e-3 rad, 1e-2 rad, 1e-2 rad/s, 1e-3 m/s, 1e-2 rad/s,
       0.1 rad/s); default 0.
@@ -110,7 +119,11 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Version History
 
-    - v0: initial version.
+    - v0: initial version. Since butterfly-gym 0.2 the physics finds events that begin and end
+      inside one integrator sub-step (a brief slip, a grazing touch in flight) and events at the
+      start of a step, which the first release missed; physics bugs are not kept as versions.
+      New arguments (``domain_randomization="robot"``, ``robot_ranges``, ``flight_cost``,
+      ``slip_cost``) leave the results of the old ones unchanged.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
