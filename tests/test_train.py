@@ -57,10 +57,11 @@ def test_committed_default_model_rolls_the_ball(tmp_path):
     assert row["drop"] == 0.0 and row["laps"] > 0.75, row
 
 
-def small_config(**env_kwargs):
+def small_config():
+    """The default recipe (robot distribution, curriculum), a few thousand steps of it."""
     config = ppo.load_config(ppo.DEFAULT_CONFIG)
     config.update(total_timesteps=2048, checkpoint_every_steps=1024)
-    config["env"].update(num_envs=4, max_episode_steps=200, kwargs=env_kwargs)
+    config["env"].update(num_envs=4, max_episode_steps=200)
     config["ppo"].update(n_steps=256, batch_size=256, n_epochs=1)
     config["eval"].update(every_steps=1024, episodes=2)
     return config

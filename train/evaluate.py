@@ -46,12 +46,13 @@ CORNERS = [
 
 def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]]]]]:
     """Robustness curves: per quantity, its axis label and (value, env arguments) points, the
-    rest nominal. Friction points keep kinetic at 0.8 of static."""
+    rest nominal, all inside the robot distribution's ranges."""
     return {
         "frame_inertia": ("frame inertia [kg m^2]",
                           [(v, {"params": Params(frame_inertia=v)}) for v in np.linspace(7.5e-4, 1.8e-3, 8)]),
-        "friction": ("static friction coefficient (kinetic 0.8 of it)",
-                     [(v, {"params": Params(friction_static=v, friction_kinetic=0.8 * v)}) for v in np.linspace(0.2, 1.0, 9)]),
+        "friction": ("static friction coefficient (kinetic 0.8 of it, at least 0.2)",
+                     [(v, {"params": Params(friction_static=v, friction_kinetic=max(0.2, 0.8 * v))})
+                      for v in np.linspace(0.2, 1.0, 9)]),
         "restitution": ("restitution", [(v, {"params": Params(restitution=v)}) for v in np.linspace(0.0, 0.8, 9)]),
         "max_torque": ("torque limit [N m]", [(v, {"max_torque": v}) for v in np.linspace(0.09, 0.11, 5)]),
         "outline": ("outline", [("butterfly", {}), ("measured", {"plate": plates.Measured()}),
@@ -209,7 +210,8 @@ def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max
         fig.tight_layout()
         fig.savefig(out / f"curve_{name}.png", dpi=100)
         plt.close(fig)
-        print(name, " ".join(f"{d['value']}: {100 * d['success']:.0f}%" for d in data[name]))
+        print(name, " ".join(f"{v if isinstance(v, str) else f'{v:.4g}'}: {100 * d['success']:.0f}%"
+                             for v, d in zip(values, data[name])))
     (out / "curves.json").write_text(json.dumps(data, indent=2))
     return data
 

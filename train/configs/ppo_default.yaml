@@ -9,7 +9,7 @@ env:
   max_episode_steps: 2000
   frame_stack: 1
   kwargs: {domain_randomization: robot, target_speed: 6.0, slip_cost: 0.05, flight_cost: 0.2}
-seed: 0
+seed: 3
 total_timesteps: 2500000
 normalize: {obs: true, reward: true, gamma: 0.99}
 torch_threads: 1
