@@ -17,7 +17,8 @@ fn main() {
         let torque = match regime.as_str() {
             "random" => {
                 if sim.gap() > 0.02 {
-                    let (q, v) = sim.rolling_state(rng.random_range(-0.05..0.05), 0.0, rng.random_range(-2.0..2.0), 0.0);
+                    let (q, v) =
+                        sim.rolling_state(rng.random_range(-0.05..0.05), 0.0, rng.random_range(-2.0..2.0), 0.0);
                     sim.set_state(q, v).unwrap();
                 }
                 rng.random_range(-0.1..0.1)
