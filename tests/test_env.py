@@ -334,3 +334,15 @@ def test_bench_ppo_section_trains_on_both_envs():
 
     rates = ppo.table(rollouts=1, repeats=1)
     assert set(rates) == {"ButterflyVecEnv", "zero-cost VecEnv"} and all(r > 0 for r in rates.values())
+
+
+def test_sim_error_is_reported_by_every_env():
+    env = make()
+    _, info = env.reset(seed=0)
+    assert info["sim_error"] is False
+    _, _, _, _, info = env.step(np.zeros(1, dtype=np.float32))
+    assert info["sim_error"] is False
+    venv = gym.make_vec(ENV_ID, num_envs=2)
+    venv.reset(seed=0)
+    infos = venv.step(np.zeros((2, 1), dtype=np.float32))[4]
+    assert infos["sim_error"].dtype == bool and not infos["sim_error"].any()

@@ -384,9 +384,6 @@ impl PyBatch {
             self.step_single::<f32>(py, action, &mut reward, &mut terminated, &mut info)?.into_any()
         };
         let dict = self.info_dict(py, 0, &info)?;
-        if terminated && info[0] != 0.0 {
-            dict.set_item("sim_error", true)?;
-        }
         Ok((obs, reward, terminated, dict))
     }
 
@@ -486,6 +483,7 @@ impl PyBatch {
             match *name {
                 "mode" => dict.set_item(name, MODES[value as usize])?,
                 "impacts" | "slip_starts" | "lift_offs" => dict.set_item(name, value as u64)?,
+                "sim_error" => dict.set_item(name, value != 0.0)?,
                 _ => dict.set_item(name, value)?,
             }
         }

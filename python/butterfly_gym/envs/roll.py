@@ -114,8 +114,9 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``render_mode``: "rgb_array" (uint8 H x W x 3) or "human" (pygame window).
 
     ``info`` holds mode, gap [m], contact_angle [rad], normal_force [N], friction_force [N],
-    slip_velocity [m/s], energy [J], laps (progress / 2 pi), torque [N m], q, qd, and the numbers of
-    impacts, slip_starts and lift_offs during the step.
+    slip_velocity [m/s], energy [J], laps (progress / 2 pi), torque [N m], q, qd, the numbers of
+    impacts, slip_starts and lift_offs during the step, and sim_error (the simulation refused to
+    go on, in contact or in flight; the episode then terminates).
 
     ## Version History
 

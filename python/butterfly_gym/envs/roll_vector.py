@@ -101,7 +101,10 @@ class ButterflyRollVectorEnv(VectorEnv):
         ones = np.ones(self.num_envs, dtype=bool)
         for j, name in enumerate(self._buffers.names):
             column = self._buffers.info[:, j]
-            infos[name] = column.astype(np.int64) if name in ("mode", "impacts", "slip_starts", "lift_offs") else column.copy()
+            if name == "sim_error":
+                infos[name] = column != 0.0
+            else:
+                infos[name] = column.astype(np.int64) if name in ("mode", "impacts", "slip_starts", "lift_offs") else column.copy()
             infos[f"_{name}"] = ones
         return infos
 
