@@ -8,7 +8,7 @@ from gymnasium.vector import AutoresetMode
 import butterfly_gym  # noqa: F401
 from butterfly_gym.sb3 import ButterflyVecEnv
 
-N = 20  # above the batch size from which episodes are stepped in parallel
+N = 67  # above the 64 envs from which the batch steps in parallel, and not a multiple of 2 or 3
 STEPS = 250
 LIMIT = 60
 
@@ -23,7 +23,7 @@ def actions(t):
     return np.random.default_rng(t).uniform(-0.6, 0.6, size=(N, 1)).astype(np.float32)
 
 
-@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("threads", [1, 2, 3])
 def test_next_step_autoreset_matches_single_envs(threads):
     seeds = list(range(100, 100 + N))
     venv = gym.make_vec("ButterflyRoll-v0", num_envs=N, max_episode_steps=LIMIT, num_threads=threads)
@@ -49,12 +49,14 @@ def test_next_step_autoreset_matches_single_envs(threads):
     assert resets > N // 2, f"only {resets} resets exercised"
 
 
-@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("threads", [1, 2, 3])
 def test_same_step_autoreset_matches_single_envs(threads):
+    # the robot distribution too: per-episode draws of parameters, plates, noise and delay
     seeds = list(range(7, 7 + N))
-    venv = gym.make_vec("ButterflyRoll-v0", num_envs=N, max_episode_steps=LIMIT, num_threads=threads, autoreset_mode=AutoresetMode.SAME_STEP)
+    venv = gym.make_vec("ButterflyRoll-v0", num_envs=N, max_episode_steps=LIMIT, num_threads=threads,
+                        autoreset_mode=AutoresetMode.SAME_STEP, domain_randomization="robot")
     obs, _ = venv.reset(seed=seeds)
-    envs, single_obs = singles(seeds)
+    envs, single_obs = singles(seeds, domain_randomization="robot")
     np.testing.assert_array_equal(obs, single_obs)
     ended = 0
     for t in range(STEPS):
@@ -86,10 +88,11 @@ def test_vector_info_arrays_and_bad_actions():
         gym.make_vec("ButterflyRoll-v0", num_envs=0)
 
 
-def test_sb3_vecenv_matches_dummy_vecenv_over_single_envs():
+@pytest.mark.parametrize("threads", [1, 3])
+def test_sb3_vecenv_matches_dummy_vecenv_over_single_envs(threads):
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    native = ButterflyVecEnv(N, max_episode_steps=LIMIT)
+    native = ButterflyVecEnv(N, max_episode_steps=LIMIT, num_threads=threads)
     dummy = DummyVecEnv([lambda: gym.make("ButterflyRoll-v0", max_episode_steps=LIMIT) for _ in range(N)])
     native.seed(11)
     dummy.seed(11)

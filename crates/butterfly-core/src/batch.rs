@@ -408,7 +408,8 @@ fn step_slot<T: Copy>(
     slot.steps += 1;
     *reward = step.reward;
     *terminated = step.terminated;
-    *truncated = !step.terminated && max_steps.is_some_and(|m| slot.steps >= m);
+    // as Gymnasium's TimeLimit: the time limit truncates even a step that also terminates
+    *truncated = max_steps.is_some_and(|m| slot.steps >= m);
     slot.episode.observe(raw, obs);
     write_info(&slot.episode, config, &step, info);
     slot.done = *terminated || *truncated;
