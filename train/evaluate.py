@@ -201,7 +201,9 @@ def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max
         ax.set_ylabel("success [%]", color="tab:blue")
         ax.set_ylim(-5, 105)
         twin = ax.twinx()
-        twin.plot(x, [r["laps"] for r in rows], "s--", color="tab:orange")
+        laps = [r["laps"] for r in rows]
+        twin.plot(x, laps, "s--", color="tab:orange")
+        twin.set_ylim(min(0.0, *laps) * 1.1, max(1.0, *laps) * 1.1)
         twin.set_ylabel("mean laps", color="tab:orange")
         if isinstance(values[0], str):
             ax.set_xticks(x, values)
