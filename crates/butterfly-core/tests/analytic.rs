@@ -181,9 +181,14 @@ fn pure_rolling_conserves_energy_for_60_s_and_stays_on_the_manifold() {
     let p = Params { friction_static: 1e3, friction_kinetic: 1e3, ..frictionless_frame(FrameDrive::Velocity) };
     let mut sim = sim(p);
     // released in the concave waist: the normal force stays positive (reference file 1)
+    // the motion's own energy: above the ball at rest at the bottom of the waist
+    let (q, v) = sim.rest_state(0.0, 0.0);
+    sim.set_state(q, v).unwrap();
+    let rest = sim.energy();
     let (q, v) = sim.rest_state(0.23, 0.0);
     sim.set_state(q, v).unwrap();
     let e0 = sim.energy();
+    let motion = e0 - rest;
     let (mut drift, mut gap, mut slip) = (0.0f64, 0.0f64, 0.0f64);
     let mut swing = (f64::INFINITY, f64::NEG_INFINITY);
     while sim.time() < 60.0 {
@@ -196,8 +201,11 @@ fn pure_rolling_conserves_energy_for_60_s_and_stays_on_the_manifold() {
         swing = (swing.0.min(varphi), swing.1.max(varphi));
     }
     assert!(swing.1 - swing.0 > 0.3, "the ball moved over {swing:?} rad");
-    eprintln!("60 s rolling: energy drift {:.1e} (relative), gap {gap:.1e} m, slip {slip:.1e} m/s", drift / e0.abs());
-    assert!(drift / e0.abs() < 1e-6, "relative energy drift {}", drift / e0.abs());
+    eprintln!(
+        "60 s rolling: energy drift {:.1e} of the motion's energy {motion:.2e} J, gap {gap:.1e} m, slip {slip:.1e} m/s",
+        drift / motion
+    );
+    assert!(motion > 0.0 && drift / motion < 1e-6, "energy drift {} of the motion's energy", drift / motion);
     assert!(gap < 1e-9, "constraint drift {gap} m");
     assert!(slip < 1e-9, "slip speed {slip} m/s while rolling");
 }
