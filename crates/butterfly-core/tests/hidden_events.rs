@@ -96,6 +96,7 @@ fn a_touch_shorter_than_the_step_is_an_impact() {
     let (fine, fine_impacts) = run(sim, q, v, 0.0, 1, 1e-5);
     assert_eq!((impacts, fine_impacts), (1, 1));
     let worst = relative_difference(&coarse, &fine);
+    eprintln!("0.05 mm throw: psi' = {:.6} rad/s after one step, one step vs 1,000 differ by {worst:.1e}", coarse[7]);
     assert!(worst < 1e-9, "one step and 1,000 steps differ by {worst:.3e}: {coarse:?} vs {fine:?}");
     assert!(coarse[7] < -1.0, "the impact spun the ball: psi' = {}", coarse[7]);
 }
