@@ -144,7 +144,7 @@ def test_policy_agent_sees_what_the_training_wrappers_give():
             return policy(len(self.seen) - 1).reshape(-1, 1), None
 
     agent = PolicyAgent.__new__(PolicyAgent)
-    agent.model, agent.stack, agent.history_length, agent.name = Recorder(), 3, 2, "recorder"
+    agent.model, agent.stack, agent.history_length, agent.privileged, agent.name = Recorder(), 3, 2, 0, "recorder"
     agent.norm = type("Identity", (), {"normalize_obs": staticmethod(lambda obs: obs)})()
     run_episodes(agent, 2, {}, seed=50, max_steps=40)
     venv = VecFrameStack(VecActionHistory(VecMonitor(ButterflyVecEnv(2, max_episode_steps=40)), 2), 3)

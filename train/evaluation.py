@@ -16,6 +16,7 @@ import yaml
 
 from butterfly_gym.controllers import RandomTorque, VirtualConstraint, ZeroTorque
 from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig
+from butterfly_gym.sb3 import PHYSICS_NAMES
 
 #: Test episodes use seeds TEST_SEED + i, validation episodes VALIDATION_SEED + i; training never
 #: uses either range (its envs are seeded from the config's small seeds).
@@ -41,6 +42,8 @@ class PolicyAgent:
         config = yaml.safe_load(config_file.read_text()) if config_file.exists() else {}
         env = config.get("env", {})
         self.stack, self.history_length = int(env.get("frame_stack", 1)), int(env.get("action_history", 0))
+        # the critic's physics columns: the actor never reads them, deployment has none to give
+        self.privileged = len(PHYSICS_NAMES) if env.get("privileged", False) else 0
         self.name = f"ppo ({folder.name})"
         self.frames = self.history = np.zeros((0, 0))
 
@@ -55,7 +58,8 @@ class PolicyAgent:
         dim = full.shape[1]
         self.frames = np.roll(self.frames, -dim, axis=1)
         self.frames[:, -dim:] = full
-        action, _ = self.model.predict(self.norm.normalize_obs(self.frames), deterministic=True)
+        observed = np.concatenate([self.frames, np.zeros((obs.shape[0], self.privileged), obs.dtype)], axis=1)
+        action, _ = self.model.predict(self.norm.normalize_obs(observed), deterministic=True)
         action = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
         if self.history_length:
             self.history = np.roll(self.history, -1, axis=1)

@@ -22,9 +22,11 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
-from butterfly_gym.sb3 import ButterflyVecEnv, VecActionHistory
+from butterfly_gym.sb3 import ButterflyVecEnv, PrivilegedCriticPolicy, VecActionHistory, VecPhysics
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo_default.yaml"
+#: Policy names a config may give beyond SB3's own ("MlpPolicy").
+POLICIES = {"PrivilegedCriticPolicy": PrivilegedCriticPolicy}
 
 
 def load_config(path: Path) -> dict[str, Any]:
@@ -35,7 +37,8 @@ def load_config(path: Path) -> dict[str, Any]:
 
 def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str, Any] | None = None):
     """The native vector env of the config, seeded, its observations extended by the last
-    ``env.action_history`` actions and ``env.frame_stack`` of them stacked."""
+    ``env.action_history`` actions, ``env.frame_stack`` of them stacked, and with
+    ``env.privileged`` the episode's physics last (for the critic of ``PrivilegedCriticPolicy``)."""
     env_config = config["env"]
     kwargs = env_config.get("kwargs", {}) if kwargs is None else kwargs
     env = ButterflyVecEnv(num_envs, max_episode_steps=env_config["max_episode_steps"], **kwargs)
@@ -45,7 +48,9 @@ def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str,
     if history:
         env = VecActionHistory(env, history)
     stack = env_config.get("frame_stack", 1)
-    return VecFrameStack(env, stack) if stack > 1 else env
+    if stack > 1:
+        env = VecFrameStack(env, stack)
+    return VecPhysics(env) if env_config.get("privileged", False) else env
 
 
 class Curriculum(BaseCallback):
@@ -105,7 +110,8 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PP
     rate = learning_rate(ppo)
     if "torch_threads" in config:
         torch.set_num_threads(config["torch_threads"])
-    model = PPO(ppo.pop("policy"), env, learning_rate=rate, seed=config["seed"], tensorboard_log=str(output / "tb"), verbose=0,
+    policy = ppo.pop("policy")
+    model = PPO(POLICIES.get(policy, policy), env, learning_rate=rate, seed=config["seed"], tensorboard_log=str(output / "tb"), verbose=0,
                 device="cpu", **ppo)
     start = time.perf_counter()
     model.learn(total_timesteps=config["total_timesteps"], callback=callbacks, progress_bar=progress_bar)

@@ -14,11 +14,21 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import torch
 from gymnasium import spaces
+from stable_baselines3.common.policies import ActorCriticPolicy
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_mlp
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvWrapper
+from torch import nn
 
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions
 from butterfly_gym.render import Renderer
+
+
+#: What :class:`VecPhysics` appends to observations, with units: the quantities the robot
+#: distribution draws per episode (the plate's outline aside).
+PHYSICS_NAMES = ("frame_inertia [g m^2]", "friction_static", "friction_kinetic", "restitution", "frame_coulomb [mN m]",
+                 "ball_mass [g]", "max_torque [mN m]", "latency [steps]", "observation_noise [scale]")
 
 
 class ButterflyVecEnv(VecEnv):
@@ -69,6 +79,14 @@ class ButterflyVecEnv(VecEnv):
     def robot_scale(self) -> float | None:
         """Width of the robot distribution (None without it)."""
         return self._batch.robot_scale()
+
+    def episode_physics(self, index: int) -> np.ndarray:
+        """The physics that episode ``index`` drew, in the order and units of
+        :data:`PHYSICS_NAMES`."""
+        params = self._batch.simulator(index).params
+        return np.array([1e3 * params.frame_inertia, params.friction_static, params.friction_kinetic, params.restitution,
+                         1e3 * params.frame_coulomb, 1e3 * params.ball_mass, 1e3 * self._batch.max_torque(index),
+                         self._batch.latency(index), self._batch.observation_noise(index)])
 
     def close(self) -> None:
         self._renderer = None
@@ -136,3 +154,91 @@ class VecActionHistory(VecEnvWrapper):
                 infos[i]["terminal_observation"] = np.concatenate([infos[i]["terminal_observation"], self.history[i]])
             self.history[i] = 0.0
         return self._with_history(obs), rewards, dones, infos
+
+
+class VecPhysics(VecEnvWrapper):
+    """Appends each episode's physics (:data:`PHYSICS_NAMES`) to its observations, for a critic
+    that knows what the actor must infer (:class:`PrivilegedCriticPolicy`): a value function that
+    sees the friction and the delay tells a hard episode from a bad action. Wrap it outside the
+    frame stack, so that the physics are the observation's last columns. Terminal observations
+    in ``infos`` get the finished episode's physics."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        box = venv.observation_space
+        columns = len(PHYSICS_NAMES)
+        low = np.concatenate([box.low, np.zeros(columns, box.dtype)])
+        high = np.concatenate([box.high, np.full(columns, np.inf, box.dtype)])
+        super().__init__(venv, observation_space=spaces.Box(low, high, dtype=box.dtype))
+        self.base = venv.unwrapped
+        if not isinstance(self.base, ButterflyVecEnv):
+            raise TypeError(f"VecPhysics needs a ButterflyVecEnv inside, got {type(self.base).__name__}")
+        self.physics = np.zeros((venv.num_envs, columns), dtype=box.dtype)
+
+    def _with_physics(self, obs: np.ndarray) -> np.ndarray:
+        return np.concatenate([obs, self.physics], axis=1)
+
+    def reset(self) -> np.ndarray:
+        obs = self.venv.reset()
+        for i in range(self.num_envs):
+            self.physics[i] = self.base.episode_physics(i)
+        return self._with_physics(obs)
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i in np.flatnonzero(dones):
+            if "terminal_observation" in infos[i]:
+                infos[i]["terminal_observation"] = np.concatenate([infos[i]["terminal_observation"], self.physics[i]])
+            self.physics[i] = self.base.episode_physics(i)
+        return self._with_physics(obs), rewards, dones, infos
+
+
+class ActorColumns(BaseFeaturesExtractor):
+    """The first ``columns`` entries of the flattened observation: what the actor sees."""
+
+    def __init__(self, observation_space: spaces.Box, columns: int) -> None:
+        super().__init__(observation_space, columns)
+        self.columns = columns
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        return observations.flatten(1)[:, : self.columns]
+
+
+class SplitMlp(nn.Module):
+    """An actor and a critic MLP on inputs of different widths (SB3's ``MlpExtractor`` takes
+    one width for both)."""
+
+    def __init__(self, actor_dim: int, critic_dim: int, net_arch: list[int] | dict[str, list[int]], activation_fn: type[nn.Module]) -> None:
+        super().__init__()
+        pi, vf = (net_arch["pi"], net_arch["vf"]) if isinstance(net_arch, dict) else (net_arch, net_arch)
+        self.policy_net = nn.Sequential(*create_mlp(actor_dim, -1, list(pi), activation_fn))
+        self.value_net = nn.Sequential(*create_mlp(critic_dim, -1, list(vf), activation_fn))
+        self.latent_dim_pi = pi[-1] if pi else actor_dim
+        self.latent_dim_vf = vf[-1] if vf else critic_dim
+
+    def forward_actor(self, features: torch.Tensor) -> torch.Tensor:
+        return self.policy_net(features)
+
+    def forward_critic(self, features: torch.Tensor) -> torch.Tensor:
+        return self.value_net(features)
+
+
+class PrivilegedCriticPolicy(ActorCriticPolicy):
+    """SB3's MLP actor-critic whose actor reads all but the last ``privileged`` observation
+    columns and whose critic reads all of them (an asymmetric actor-critic: Pinto et al. 2018).
+    With :class:`VecPhysics` outermost, the critic learns the value of each episode's physics
+    while the actor stays deployable on what a robot senses; at deployment the last columns can
+    be anything (zeros), the actor never reads them."""
+
+    def __init__(self, *args: Any, privileged: int = len(PHYSICS_NAMES), **kwargs: Any) -> None:
+        if isinstance(privileged, bool) or not isinstance(privileged, int) or privileged < 0:
+            raise ValueError(f"privileged = {privileged!r} is invalid: must be an integer >= 0")
+        self.privileged = privileged
+        super().__init__(*args, **{**kwargs, "share_features_extractor": False})
+
+    def _build_mlp_extractor(self) -> None:
+        critic_dim = self.features_dim
+        actor_dim = critic_dim - self.privileged
+        if actor_dim < 1:
+            raise ValueError(f"privileged = {self.privileged} leaves no observation column for the actor (of {critic_dim})")
+        self.features_extractor = self.pi_features_extractor = ActorColumns(self.observation_space, actor_dim)
+        self.mlp_extractor = SplitMlp(actor_dim, critic_dim, self.net_arch, self.activation_fn).to(self.device)
