@@ -327,6 +327,7 @@ mod tests {
             assert!(kin.gap_rate >= -1e-12, "still closing at {} m/s", kin.gap_rate);
         }
         assert!(impacts > 1000);
+        eprintln!("{impacts} oblique impacts on a free frame: largest energy change {worst:.1e} J");
         assert!(worst <= 1e-15, "an impact added {worst:.3e} J");
     }
 }

@@ -91,15 +91,18 @@ fn rolling_acceleration_on_a_circle_is_g_sin_alpha_over_1_plus_k() {
     let p = locked_rolling();
     let k = p.inertia_ratio();
     let mut sim = circle_sim(0.5, p.clone());
+    let (mut worst, mut radial) = (0.0f64, 0.0f64);
     for alpha in [0.1f64, 0.3, -0.7] {
         let (q, v) = sim.rest_state(alpha, 0.0);
         sim.set_state(q, v).unwrap();
         let a = sim.accelerations();
         let tangential = q[1] * a[2];
         let expected = p.gravity * alpha.sin() / (1.0 + k);
-        assert!((tangential / expected - 1.0).abs() < 1e-12, "alpha {alpha}: {tangential} vs {expected}");
-        assert!(a[1].abs() < 1e-12, "R_c'' = {} on a circle at rest", a[1]);
+        worst = worst.max((tangential / expected - 1.0).abs());
+        radial = radial.max(a[1].abs());
     }
+    eprintln!("rolling acceleration on a circle: worst relative error {worst:.1e}, |R_c''| <= {radial:.1e} m/s^2");
+    assert!(worst < 1e-12 && radial < 1e-12, "relative error {worst}, R_c'' = {radial} on a circle at rest");
 }
 
 #[test]
@@ -168,10 +171,11 @@ fn free_flight_is_a_parabola_with_constant_spin_and_the_frame_obeys_its_torque()
     let (x0, y0, vx0, vy0) = inertial(&q0, &v0);
     let (q, v) = sim.state();
     let (x, y, ..) = inertial(&q, &v);
-    assert!((x - (x0 + vx0 * t)).abs() < 1e-15, "x {x}");
-    assert!((y - (y0 + vy0 * t - 0.5 * g * t * t)).abs() < 1e-15, "y {y}");
-    assert!((v[0] + v[3] - (v0[0] + v0[3])).abs() < 1e-13, "absolute spin changed");
-    assert!((q[0] - (q0[0] + v0[0] * t + 0.5 * u / jf * t * t)).abs() < 1e-14, "theta {}", q[0]);
+    let position = (x - (x0 + vx0 * t)).abs().max((y - (y0 + vy0 * t - 0.5 * g * t * t)).abs());
+    let spin = (v[0] + v[3] - (v0[0] + v0[3])).abs();
+    let frame = (q[0] - (q0[0] + v0[0] * t + 0.5 * u / jf * t * t)).abs();
+    eprintln!("free flight: centre off the parabola by {position:.1e} m, spin by {spin:.1e} rad/s, frame angle by {frame:.1e} rad");
+    assert!(position < 1e-15 && spin < 1e-13 && frame < 1e-14, "{position:e} m, {spin:e} rad/s, {frame:e} rad");
 }
 
 #[test]
@@ -219,13 +223,17 @@ fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipa
     let (q, v) = sim.rest_state(0.23, 0.0);
     sim.set_state(q, v).unwrap();
     let e0 = sim.energy();
-    let (mut rolling, mut flying, mut kinetic) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut rolling, mut rolling_kinetic, mut flying, mut kinetic) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut at_lift_off: Option<f64> = None;
     while sim.time() < 10.0 {
         let before = sim.energy();
         sim.step(0.0, 0.01).unwrap();
         match (sim.modes().contact, sim.events().is_empty(), at_lift_off) {
-            (ContactMode::Stick, true, None) => rolling = rolling.max((sim.energy() - e0).abs()),
+            (ContactMode::Stick, true, None) => {
+                rolling = rolling.max((sim.energy() - e0).abs());
+                let (q, v) = sim.state();
+                rolling_kinetic = rolling_kinetic.max(butterfly_core::dynamics::kinetic_energy(&p, &q, &v));
+            }
             (ContactMode::Flight, true, Some(e)) => {
                 flying = flying.max((sim.energy() - e).abs());
                 let (q, v) = sim.state();
@@ -239,13 +247,14 @@ fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipa
         }
     }
     assert!(at_lift_off.is_some(), "the ball falls off");
-    // falling for seconds, kinetic and potential energy grow to joules: compare with those
+    // drifts relative to the motion's own energy: the kinetic energy the ball and frame reach
+    // while rolling (from rest, it is the potential energy released), then while falling
     eprintln!(
-        "free frame: drift while rolling {:.1e} of E, in flight {:.1e} of the kinetic energy",
-        rolling / e0.abs(),
+        "free frame: drift while rolling {:.1e} of the kinetic energy reached ({rolling_kinetic:.2e} J), in flight {:.1e}",
+        rolling / rolling_kinetic,
         flying / kinetic
     );
-    assert!(rolling / e0.abs() < 1e-9, "relative drift while rolling {}", rolling / e0.abs());
+    assert!(rolling / rolling_kinetic < 1e-9, "relative drift while rolling {}", rolling / rolling_kinetic);
     assert!(flying / kinetic < 1e-12, "drift in flight {flying} J of {kinetic} J kinetic");
 }
 
