@@ -116,6 +116,43 @@ def test_curriculum_widens_the_robot_distribution_as_episodes_succeed():
     assert env.robot_scale == 0.25, "three successes in the last four"
 
 
+def test_curriculum_slows_the_gait_once_the_distribution_is_full():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import configure
+
+    from butterfly_gym.sb3 import ButterflyVecEnv
+
+    env = ButterflyVecEnv(2, domain_randomization="robot", target_speed=6.0)
+    callback = ppo.Curriculum(start=0.5, step=0.5, threshold=1.0, window=2, target_speeds=[5.0, 4.0])
+    model = PPO("MlpPolicy", env, n_steps=64, batch_size=64)
+    model.set_logger(configure(None, []))
+    callback.init_callback(model)
+    callback.on_training_start({}, {})
+    success = {"TimeLimit.truncated": True, "laps": 3.5}
+    seen = []
+    for _ in range(4):
+        callback.update_locals({"dones": [True, True], "infos": [success, success]})
+        callback.on_step()
+        seen.append((env.robot_scale, env.config.target_speed))
+    assert seen == [(1.0, 6.0), (1.0, 5.0), (1.0, 4.0), (1.0, 4.0)]
+
+
+def test_a_new_target_speed_gives_the_rewards_of_an_env_made_with_it():
+    from butterfly_gym.sb3 import ButterflyVecEnv
+
+    def rewards(target, set_to=None):
+        env = ButterflyVecEnv(2, target_speed=target)
+        env.seed(3)
+        env.reset()
+        if set_to is not None:
+            env.set_target_speed(set_to)
+        rng = np.random.default_rng(0)
+        return np.concatenate([env.step(rng.uniform(-1, 1, (2, 1)))[1] for _ in range(60)])
+
+    np.testing.assert_array_equal(rewards(6.0, set_to=2.0), rewards(2.0))
+    assert not np.array_equal(rewards(6.0), rewards(2.0))
+
+
 def test_corners_and_curves_write_their_outputs(tmp_path):
     rows = evaluate.corners("zero", 2, tmp_path, max_steps=50)
     assert [r["agent"] for r in rows] == [label for label, _ in evaluate.CORNERS]

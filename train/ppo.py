@@ -56,26 +56,41 @@ def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str,
 class Curriculum(BaseCallback):
     """Widens the robot distribution as the policy succeeds: it starts at width ``start`` and
     grows by ``step`` (up to 1) each time ``threshold`` of the last ``window`` training episodes
-    were successes (3 laps without a drop)."""
+    were successes (3 laps without a drop). Then, if ``target_speeds`` [rad/s] are given, each
+    further such window moves the reward's target speed to the next of them (a slower gait,
+    learned once rolling at the config's speed is)."""
 
-    def __init__(self, start: float = 0.0, step: float = 0.1, threshold: float = 0.8, window: int = 64) -> None:
+    def __init__(self, start: float = 0.0, step: float = 0.1, threshold: float = 0.8, window: int = 64,
+                 target_speeds: list[float] | None = None) -> None:
         super().__init__()
         self.scale, self.step, self.threshold, self.window = float(start), float(step), float(threshold), int(window)
+        self.target_speeds = [float(v) for v in target_speeds or []]
         self.outcomes: list[bool] = []
+        self.target_speed: float | None = None
 
     def _on_training_start(self) -> None:
-        self.training_env.unwrapped.set_robot_scale(self.scale)
+        env = self.training_env.unwrapped
+        env.set_robot_scale(self.scale)
+        self.target_speed = env.config.target_speed
 
     def _on_step(self) -> bool:
         for done, info in zip(self.locals["dones"], self.locals["infos"]):
             if done:
                 self.outcomes.append(bool(info.get("TimeLimit.truncated", False) and info["laps"] >= 3))
-        if len(self.outcomes) >= self.window and self.scale < 1.0:
+        widening = self.scale < 1.0
+        if (widening or self.target_speeds) and len(self.outcomes) >= self.window:
             if sum(self.outcomes[-self.window:]) >= self.threshold * self.window:
-                self.scale = min(1.0, self.scale + self.step)
-                self.training_env.unwrapped.set_robot_scale(self.scale)
+                env = self.training_env.unwrapped
+                if widening:
+                    self.scale = min(1.0, self.scale + self.step)
+                    env.set_robot_scale(self.scale)
+                else:
+                    self.target_speed = self.target_speeds.pop(0)
+                    env.set_target_speed(self.target_speed)
                 self.outcomes.clear()
         self.logger.record("curriculum/scale", self.scale)
+        if self.target_speed is not None:
+            self.logger.record("curriculum/target_speed", self.target_speed)
         return True
 
 

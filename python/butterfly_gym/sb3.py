@@ -10,6 +10,7 @@ from a drop, which PPO needs to bootstrap.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from typing import Any
 
@@ -74,6 +75,12 @@ class ButterflyVecEnv(VecEnv):
         """Width in [0, 1] of the robot distribution for episodes that start from now on (see
         ``butterfly_gym.randomization``); a curriculum calls it during training."""
         self._batch.set_robot_scale(float(scale))
+
+    def set_target_speed(self, speed: float | None) -> None:
+        """The rolling speed [rad/s] the reward tracks from the next step on (None: maximal
+        progress); a curriculum on the gait calls it during training."""
+        self._batch.set_target_speed(None if speed is None else float(speed))
+        self.config = dataclasses.replace(self.config, target_speed=speed)
 
     @property
     def robot_scale(self) -> float | None:

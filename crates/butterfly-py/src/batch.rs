@@ -431,6 +431,17 @@ impl PyBatch {
         Ok(())
     }
 
+    /// Sets the rolling speed the reward tracks [rad/s] (None: maximal progress) from the next
+    /// step on, in every episode (a curriculum on the gait).
+    #[pyo3(signature = (speed))]
+    fn set_target_speed(&mut self, speed: Option<f64>) -> PyResult<()> {
+        let mut config = self.batch.config.clone();
+        config.target_speed = speed;
+        config.validate().map_err(to_py)?;
+        self.batch.config = config;
+        Ok(())
+    }
+
     /// Width of the robot distribution (None without it).
     fn robot_scale(&self) -> Option<f64> {
         self.batch.config.robot.as_ref().map(|r| r.scale)
