@@ -36,6 +36,7 @@ def test_step_advances_time_and_reports_events(sim):
     assert isinstance(sim.last_events, list)
     assert set(sim.event_counts) == {
         "impact", "lift_off", "slip_start", "stick_start", "slip_reversal", "frame_stick", "frame_release", "inconsistent",
+        "frictionless_impact",
     }
     assert math.isfinite(sim.energy()) and sim.normal_force() > 0.0
 

@@ -26,6 +26,8 @@ struct Tally {
     errors: u64,
     non_finite: u64,
     contact_steps: u64,
+    impacts: u64,
+    frictionless_impacts: u64,
     worst_gap: f64,
     worst_slip: f64,
     worst_energy_gain: f64,
@@ -41,6 +43,8 @@ impl Tally {
             errors: self.errors + o.errors,
             non_finite: self.non_finite + o.non_finite,
             contact_steps: self.contact_steps + o.contact_steps,
+            impacts: self.impacts + o.impacts,
+            frictionless_impacts: self.frictionless_impacts + o.frictionless_impacts,
             worst_gap: self.worst_gap.max(o.worst_gap),
             worst_slip: self.worst_slip.max(o.worst_slip),
             worst_energy_gain: self.worst_energy_gain.max(o.worst_energy_gain),
@@ -98,6 +102,8 @@ fn episode(seed: u64, budget: u64) -> Tally {
             t.errors += 1;
             break;
         }
+        t.impacts += u64::from(step.impacts);
+        t.frictionless_impacts += u64::from(step.frictionless_impacts);
         let gain = ep.sim.energy() - energy - step.torque * (q[0] - theta);
         t.worst_energy_gain = t.worst_energy_gain.max(gain);
         match ep.sim.modes().contact {
@@ -139,6 +145,7 @@ fn main() {
     println!("| episodes (seeds) | {} |", t.episodes);
     println!("| parameter draws refused (ball does not fit) | {} |", t.refused_draws);
     println!("| steps in contact | {} |", t.contact_steps);
+    println!("| impacts / of them frictionless fallbacks | {} / {} |", t.impacts, t.frictionless_impacts);
     println!("| panics | {} |", t.panics);
     println!("| simulation errors | {} |", t.errors);
     println!("| non-finite states | {} |", t.non_finite);

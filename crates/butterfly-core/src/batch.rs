@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::{Arc, OnceLock};
 
 /// Number of diagnostic values per episode written by [`Batch::step`].
-pub const INFO_DIM: usize = 13;
+pub const INFO_DIM: usize = 14;
 /// Names of the diagnostic values, in order.
 pub const INFO_NAMES: [&str; INFO_DIM] = [
     "mode",
@@ -27,6 +27,7 @@ pub const INFO_NAMES: [&str; INFO_DIM] = [
     "impacts",
     "slip_starts",
     "lift_offs",
+    "frictionless_impacts",
     "sim_error",
 ];
 /// Batches smaller than this are stepped on the calling thread.
@@ -440,6 +441,7 @@ fn write_info(episode: &Episode, config: &TaskConfig, step: &StepInfo, info: &mu
         step.impacts as f64,
         step.slip_starts as f64,
         step.lift_offs as f64,
+        step.frictionless_impacts as f64,
         if step.failed { 1.0 } else { 0.0 },
     ];
     info.copy_from_slice(&values);

@@ -152,26 +152,34 @@ pub struct Impulse {
     pub normal: f64,
     /// Tangential impulse [N s] along `tau`.
     pub tangential: f64,
-    /// Whether the tangential impulse brought the slip velocity to zero.
+    /// Whether the contact ends the impact without slip.
     pub sticks: bool,
+    /// Whether the frictional impulse was replaced by the frictionless one (the guard against
+    /// an energy gain, or a sliding impact whose compression never ends).
+    pub frictionless_fallback: bool,
 }
 
 /// Impact with Poisson restitution (physics.md section 7): the compression impulse `P` brings
 /// the gap rate to zero, restitution adds `e P` along the normal. The tangential impulse keeps
-/// the contact from slipping (both phases) if the total fits the Coulomb cone `mu_static`, else
-/// it slides at `mu_kinetic` against the slip. A sliding impulse that would add kinetic energy
-/// (possible in this coupled system, where the normal and tangential responses mix) is replaced
-/// by the frictionless one, so an impact never adds energy. The `mu`s include the groove factor.
+/// the contact from slipping (both phases) if the total fits the Coulomb cone `mu_static`.
+/// Else the contact slides, and the impact is followed along the normal impulse (Routh's
+/// method; the contact velocities are linear in the impulse between breakpoints): friction
+/// `mu_kinetic` against the slip velocity, and where the slip reaches zero the contact sticks
+/// if the cone holds the tangential impulse that keeps it there, else the slip reverses. A
+/// frictional impulse that would add kinetic energy (possible in this coupled system, where the
+/// normal and tangential responses mix) is replaced by the frictionless one and flagged, so an
+/// impact never adds energy. The `mu`s include the groove factor.
 pub fn impact(k: &Kinematics, mob: &Mobility, restitution: f64, mu_static: f64, mu_kinetic: f64) -> Impulse {
     let (mn, mt) = (mob.apply(&k.w_n), mob.apply(&k.w_t));
     // the Delassus matrix: contact velocities (gap rate, slip) change by `a` times the impulse
     let a = Matrix2::new(k.w_n.dot(&mn), k.w_n.dot(&mt), k.w_t.dot(&mn), k.w_t.dot(&mt));
     let before = Vector2::new(k.gap_rate, k.slip_velocity);
-    let impulse = |lambda: Vector2<f64>, sticks: bool| Impulse {
+    let impulse = |lambda: Vector2<f64>, sticks: bool, frictionless_fallback: bool| Impulse {
         dv: mn * lambda[0] + mt * lambda[1],
         normal: lambda[0],
         tangential: lambda[1],
         sticks,
+        frictionless_fallback,
     };
     // kinetic energy added by `lambda` [J]: lambda . (u + a lambda / 2)
     let gain = |lambda: Vector2<f64>| lambda.dot(&(before + a * lambda * 0.5));
@@ -180,15 +188,58 @@ pub fn impact(k: &Kinematics, mob: &Mobility, restitution: f64, mu_static: f64, 
     let push = restitution * plastic[0];
     let rolling = Vector2::new(plastic[0] + push, plastic[1] - a[(1, 0)] / a[(1, 1)] * push);
     if rolling[1].abs() <= mu_static * rolling[0] {
-        return impulse(rolling, true);
+        return impulse(rolling, true, false);
     }
-    let sigma = mu_kinetic * plastic[1].signum();
-    let compression = -k.gap_rate / (a[(0, 0)] + sigma * a[(0, 1)]);
-    let sliding = Vector2::new(1.0, sigma) * ((1.0 + restitution) * compression);
-    if compression > 0.0 && gain(sliding) <= 0.0 {
-        return impulse(sliding, false);
+    match sliding_impact(&a, &before, restitution, mu_static, mu_kinetic) {
+        Some((lambda, sticks)) if gain(lambda) <= 0.0 => impulse(lambda, sticks, false),
+        _ => impulse(Vector2::new((1.0 + restitution) * -k.gap_rate / a[(0, 0)], 0.0), false, true),
     }
-    impulse(Vector2::new((1.0 + restitution) * -k.gap_rate / a[(0, 0)], 0.0), false)
+}
+
+/// The impulse of a sliding impact by Routh's method: along the normal impulse `P` the contact
+/// velocities `u = before + a lambda` move linearly in each phase (sliding either way, or
+/// sticking), to the total `(1 + e) P_c` with `P_c` where the gap rate reaches zero. Returns the
+/// impulse and whether the contact sticks at the end; `None` when the gap rate stops rising with
+/// the impulse (the compression would never end).
+fn sliding_impact(a: &Matrix2<f64>, before: &Vector2<f64>, restitution: f64, mu_static: f64, mu_kinetic: f64) -> Option<(Vector2<f64>, bool)> {
+    // the tangential impulse per normal impulse that holds the slip at zero
+    let hold = -a[(1, 0)] / a[(1, 1)];
+    let can_stick = hold.abs() <= mu_static;
+    let mut u = *before;
+    let mut lambda = Vector2::zeros();
+    // sliding direction (sign of the slip); 0 while sticking. From zero slip the contact slides
+    // the way the normal impulse drives it.
+    let mut direction = if u[1] != 0.0 { u[1].signum() } else { a[(1, 0)].signum() };
+    let mut total = f64::INFINITY;
+    // each phase ends at a breakpoint: the compression's end, the slip reaching zero, the total
+    for _ in 0..6 {
+        let slope = if direction == 0.0 { hold } else { -mu_kinetic * direction };
+        let rate = a * Vector2::new(1.0, slope);
+        if total.is_infinite() && rate[0] <= 0.0 {
+            return None;
+        }
+        let compression_end = if total.is_infinite() { lambda[0] - u[0] / rate[0] } else { f64::INFINITY };
+        let slip_end = if direction != 0.0 && rate[1] * direction < 0.0 {
+            lambda[0] - u[1] / rate[1]
+        } else {
+            f64::INFINITY
+        };
+        let next = compression_end.min(slip_end).min(total).max(lambda[0]);
+        let dp = next - lambda[0];
+        lambda += Vector2::new(dp, slope * dp);
+        u += rate * dp;
+        if next >= total {
+            return Some((lambda, direction == 0.0));
+        }
+        if next == compression_end {
+            total = (1.0 + restitution) * next;
+            u[0] = 0.0;
+        } else {
+            u[1] = 0.0;
+            direction = if can_stick { 0.0 } else { -direction };
+        }
+    }
+    Some((lambda, direction == 0.0))
 }
 
 /// Solves a 2x2 system by Cramer's rule (the matrices here are symmetric positive definite).
@@ -293,6 +344,40 @@ mod tests {
     }
 
     #[test]
+    fn sliding_impact_on_a_held_plate_takes_coulomb_friction_along_the_whole_impulse() {
+        // a locked frame decouples the normal from the slip (a_nt = 0): Poisson gives the normal
+        // impulse (1 + e) m |g'|, and sliding throughout takes mu_k of it off the slip velocity
+        // through the ball's inverse mass along the tangent, 1/m + R^2/J_b; a slip whose
+        // stopping impulse fits the static cone ends rolling
+        let p = Params::default();
+        let o = Outline::circle(0.1).unwrap();
+        let r = p.effective_radius();
+        let (m, jb, e, mu_s, mu_k) = (p.ball_mass, p.ball_inertia, 0.5, 0.3, 0.2);
+        let mob = Mobility::new(&p, &Vector4::new(0.0, 0.1 + r, 0.0, 0.0), FrameMotion::Prescribed(0.0));
+        for (approach, slip) in [(-0.5, 2.0), (-0.5, -2.0), (-1.0, 3.0)] {
+            let q = Vector4::new(0.0, 0.1 + r, 0.0, 0.0);
+            let v = Vector4::new(0.0, approach, slip / q[1], 0.0);
+            let k = Kinematics::new(&o, r, &q, &v, 0.0);
+            let imp = impact(&k, &mob, e, mu_s, mu_k);
+            let after = Kinematics::new(&o, r, &q, &(v + imp.dv), 0.0);
+            let normal = (1.0 + e) * m * -approach;
+            let slip_after = k.slip_velocity - k.slip_velocity.signum() * mu_k * normal * (1.0 / m + r * r / jb);
+            assert!(!imp.sticks && !imp.frictionless_fallback);
+            assert_relative_eq!(imp.normal, normal, max_relative = 1e-13);
+            assert_relative_eq!(imp.tangential, -k.slip_velocity.signum() * mu_k * normal, max_relative = 1e-13);
+            assert_relative_eq!(after.gap_rate, -e * approach, max_relative = 1e-13);
+            assert_relative_eq!(after.slip_velocity, slip_after, max_relative = 1e-12);
+        }
+        // a slow slip: stopped within the cone, the ball rolls off
+        let q = Vector4::new(0.0, 0.1 + r, 0.0, 0.0);
+        let v = Vector4::new(0.0, -0.5, 0.02 / q[1], 0.0);
+        let k = Kinematics::new(&o, r, &q, &v, 0.0);
+        let imp = impact(&k, &mob, e, mu_s, mu_k);
+        assert!(imp.sticks);
+        assert!(Kinematics::new(&o, r, &q, &(v + imp.dv), 0.0).slip_velocity.abs() < 1e-15);
+    }
+
+    #[test]
     fn oblique_impacts_on_a_free_frame_never_add_energy() {
         // a light free frame couples normal and tangential responses: there Newton's law with
         // a sticking impulse adds energy (found by the step property test); Poisson's does not
@@ -305,7 +390,7 @@ mod tests {
         };
         let (o, r) = (Outline::butterfly(0.1095, 0.0405).unwrap(), p.effective_radius());
         let energy = |q: &Coords, v: &Coords| crate::dynamics::kinetic_energy(&p, q, v);
-        let (mut worst, mut impacts) = (f64::NEG_INFINITY, 0);
+        let (mut worst, mut impacts, mut fallbacks) = (f64::NEG_INFINITY, 0, 0);
         for i in 0..4000 {
             let x = i as f64;
             let varphi = -1.2 + 2.4 * (0.37 * x).sin().abs();
@@ -321,13 +406,15 @@ mod tests {
             let mob = Mobility::new(&p, &q, FrameMotion::Free);
             let (e, mu) = ((0.47 * x).sin().abs(), 1.5 * (0.11 * x).cos().abs());
             let imp = impact(&k, &mob, e, mu, mu * (0.23 * x).sin().abs());
+            fallbacks += imp.frictionless_fallback as usize;
             let after = v + imp.dv;
             worst = worst.max(energy(&q, &after) - energy(&q, &v));
             let kin = Kinematics::new(&o, r, &q, &after, phi);
             assert!(kin.gap_rate >= -1e-12, "still closing at {} m/s", kin.gap_rate);
         }
         assert!(impacts > 1000);
-        eprintln!("{impacts} oblique impacts on a free frame: largest energy change {worst:.1e} J");
+        eprintln!("{impacts} oblique impacts on a free frame: largest energy change {worst:.1e} J, {fallbacks} frictionless fallbacks");
         assert!(worst <= 1e-15, "an impact added {worst:.3e} J");
+        assert_eq!(fallbacks, 0, "the sliding impulse needed the frictionless guard");
     }
 }

@@ -91,7 +91,13 @@ pub enum EventKind {
     FrameRelease,
     /// A slipping contact had no consistent force solution and was resolved by sticking.
     Inconsistent,
+    /// An impact's frictional impulse would have added energy (or never ended the compression)
+    /// and was replaced by the frictionless one (recorded with the impact).
+    FrictionlessImpact,
 }
+
+/// Number of [`EventKind`]s.
+pub const EVENT_KINDS: usize = 9;
 
 /// The robot: parameters, outline and derived constants.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -365,8 +371,9 @@ impl Model {
 
     /// Resolves an impact at a state with zero gap and closing normal velocity: applies the
     /// impulse to `v` and returns whether the ball was captured (plastic impact, stays in
-    /// contact) rather than bouncing off.
-    pub fn impact(&self, q: &Coords, v: &mut Coords, frame: FrameMode, hint: f64) -> bool {
+    /// contact) rather than bouncing off, and whether the impulse fell back to the frictionless
+    /// one.
+    pub fn impact(&self, q: &Coords, v: &mut Coords, frame: FrameMode, hint: f64) -> (bool, bool) {
         let p = &self.params;
         let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
         let mob = self.mobility(q, if frame == FrameMode::Driven { frame } else { FrameMode::Free(0.0) });
@@ -374,6 +381,6 @@ impl Model {
         let e = if rebound >= p.capture_speed { p.restitution } else { 0.0 };
         let imp = contact::impact(&k, &mob, e, self.mu_static, self.mu_kinetic);
         *v += imp.dv;
-        e == 0.0
+        (e == 0.0, imp.frictionless_fallback)
     }
 }

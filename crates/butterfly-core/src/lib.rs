@@ -23,6 +23,6 @@ pub mod task;
 
 pub use error::Error;
 pub use geometry::Outline;
-pub use hybrid::{ContactMode, EventKind, FrameMode, Modes};
+pub use hybrid::{ContactMode, EventKind, FrameMode, Modes, EVENT_KINDS};
 pub use params::{FrameDrive, Params};
 pub use simulator::{Event, Simulator};

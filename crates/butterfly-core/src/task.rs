@@ -186,6 +186,8 @@ pub struct StepInfo {
     pub slip_starts: u32,
     /// Lift-offs in this step.
     pub lift_offs: u32,
+    /// Impacts in this step whose impulse fell back to the frictionless one.
+    pub frictionless_impacts: u32,
 }
 
 /// One episode of the rolling task.
@@ -310,7 +312,9 @@ impl Episode {
         let a = if action.is_nan() { 0.0 } else { action.clamp(-1.0, 1.0) };
         let torque = a * self.max_torque;
         let before = self.sim.state().0[2];
-        let counts = |s: &Simulator| [EventKind::Impact, EventKind::SlipStart, EventKind::LiftOff].map(|k| s.count(k));
+        let counts = |s: &Simulator| {
+            [EventKind::Impact, EventKind::SlipStart, EventKind::LiftOff, EventKind::FrictionlessImpact].map(|k| s.count(k))
+        };
         let c0 = counts(&self.sim);
         let failed = self.sim.step(torque, config.control_period).is_err();
         let c1 = counts(&self.sim);
@@ -345,6 +349,7 @@ impl Episode {
             impacts: (c1[0] - c0[0]) as u32,
             slip_starts: (c1[1] - c0[1]) as u32,
             lift_offs: (c1[2] - c0[2]) as u32,
+            frictionless_impacts: (c1[3] - c0[3]) as u32,
         }
     }
 

@@ -4,12 +4,12 @@ use crate::convert::{array4, array44, finite, to_py, vector4};
 use crate::params::PyParams;
 use crate::plate::PyPlate;
 use butterfly_core::dynamics;
-use butterfly_core::{ContactMode, EventKind, FrameMode, Simulator};
+use butterfly_core::{ContactMode, EventKind, FrameMode, Simulator, EVENT_KINDS};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyTuple};
 
-const KINDS: [(EventKind, &str); 8] = [
+const KINDS: [(EventKind, &str); EVENT_KINDS] = [
     (EventKind::Impact, "impact"),
     (EventKind::LiftOff, "lift_off"),
     (EventKind::SlipStart, "slip_start"),
@@ -18,6 +18,7 @@ const KINDS: [(EventKind, &str); 8] = [
     (EventKind::FrameStick, "frame_stick"),
     (EventKind::FrameRelease, "frame_release"),
     (EventKind::Inconsistent, "inconsistent"),
+    (EventKind::FrictionlessImpact, "frictionless_impact"),
 ];
 
 fn kind_name(kind: EventKind) -> &'static str {

@@ -115,14 +115,19 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``info`` holds mode, gap [m], contact_angle [rad], normal_force [N], friction_force [N],
     slip_velocity [m/s], energy [J], laps (progress / 2 pi), torque [N m], q, qd, the numbers of
-    impacts, slip_starts and lift_offs during the step, and sim_error (the simulation refused to
-    go on, in contact or in flight; the episode then terminates).
+    impacts, slip_starts, lift_offs and frictionless_impacts (impacts whose frictional impulse
+    would have added energy and was replaced by the frictionless one) during the step, and
+    sim_error (the simulation refused to go on, in contact or in flight; the episode then
+    terminates).
 
     ## Version History
 
     - v0: initial version. Since butterfly-gym 0.2 the physics finds events that begin and end
       inside one integrator sub-step (a brief slip, a grazing touch in flight) and events at the
-      start of a step, which the first release missed; physics bugs are not kept as versions.
+      start of a step, which the first release missed, and a sliding impact follows the slip
+      along the impulse (Routh's method: friction against the slip velocity, stick or reversal
+      where it reaches zero) where it took one direction from the plastic impulse; physics bugs
+      are not kept as versions.
       New arguments (``domain_randomization="robot"``, ``robot_ranges``, ``flight_cost``,
       ``slip_cost``) leave the results of the old ones unchanged.
     """

@@ -11,6 +11,9 @@ from gymnasium.vector.utils import batch_space
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_state_option
 from butterfly_gym.render import Renderer
 
+#: Integer info columns: the mode and the event counts of the step.
+INTEGER_INFOS = ("mode", "impacts", "slip_starts", "lift_offs", "frictionless_impacts")
+
 
 class ButterflyRollVectorEnv(VectorEnv):
     """``num_envs`` copies of :class:`butterfly_gym.envs.ButterflyRollEnv` in one native batch.
@@ -23,8 +26,9 @@ class ButterflyRollVectorEnv(VectorEnv):
 
     ``infos`` holds per-env arrays ``mode`` (0 flight, 1 stick, 2 slip), ``gap``,
     ``contact_angle``, ``normal_force``, ``friction_force``, ``slip_velocity``, ``energy``,
-    ``laps``, ``torque``, ``impacts``, ``slip_starts``, ``lift_offs`` (each with its ``_name``
-    mask); with SAME_STEP also ``final_obs`` and ``final_info`` for the envs that ended.
+    ``laps``, ``torque``, ``impacts``, ``slip_starts``, ``lift_offs``, ``frictionless_impacts``,
+    ``sim_error`` (each with its ``_name`` mask); with SAME_STEP also ``final_obs`` and
+    ``final_info`` for the envs that ended.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100, "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -104,7 +108,7 @@ class ButterflyRollVectorEnv(VectorEnv):
             if name == "sim_error":
                 infos[name] = column != 0.0
             else:
-                infos[name] = column.astype(np.int64) if name in ("mode", "impacts", "slip_starts", "lift_offs") else column.copy()
+                infos[name] = column.astype(np.int64) if name in INTEGER_INFOS else column.copy()
             infos[f"_{name}"] = ones
         return infos
 

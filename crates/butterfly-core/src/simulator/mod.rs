@@ -5,7 +5,7 @@ use crate::dynamics::{self, Coords, FrameMotion};
 use crate::error::Error;
 use crate::flight;
 use crate::geometry::{rotate, ClosestPoint, Outline};
-use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes};
+use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes, EVENT_KINDS};
 use crate::integrator::{dopri5, locate_event, END_ERROR_WEIGHT};
 use crate::params::{FrameDrive, Params};
 use serde::{Deserialize, Serialize};
@@ -68,7 +68,7 @@ pub struct Simulator {
     time: f64,
     drive: Drive,
     point: Point,
-    counts: [u64; 8],
+    counts: [u64; EVENT_KINDS],
     events: Vec<Event>,
     /// Length of the next contact sub-step proposed by the error control [s].
     next_step: f64,
@@ -102,7 +102,7 @@ impl Simulator {
             Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
         let next_step = model.params.time_step;
         let mut sim =
-            Simulator { model, modes, time: 0.0, drive, point, counts: [0; 8], events: Vec::new(), next_step };
+            Simulator { model, modes, time: 0.0, drive, point, counts: [0; EVENT_KINDS], events: Vec::new(), next_step };
         let (q, v) = sim.rest_state(0.0, 0.0);
         sim.set_state(q, v)?;
         Ok(sim)
@@ -519,7 +519,7 @@ impl Simulator {
         let (mut q, mut v, hint) = (self.point.q, self.point.v, self.point.hint);
         let m = &self.model;
         let hint = m.project_position(&mut q, &v, hint).closest.phi;
-        let captured = m.impact(&q, &mut v, self.modes.frame, hint);
+        let (captured, frictionless) = m.impact(&q, &mut v, self.modes.frame, hint);
         let mut contact = ContactMode::Flight;
         if captured {
             let normal = Modes { contact: ContactMode::Slip(1.0), frame: self.modes.frame };
@@ -533,6 +533,9 @@ impl Simulator {
         };
         self.modes = Modes { contact, frame };
         self.record(EventKind::Impact, q, v);
+        if frictionless {
+            self.record(EventKind::FrictionlessImpact, q, v);
+        }
         let known = self.model.project(&mut q, &mut v, self.modes, hint);
         self.point = self.point_at(q, v, hint, known);
     }
