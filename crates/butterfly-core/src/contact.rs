@@ -201,7 +201,13 @@ pub fn impact(k: &Kinematics, mob: &Mobility, restitution: f64, mu_static: f64, 
 /// sticking), to the total `(1 + e) P_c` with `P_c` where the gap rate reaches zero. Returns the
 /// impulse and whether the contact sticks at the end; `None` when the gap rate stops rising with
 /// the impulse (the compression would never end).
-fn sliding_impact(a: &Matrix2<f64>, before: &Vector2<f64>, restitution: f64, mu_static: f64, mu_kinetic: f64) -> Option<(Vector2<f64>, bool)> {
+fn sliding_impact(
+    a: &Matrix2<f64>,
+    before: &Vector2<f64>,
+    restitution: f64,
+    mu_static: f64,
+    mu_kinetic: f64,
+) -> Option<(Vector2<f64>, bool)> {
     // the tangential impulse per normal impulse that holds the slip at zero
     let hold = -a[(1, 0)] / a[(1, 1)];
     let can_stick = hold.abs() <= mu_static;
@@ -219,11 +225,8 @@ fn sliding_impact(a: &Matrix2<f64>, before: &Vector2<f64>, restitution: f64, mu_
             return None;
         }
         let compression_end = if total.is_infinite() { lambda[0] - u[0] / rate[0] } else { f64::INFINITY };
-        let slip_end = if direction != 0.0 && rate[1] * direction < 0.0 {
-            lambda[0] - u[1] / rate[1]
-        } else {
-            f64::INFINITY
-        };
+        let slip_end =
+            if direction != 0.0 && rate[1] * direction < 0.0 { lambda[0] - u[1] / rate[1] } else { f64::INFINITY };
         let next = compression_end.min(slip_end).min(total).max(lambda[0]);
         let dp = next - lambda[0];
         lambda += Vector2::new(dp, slope * dp);

@@ -313,7 +313,8 @@ impl Episode {
         let torque = a * self.max_torque;
         let before = self.sim.state().0[2];
         let counts = |s: &Simulator| {
-            [EventKind::Impact, EventKind::SlipStart, EventKind::LiftOff, EventKind::FrictionlessImpact].map(|k| s.count(k))
+            [EventKind::Impact, EventKind::SlipStart, EventKind::LiftOff, EventKind::FrictionlessImpact]
+                .map(|k| s.count(k))
         };
         let c0 = counts(&self.sim);
         let failed = self.sim.step(torque, config.control_period).is_err();

@@ -63,7 +63,8 @@ fn slip_under_a_large_torque_obeys_coulomb_and_the_work_bound() {
     // inertial acceleration along the tangent, the normal force from the centre's acceleration
     // along the normal; neither uses the contact solve's multipliers
     let p = Params { frame_coulomb: 0.0, ..Params::default() };
-    let (mu, m, g, r, jb) = (p.friction_kinetic * p.groove_factor(), p.ball_mass, p.gravity, p.effective_radius(), p.ball_inertia);
+    let (mu, m, g, r, jb) =
+        (p.friction_kinetic * p.groove_factor(), p.ball_mass, p.gravity, p.effective_radius(), p.ball_inertia);
     let mut sim = sim(p);
     let (q, v) = sim.rolling_state(0.0, 0.0, 0.5, 0.0);
     sim.set_state(q, v).unwrap();

@@ -493,7 +493,9 @@ impl PyBatch {
         for (name, &value) in INFO_NAMES.iter().zip(row) {
             match *name {
                 "mode" => dict.set_item(name, MODES[value as usize])?,
-                "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => dict.set_item(name, value as u64)?,
+                "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => {
+                    dict.set_item(name, value as u64)?
+                }
                 "sim_error" => dict.set_item(name, value != 0.0)?,
                 _ => dict.set_item(name, value)?,
             }

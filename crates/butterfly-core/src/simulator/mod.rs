@@ -101,8 +101,16 @@ impl Simulator {
         let point =
             Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
         let next_step = model.params.time_step;
-        let mut sim =
-            Simulator { model, modes, time: 0.0, drive, point, counts: [0; EVENT_KINDS], events: Vec::new(), next_step };
+        let mut sim = Simulator {
+            model,
+            modes,
+            time: 0.0,
+            drive,
+            point,
+            counts: [0; EVENT_KINDS],
+            events: Vec::new(),
+            next_step,
+        };
         let (q, v) = sim.rest_state(0.0, 0.0);
         sim.set_state(q, v)?;
         Ok(sim)

@@ -1,0 +1,108 @@
+//! The batch against single episodes: every output of every step, bit for bit, for batches
+//! large enough to step in parallel (67 episodes, which no thread count divides), on 1, 2 and 3
+//! threads, in both autoreset modes, under the robot distribution and a time limit.
+
+use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM};
+use butterfly_core::randomization::RobotRanges;
+use butterfly_core::task::TaskConfig;
+use butterfly_core::{Outline, Params};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Everything one step writes, per episode.
+#[derive(Debug, PartialEq)]
+struct Outputs {
+    obs: Vec<f64>,
+    final_obs: Vec<f64>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    reset: Vec<bool>,
+    info: Vec<f64>,
+}
+
+fn batch(num_envs: usize, threads: usize, autoreset: Autoreset) -> Batch {
+    let config = TaskConfig { robot: Some(RobotRanges::default()), ..TaskConfig::default() };
+    let options = BatchOptions { max_steps: Some(40), autoreset, threads: Some(threads), ..BatchOptions::default() };
+    Batch::new(num_envs, Params::default(), Outline::butterfly(0.1095, 0.0405).unwrap(), config, options).unwrap()
+}
+
+fn step(b: &mut Batch, actions: &[f64]) -> Outputs {
+    let (n, dim) = (b.len(), b.obs_dim());
+    let mut o = Outputs {
+        obs: vec![0.0; n * dim],
+        final_obs: vec![0.0; n * dim],
+        rewards: vec![0.0; n],
+        terminated: vec![false; n],
+        truncated: vec![false; n],
+        reset: vec![false; n],
+        info: vec![0.0; n * INFO_DIM],
+    };
+    let out = Buffers {
+        obs: &mut o.obs,
+        final_obs: &mut o.final_obs,
+        rewards: &mut o.rewards,
+        terminated: &mut o.terminated,
+        truncated: &mut o.truncated,
+        reset: &mut o.reset,
+        info: &mut o.info,
+    };
+    b.step(actions, out);
+    o
+}
+
+/// Row `i` of a step's outputs, as a one-episode batch writes it.
+fn row(o: &Outputs, i: usize, dim: usize) -> Outputs {
+    let rows = |v: &[f64], w: usize| v[i * w..(i + 1) * w].to_vec();
+    Outputs {
+        obs: rows(&o.obs, dim),
+        final_obs: rows(&o.final_obs, dim),
+        rewards: vec![o.rewards[i]],
+        terminated: vec![o.terminated[i]],
+        truncated: vec![o.truncated[i]],
+        reset: vec![o.reset[i]],
+        info: rows(&o.info, INFO_DIM),
+    }
+}
+
+#[test]
+fn parallel_batches_equal_single_episodes_bit_for_bit() {
+    const N: usize = 67;
+    const STEPS: usize = 120;
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    // held random torques, so that balls roll, slip, fly and drop
+    let actions: Vec<Vec<f64>> = (0..STEPS)
+        .map(|t| (0..N).map(|i| ((t / 7 + i) as f64 * 0.77).sin() * rng.random_range(0.5..1.0)).collect())
+        .collect();
+    for autoreset in [Autoreset::SameStep, Autoreset::NextStep] {
+        let mut singles: Vec<Batch> = (0..N).map(|_| batch(1, 1, autoreset)).collect();
+        let mut scratch = vec![0.0; singles[0].obs_dim()];
+        for (i, s) in singles.iter_mut().enumerate() {
+            s.reset(0, Some(1000 + i as u64), None, &mut scratch).unwrap();
+        }
+        let reference: Vec<Vec<Outputs>> =
+            actions.iter().map(|a| singles.iter_mut().zip(a).map(|(s, &u)| step(s, &[u])).collect()).collect();
+        let (mut ended, mut resets) = (0, 0);
+        for threads in [1, 2, 3] {
+            let mut b = batch(N, threads, autoreset);
+            let dim = b.obs_dim();
+            for i in 0..N {
+                b.reset(i, Some(1000 + i as u64), None, &mut scratch).unwrap();
+            }
+            for (t, a) in actions.iter().enumerate() {
+                let o = step(&mut b, a);
+                for i in 0..N {
+                    assert_eq!(
+                        row(&o, i, dim),
+                        reference[t][i],
+                        "{autoreset:?}, {threads} threads, step {t}, episode {i}"
+                    );
+                }
+                ended += o.terminated.iter().zip(&o.truncated).filter(|(a, b)| **a || **b).count();
+                resets += o.reset.iter().filter(|r| **r).count();
+            }
+        }
+        // the comparison covered drops, time limits and resets
+        assert!(ended > 3 * N && resets > 3 * N, "{autoreset:?}: {ended} endings, {resets} resets");
+    }
+}
