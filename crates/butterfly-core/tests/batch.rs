@@ -91,12 +91,8 @@ fn parallel_batches_equal_single_episodes_bit_for_bit() {
             }
             for (t, a) in actions.iter().enumerate() {
                 let o = step(&mut b, a);
-                for i in 0..N {
-                    assert_eq!(
-                        row(&o, i, dim),
-                        reference[t][i],
-                        "{autoreset:?}, {threads} threads, step {t}, episode {i}"
-                    );
+                for (i, want) in reference[t].iter().enumerate() {
+                    assert_eq!(&row(&o, i, dim), want, "{autoreset:?}, {threads} threads, step {t}, episode {i}");
                 }
                 ended += o.terminated.iter().zip(&o.truncated).filter(|(a, b)| **a || **b).count();
                 resets += o.reset.iter().filter(|r| **r).count();
