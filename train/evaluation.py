@@ -22,7 +22,7 @@ from butterfly_gym.sb3 import PHYSICS_NAMES
 #: uses either range (its envs are seeded from the config's small seeds).
 TEST_SEED = 1_000_000
 VALIDATION_SEED = 2_000_000
-#: The real robot's gait (physics.md section 2): half lap [s], frame revolution [s], torque [N m].
+#: The real robot's gait (docs/physics.md section 2): half lap [s], frame revolution [s], torque [N m].
 ROBOT_ENVELOPE = {"half_lap_s": (1.4, 2.1), "frame_revolution_s": (2.9, 4.4), "max_abs_u": (0.0, 0.031)}
 FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
 CONTROLLERS = {"classical": VirtualConstraint, "zero": ZeroTorque, "random": RandomTorque}

@@ -41,7 +41,7 @@ class VirtualConstraint:
     """Rolling by a virtual holonomic constraint, as the robot's builders did.
 
     The frame angle is made a function of the ball angle, ``theta = Theta(varphi) = varphi -
-    shape * sin(2 varphi)`` (physics.md section 9; the builders used 0.49 with their conventions,
+    shape * sin(2 varphi)`` (docs/physics.md section 9; the builders used 0.49 with their conventions,
     0.3 makes a stable gait in this model), tracked by PD on the frame:
     ``u = kp (Theta - theta) + kd (Theta' - theta')`` with ``Theta' = dTheta/dvarphi varphi'``.
     The gait keeps rolling in whichever direction it starts, so an episode starts with a

@@ -1,5 +1,5 @@
 //! Contact between ball and plate: gap and slip-velocity Jacobians, the constraint forces of
-//! rolling (stick) and slipping, and impact impulses (physics.md sections 4-7).
+//! rolling (stick) and slipping, and impact impulses (docs/physics.md sections 4-7).
 //!
 //! The plate pushes on the ball with in-plane normal force `lambda_n` along the outward normal
 //! `n` and friction `lambda_t` along the tangent `tau`, both at the contact point. Their
@@ -159,7 +159,7 @@ pub struct Impulse {
     pub frictionless_fallback: bool,
 }
 
-/// Impact with Poisson restitution (physics.md section 7): the compression impulse `P` brings
+/// Impact with Poisson restitution (docs/physics.md section 7): the compression impulse `P` brings
 /// the gap rate to zero, restitution adds `e P` along the normal. The tangential impulse keeps
 /// the contact from slipping (both phases) if the total fits the Coulomb cone `mu_static`.
 /// Else the contact slides, and the impact is followed along the normal impulse (Routh's

@@ -1,6 +1,6 @@
 //! The hybrid system: contact modes (flight, stick, slip) and frame modes (free, stuck, driven),
 //! their accelerations, event functions, projection onto the constraint manifold and the
-//! transitions between modes (physics.md section 7).
+//! transitions between modes (docs/physics.md section 7).
 
 use crate::contact::{self, ContactSolution, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion, Mobility};

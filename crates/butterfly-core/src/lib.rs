@@ -4,7 +4,7 @@
 //! The model is the report's unconstrained polar model `q = (theta, R_c, varphi, psi)` with the
 //! ball-plate contact as a hybrid system: flight, rolling (stick) and slipping, with impacts;
 //! every mode change is located in time inside the step, and in contact the state is kept on
-//! the constraint manifold to round-off. See `shared/physics.md` for the model and its checks.
+//! the constraint manifold to round-off. See `docs/physics.md` for the model and its checks.
 #![warn(missing_docs)]
 
 pub mod batch;

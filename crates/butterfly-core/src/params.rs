@@ -1,4 +1,4 @@
-//! Physical and numerical parameters, with defaults and their sources (physics.md section 2).
+//! Physical and numerical parameters, with defaults and their sources (docs/physics.md section 2).
 
 use crate::error::Error;
 use serde::{Deserialize, Serialize};

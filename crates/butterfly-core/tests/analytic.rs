@@ -1,4 +1,4 @@
-//! The analytic checks of physics.md section 8, each against a closed-form answer computed
+//! The analytic checks of docs/physics.md section 8, each against a closed-form answer computed
 //! from the parameters, not against the simulator itself.
 
 mod common;

@@ -85,7 +85,7 @@ pub struct Outline {
 
 impl Outline {
     /// The Butterfly robot's outline `delta = a - b cos(2 phi_p)` (defaults a = 0.1095 m,
-    /// b = 0.0405 m, physics.md eq. 2.14).
+    /// b = 0.0405 m, docs/physics.md section 1).
     pub fn butterfly(a: f64, b: f64) -> Result<Self, Error> {
         check_finite("a", a)?;
         check_finite("b", b)?;
