@@ -5,6 +5,10 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+#: The robot's plate, ``delta = a - b cos(2 phi_p)``: a [m] (0.1095) and b [m] (0.0405).
+BUTTERFLY_A: float
+BUTTERFLY_B: float
+
 class SimulationError(RuntimeError):
     """The simulation met a condition it cannot integrate through."""
 

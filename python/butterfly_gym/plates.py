@@ -7,7 +7,7 @@ refused when a :class:`butterfly_gym.Simulator` is built with it.
 
 from collections.abc import Sequence
 
-from butterfly_gym._native import Plate
+from butterfly_gym._native import BUTTERFLY_A, BUTTERFLY_B, Plate
 
 __all__ = ["Butterfly", "Circle", "Ellipse", "Fourier", "Measured", "MEASURED_COS"]
 
@@ -16,8 +16,9 @@ __all__ = ["Butterfly", "Circle", "Ellipse", "Fourier", "Measured", "MEASURED_CO
 MEASURED_COS = (0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215)
 
 
-def Butterfly(a: float = 0.1095, b: float = 0.0405) -> Plate:  # noqa: N802 (reads as a shape)
-    """The robot's outline ``delta = a - b cos(2 phi_p)`` [m] (report eq. 2.14)."""
+def Butterfly(a: float = BUTTERFLY_A, b: float = BUTTERFLY_B) -> Plate:  # noqa: N802 (reads as a shape)
+    """The outline ``delta = a - b cos(2 phi_p)`` [m]; the defaults (0.1095 m, 0.0405 m, from the
+    core) are the robot's plate (docs/physics.md section 1)."""
     return Plate.butterfly(a, b)
 
 

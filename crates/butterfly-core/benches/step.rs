@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
 fn simulator(params: Params) -> Simulator {
-    Simulator::new(params, Outline::butterfly(0.1095, 0.0405).unwrap()).unwrap()
+    Simulator::new(params, Outline::robot()).unwrap()
 }
 
 fn bench_rolling(c: &mut Criterion, name: &str, params: Params) {

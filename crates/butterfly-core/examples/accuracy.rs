@@ -24,7 +24,7 @@ fn reference(name: &str) -> Vec<Row> {
 }
 
 fn plate() -> Outline {
-    Outline::butterfly(0.1095, 0.0405).expect("default plate")
+    Outline::robot()
 }
 
 /// Worst coordinate error against `rows` and microseconds per step.

@@ -10,7 +10,7 @@ fn main() {
     let arg = |i: usize, d: usize| std::env::args().nth(i).map_or(d, |a| a.parse().unwrap());
     let (n, steps, threads) = (arg(1, 256), arg(2, 200), arg(3, 1));
     let options = BatchOptions { max_steps: Some(2000), threads: Some(threads), ..BatchOptions::default() };
-    let outline = Outline::butterfly(0.1095, 0.0405).unwrap();
+    let outline = Outline::robot();
     let mut batch = Batch::new(n, Params::default(), outline, TaskConfig::default(), options).unwrap();
     let dim = batch.obs_dim();
     let (mut obs, mut final_obs) = (vec![0f32; n * dim], vec![0f32; n * dim]);

@@ -9,7 +9,7 @@ fn main() {
     let regime = std::env::args().nth(1).unwrap_or_else(|| "rolling".into());
     let tolerance = std::env::args().nth(2).map_or(Params::default().tolerance, |a| a.parse().unwrap());
     let params = Params { tolerance, ..Params::default() };
-    let mut sim = Simulator::new(params, Outline::butterfly(0.1095, 0.0405).unwrap()).unwrap();
+    let mut sim = Simulator::new(params, Outline::robot()).unwrap();
     let (q, v) = sim.rest_state(0.3, 0.0);
     sim.set_state(q, v).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(7);

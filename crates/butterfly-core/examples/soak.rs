@@ -54,7 +54,7 @@ impl Tally {
 
 fn draw_plate(rng: &mut ChaCha8Rng) -> Outline {
     match rng.random_range(0..4) {
-        0 => Outline::butterfly(0.1095, 0.0405),
+        0 => Ok(Outline::robot()),
         1 => Outline::butterfly(rng.random_range(0.10..0.12), rng.random_range(0.03..0.045)),
         2 => Outline::circle(rng.random_range(0.08..0.15)),
         _ => Outline::ellipse(rng.random_range(0.09..0.14), rng.random_range(0.09..0.14)),

@@ -262,7 +262,7 @@ mod tests {
     fn setup() -> (Params, Outline, f64) {
         let p = Params::default();
         let r = p.effective_radius();
-        (p, Outline::butterfly(0.1095, 0.0405).unwrap(), r)
+        (p, Outline::robot(), r)
     }
 
     /// State in contact at contact angle `phi` moving along the outline at `rate` [rad/s] of
@@ -391,7 +391,7 @@ mod tests {
             frame_inertia: 5e-4,
             ..Params::default()
         };
-        let (o, r) = (Outline::butterfly(0.1095, 0.0405).unwrap(), p.effective_radius());
+        let (o, r) = (Outline::robot(), p.effective_radius());
         let energy = |q: &Coords, v: &Coords| crate::dynamics::kinetic_energy(&p, q, v);
         let (mut worst, mut impacts, mut fallbacks) = (f64::NEG_INFINITY, 0, 0);
         for i in 0..4000 {

@@ -24,7 +24,7 @@ struct Outputs {
 fn batch(num_envs: usize, threads: usize, autoreset: Autoreset) -> Batch {
     let config = TaskConfig { robot: Some(RobotRanges::default()), ..TaskConfig::default() };
     let options = BatchOptions { max_steps: Some(40), autoreset, threads: Some(threads), ..BatchOptions::default() };
-    Batch::new(num_envs, Params::default(), Outline::butterfly(0.1095, 0.0405).unwrap(), config, options).unwrap()
+    Batch::new(num_envs, Params::default(), Outline::robot(), config, options).unwrap()
 }
 
 fn step(b: &mut Batch, actions: &[f64]) -> Outputs {

@@ -18,5 +18,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<plate::PyPlate>()?;
     m.add_class::<simulator::PySimulator>()?;
     m.add("SimulationError", m.py().get_type::<convert::SimulationError>())?;
+    m.add("BUTTERFLY_A", butterfly_core::geometry::BUTTERFLY_A)?;
+    m.add("BUTTERFLY_B", butterfly_core::geometry::BUTTERFLY_B)?;
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `Plate`: a validated plate outline and its geometry queries.
 
 use crate::convert::{finite, to_py};
-use butterfly_core::geometry::Shape;
+use butterfly_core::geometry::{Shape, BUTTERFLY_A, BUTTERFLY_B};
 use butterfly_core::Outline;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -25,7 +25,7 @@ fn scalar(args: &[Vec<f64>], i: usize) -> f64 {
 impl PyPlate {
     /// The default butterfly plate.
     pub fn default_butterfly() -> PyResult<Self> {
-        Self::butterfly(0.1095, 0.0405)
+        Self::butterfly(BUTTERFLY_A, BUTTERFLY_B)
     }
 
     /// The plate of an outline (a randomized episode's, say), as a Fourier or ellipse plate.
@@ -51,9 +51,9 @@ impl PyPlate {
 
 #[pymethods]
 impl PyPlate {
-    /// `delta = a - b cos(2 phi_p)` [m]; defaults a = 0.1095 m, b = 0.0405 m (report eq. 2.14).
+    /// `delta = a - b cos(2 phi_p)` [m]; defaults a = 0.1095 m, b = 0.0405 m, the robot's plate.
     #[staticmethod]
-    #[pyo3(signature = (a = 0.1095, b = 0.0405))]
+    #[pyo3(signature = (a = BUTTERFLY_A, b = BUTTERFLY_B))]
     fn butterfly(a: f64, b: f64) -> PyResult<Self> {
         Self::build("butterfly", vec![vec![a], vec![b]])
     }

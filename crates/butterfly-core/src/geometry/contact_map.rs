@@ -195,7 +195,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn butterfly() -> Outline {
-        Outline::butterfly(0.1095, 0.0405).unwrap()
+        Outline::robot()
     }
 
     #[test]

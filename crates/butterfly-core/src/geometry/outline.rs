@@ -83,9 +83,18 @@ pub struct Outline {
     outer_reach: OnceLock<f64>,
 }
 
+/// The robot's plate, `delta = a - b cos(2 phi_p)`: its `a` [m] (docs/physics.md section 1).
+pub const BUTTERFLY_A: f64 = 0.1095;
+/// The robot's plate: its `b` [m].
+pub const BUTTERFLY_B: f64 = 0.0405;
+
 impl Outline {
-    /// The Butterfly robot's outline `delta = a - b cos(2 phi_p)` (defaults a = 0.1095 m,
-    /// b = 0.0405 m, docs/physics.md section 1).
+    /// The robot's own plate: [`Outline::butterfly`] with [`BUTTERFLY_A`] and [`BUTTERFLY_B`].
+    pub fn robot() -> Self {
+        Self::butterfly(BUTTERFLY_A, BUTTERFLY_B).expect("the robot's plate is a valid outline")
+    }
+
+    /// A butterfly outline `delta = a - b cos(2 phi_p)` [m] (the robot's: [`Outline::robot`]).
     pub fn butterfly(a: f64, b: f64) -> Result<Self, Error> {
         check_finite("a", a)?;
         check_finite("b", b)?;
@@ -365,7 +374,7 @@ mod tests {
 
     #[test]
     fn butterfly_facts_of_physics_md() {
-        let o = Outline::butterfly(0.1095, 0.0405).unwrap();
+        let o = Outline::robot();
         let (rmin, rmax) = o.radius_range();
         assert_relative_eq!(rmin, 0.069, epsilon = 1e-12);
         assert_relative_eq!(rmax, 0.150, epsilon = 1e-12);
@@ -374,7 +383,7 @@ mod tests {
         assert!((-1.0 / kmin - 51.19e-3).abs() < 0.005e-3, "concave radius {}", -1.0 / kmin);
         assert!((1.0 / kmax - 72.1e-3).abs() < 0.05e-3, "convex radius {}", 1.0 / kmax);
         // the waist curvature in closed form: r'' = 4b, r' = 0 at phi = 0
-        let (r, ddr) = (0.069, 4.0 * 0.0405);
+        let (r, ddr) = (BUTTERFLY_A - BUTTERFLY_B, 4.0 * BUTTERFLY_B);
         assert_relative_eq!(o.curvature(0.0), (r * r - r * ddr) / (r * r * r), max_relative = 1e-13);
         // nothing beyond the waist's circle of curvature limits the reach outside
         assert_relative_eq!(o.outer_reach(), -1.0 / kmin, max_relative = 1e-12);
@@ -385,7 +394,7 @@ mod tests {
         assert_eq!(Outline::circle(0.1).unwrap().outer_reach(), f64::INFINITY);
         assert_eq!(Outline::ellipse(0.13, 0.09).unwrap().outer_reach(), f64::INFINITY);
         // the samples alone find the waist's circle of curvature, to their spacing
-        let o = Outline::butterfly(0.1095, 0.0405).unwrap();
+        let o = Outline::robot();
         let waist = -1.0 / o.curvature_range().0;
         assert!((o.sampled_outer_reach() / waist - 1.0).abs() < 0.01, "{} vs {waist}", o.sampled_outer_reach());
     }
@@ -393,7 +402,7 @@ mod tests {
     #[test]
     fn derivatives_match_finite_differences() {
         let shapes = [
-            Outline::butterfly(0.1095, 0.0405).unwrap(),
+            Outline::robot(),
             Outline::ellipse(0.12, 0.08).unwrap(),
             Outline::fourier(
                 vec![0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215],

@@ -6,7 +6,7 @@ use nalgebra::Vector4;
 /// The default butterfly plate.
 #[allow(dead_code)] // each test crate uses a different subset
 pub fn butterfly() -> Outline {
-    Outline::butterfly(0.1095, 0.0405).unwrap()
+    Outline::robot()
 }
 
 /// A simulator with `params` on the default plate.
