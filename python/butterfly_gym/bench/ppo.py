@@ -1,29 +1,35 @@
 """SB3 PPO end to end on ``ButterflyVecEnv`` against a zero-cost VecEnv with the same spaces.
 
-Both train the default configuration's PPO (train/configs/ppo_default.yaml: 16 envs, n_steps
-256, batch 1024, 10 epochs, a 64-64 MLP, observation and reward normalization) for the same
-number of steps on the CPU; the ratio of their steps per second shows how much of training
-time the environment takes.
+Both train with the settings of the default training configuration, read from
+``train/configs/ppo_default.yaml`` of the source checkout (its envs, PPO settings and env
+arguments, SB3's ``MlpPolicy``, observation and reward normalization; the learning rate held at
+its start), for the same number of steps on the CPU; the ratio of their steps per second shows
+how much of training time the environment takes.
 """
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-#: Envs, rollout length and optimisation settings of the default training configuration.
-NUM_ENVS = 16
-PPO_SETTINGS: dict[str, Any] = {
-    "n_steps": 256,
-    "batch_size": 1024,
-    "n_epochs": 10,
-    "learning_rate": 3e-4,
-    "gamma": 0.999,
-    "gae_lambda": 0.95,
-    "policy_kwargs": {"net_arch": [64, 64], "log_std_init": -1.0},
-}
+#: The training configuration of a source checkout, whose settings the benchmark trains with.
+DEFAULT_CONFIG = Path(__file__).resolve().parents[3] / "train" / "configs" / "ppo_default.yaml"
+
+
+def training_settings(path: Path = DEFAULT_CONFIG) -> tuple[int, dict[str, Any], float, dict[str, Any]]:
+    """Number of envs, PPO keyword arguments, reward-normalization gamma and env arguments of
+    the training configuration at ``path``."""
+    import yaml
+
+    if not path.exists():
+        raise FileNotFoundError(f"the PPO benchmark reads the training configuration {path}: run it from a source checkout")
+    config = yaml.safe_load(path.read_text())
+    ppo = {k: v for k, v in config["ppo"].items() if k not in ("policy", "anneal_lr")}
+    ppo["learning_rate"] = float(ppo["learning_rate"])
+    return int(config["env"]["num_envs"]), ppo, float(config["normalize"]["gamma"]), dict(config["env"].get("kwargs", {}))
 
 
 def zero_cost_env(num_envs: int):
@@ -68,29 +74,30 @@ def zero_cost_env(num_envs: int):
     return ZeroCostVecEnv()
 
 
-def steps_per_second(env, total_steps: int) -> float:
+def steps_per_second(env, total_steps: int, ppo: dict[str, Any], gamma: float) -> float:
     """PPO's steps per second learning ``total_steps`` on ``env`` (normalized as in training)."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    env = VecNormalize(VecMonitor(env), gamma=PPO_SETTINGS["gamma"])
-    model = PPO("MlpPolicy", env, seed=0, device="cpu", verbose=0, **PPO_SETTINGS)
+    env = VecNormalize(VecMonitor(env), gamma=gamma)
+    model = PPO("MlpPolicy", env, seed=0, device="cpu", verbose=0, **ppo)
     start = time.perf_counter()
     model.learn(total_timesteps=total_steps)
     return total_steps / (time.perf_counter() - start)
 
 
-def table(rollouts: int = 4, repeats: int = 2) -> dict[str, float]:
-    """Steps per second of PPO on our env (the training configuration's ``reset_rate=2``) and on
-    the zero-cost env: ``rollouts`` rollouts each, best of ``repeats`` alternating runs, after a
-    warm-up run that pays the lazy imports of torch and SB3."""
+def table(rollouts: int = 4, repeats: int = 2, config: Path = DEFAULT_CONFIG) -> dict[str, float]:
+    """Steps per second of PPO on our env (with the training configuration's env arguments) and
+    on the zero-cost env: ``rollouts`` rollouts each, best of ``repeats`` alternating runs, after
+    a warm-up run that pays the lazy imports of torch and SB3."""
     from butterfly_gym.sb3 import ButterflyVecEnv
 
-    total = rollouts * NUM_ENVS * PPO_SETTINGS["n_steps"]
-    steps_per_second(zero_cost_env(NUM_ENVS), NUM_ENVS * PPO_SETTINGS["n_steps"])
+    num_envs, ppo, gamma, kwargs = training_settings(config)
+    rollout = num_envs * ppo["n_steps"]
+    steps_per_second(zero_cost_env(num_envs), rollout, ppo, gamma)
     best = {"ButterflyVecEnv": 0.0, "zero-cost VecEnv": 0.0}
     for _ in range(repeats):
-        ours = steps_per_second(ButterflyVecEnv(NUM_ENVS, reset_rate=2.0), total)
-        zero = steps_per_second(zero_cost_env(NUM_ENVS), total)
+        ours = steps_per_second(ButterflyVecEnv(num_envs, **kwargs), rollouts * rollout, ppo, gamma)
+        zero = steps_per_second(zero_cost_env(num_envs), rollouts * rollout, ppo, gamma)
         best = {"ButterflyVecEnv": max(best["ButterflyVecEnv"], ours), "zero-cost VecEnv": max(best["zero-cost VecEnv"], zero)}
     return best
