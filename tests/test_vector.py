@@ -88,6 +88,20 @@ def test_vector_info_arrays_and_bad_actions():
         gym.make_vec("ButterflyRoll-v0", num_envs=0)
 
 
+@pytest.mark.parametrize("raw", [False, True])
+def test_native_batch_refuses_an_observation_buffer_of_the_wrong_length(raw):
+    from butterfly_gym.envs.config import RollConfig
+
+    batch = RollConfig(observation_mode="raw" if raw else "encoded").batch(2)
+    dtype = np.float64 if raw else np.float32
+    dim = 8 if raw else 13
+    with pytest.raises(ValueError, match=f"obs buffer must have {dim} entries, got 3"):
+        batch.reset(0, np.zeros(3, dtype), 1, None, None)
+    obs = np.zeros(dim, dtype)
+    batch.reset(0, obs, 1, None, None)
+    assert np.all(np.isfinite(obs)) and np.any(obs != 0.0)
+
+
 @pytest.mark.parametrize("threads", [1, 3])
 def test_sb3_vecenv_matches_dummy_vecenv_over_single_envs(threads):
     from stable_baselines3.common.vec_env import DummyVecEnv

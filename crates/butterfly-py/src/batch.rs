@@ -310,11 +310,19 @@ impl PyBatch {
             (None, None) => None,
             _ => return Err(PyValueError::new_err("give both q and qd, or neither")),
         };
+        let dim = self.batch.obs_dim();
+        let wrong = |len: usize| PyValueError::new_err(format!("obs buffer must have {dim} entries, got {len}"));
         if self.raw {
             let mut out: PyReadwriteArray1<'_, f64> = obs.extract()?;
+            if out.len() != dim {
+                return Err(wrong(out.len()));
+            }
             self.batch.reset(index, seed, state, out.as_slice_mut()?).map_err(to_py)
         } else {
             let mut out: PyReadwriteArray1<'_, f32> = obs.extract()?;
+            if out.len() != dim {
+                return Err(wrong(out.len()));
+            }
             self.batch.reset(index, seed, state, out.as_slice_mut()?).map_err(to_py)
         }
     }
