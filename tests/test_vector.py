@@ -95,7 +95,7 @@ def test_native_batch_refuses_an_observation_buffer_of_the_wrong_length(raw):
     batch = RollConfig(observation_mode="raw" if raw else "encoded").batch(2)
     dtype = np.float64 if raw else np.float32
     dim = 8 if raw else 13
-    with pytest.raises(ValueError, match=f"obs buffer must have {dim} entries, got 3"):
+    with pytest.raises(ValueError, match=f"obs: the buffer must have {dim} entries, got 3"):
         batch.reset(0, np.zeros(3, dtype), 1, None, None)
     obs = np.zeros(dim, dtype)
     batch.reset(0, obs, 1, None, None)

@@ -34,7 +34,7 @@ fn main() {
             reset: &mut reset,
             info: &mut info,
         };
-        batch.step(&actions, out);
+        batch.step(&actions, out).unwrap();
         ended += terminated.iter().filter(|&&t| t).count();
     }
     let per = start.elapsed().as_secs_f64() / (n * steps) as f64;

@@ -237,17 +237,24 @@ impl Batch {
     }
 
     /// The episode at `index`.
-    pub fn episode(&self, index: usize) -> &Episode {
-        &self.slots[index].episode
+    pub fn episode(&self, index: usize) -> Result<&Episode, Error> {
+        self.slots.get(index).map(|s| &s.episode).ok_or_else(|| self.out_of_range(index))
     }
 
-    /// Writes the info row of episode `index` as a reset leaves it: the state's quantities, no
-    /// step's torque or events.
-    pub fn info(&self, index: usize, out: &mut [f64]) {
-        write_info(&self.slots[index].episode, &self.config, &StepInfo::default(), out);
+    /// Writes the info row (`INFO_DIM` values) of episode `index` as a reset leaves it: the
+    /// state's quantities, no step's torque or events.
+    pub fn info(&self, index: usize, out: &mut [f64]) -> Result<(), Error> {
+        check_len("info", out.len(), INFO_DIM)?;
+        write_info(self.episode(index)?, &self.config, &StepInfo::default(), out);
+        Ok(())
     }
 
-    /// Resets episode `index` (seeded if `seed`, at `state` if given) and writes its observation.
+    fn out_of_range(&self, index: usize) -> Error {
+        Error::parameter("index", index as f64, &format!("an integer in [0, {})", self.slots.len()))
+    }
+
+    /// Resets episode `index` (seeded if `seed`, at `state` if given) and writes its observation
+    /// (`obs_dim` values).
     pub fn reset<T: Copy>(
         &mut self,
         index: usize,
@@ -258,6 +265,10 @@ impl Batch {
     where
         f64: AsPrimitive<T>,
     {
+        check_len("obs", obs.len(), self.obs_dim())?;
+        if index >= self.slots.len() {
+            return Err(self.out_of_range(index));
+        }
         let (config, raw) = (&self.config, self.raw);
         let slot = &mut self.slots[index];
         slot.episode.reset(config, seed, state)?;
@@ -267,11 +278,25 @@ impl Batch {
         Ok(())
     }
 
-    /// One control step of every episode under `actions` (one per episode).
-    pub fn step<T: Copy + Send>(&mut self, actions: &[f64], out: Buffers<'_, T>)
+    /// One control step of every episode under `actions` (one per episode); refuses buffers of
+    /// the wrong length before stepping.
+    pub fn step<T: Copy + Send>(&mut self, actions: &[f64], out: Buffers<'_, T>) -> Result<(), Error>
     where
         f64: AsPrimitive<T>,
     {
+        let (n, dim) = (self.slots.len(), self.obs_dim());
+        for (name, len, want) in [
+            ("actions", actions.len(), n),
+            ("obs", out.obs.len(), n * dim),
+            ("final_obs", out.final_obs.len(), n * dim),
+            ("rewards", out.rewards.len(), n),
+            ("terminated", out.terminated.len(), n),
+            ("truncated", out.truncated.len(), n),
+            ("reset", out.reset.len(), n),
+            ("info", out.info.len(), n * INFO_DIM),
+        ] {
+            check_len(name, len, want)?;
+        }
         let settings = Settings {
             config: &self.config,
             dim: self.obs_dim(),
@@ -281,10 +306,12 @@ impl Batch {
         };
         let part = Part { slots: &mut self.slots, actions, out };
         if part.slots.len() < PARALLEL_FROM || self.thread_count == 1 {
-            return part.run(&settings);
+            part.run(&settings);
+            return Ok(());
         }
         let Some(pool) = self.pool.get_or_init(|| thread_pool(self.thread_count)) else {
-            return part.run(&settings);
+            part.run(&settings);
+            return Ok(());
         };
         let parts = self.thread_count;
         // the calling thread steps the first part while the workers step the others
@@ -299,6 +326,16 @@ impl Batch {
             }
             rest.run(settings);
         });
+        Ok(())
+    }
+}
+
+/// Refuses a buffer `name` of `len` entries where `want` are needed.
+fn check_len(name: &str, len: usize, want: usize) -> Result<(), Error> {
+    if len == want {
+        Ok(())
+    } else {
+        Err(Error::parameter_msg(name, &format!("the buffer must have {want} entries, got {len}")))
     }
 }
 

@@ -47,7 +47,7 @@ fn step(b: &mut Batch, actions: &[f64]) -> Outputs {
         reset: &mut o.reset,
         info: &mut o.info,
     };
-    b.step(actions, out);
+    b.step(actions, out).unwrap();
     o
 }
 
@@ -101,4 +101,54 @@ fn parallel_batches_equal_single_episodes_bit_for_bit() {
         // the comparison covered drops, time limits and resets
         assert!(ended > 3 * N && resets > 3 * N, "{autoreset:?}: {ended} endings, {resets} resets");
     }
+}
+
+#[test]
+fn bad_indices_and_buffers_are_errors_not_panics() {
+    let mut b = batch(3, 2, Autoreset::SameStep);
+    let dim = b.obs_dim();
+    assert!(b.episode(2).is_ok());
+    let named = |e: butterfly_core::Error, name: &str| assert!(e.to_string().starts_with(name), "{e}");
+    named(b.episode(3).err().unwrap(), "index");
+    named(b.info(3, &mut [0.0; INFO_DIM]).unwrap_err(), "index");
+    named(b.info(0, &mut [0.0; 2]).unwrap_err(), "info");
+    named(b.reset(3, None, None, &mut vec![0.0; dim]).unwrap_err(), "index");
+    named(b.reset(0, None, None, &mut vec![0.0; dim - 1]).unwrap_err(), "obs");
+    step(&mut b, &[0.0; 3]);
+    named(
+        b.step(
+            &[0.0; 2],
+            Buffers {
+                obs: &mut vec![0.0; 3 * dim],
+                final_obs: &mut vec![0.0; 3 * dim],
+                rewards: &mut [0.0; 3],
+                terminated: &mut [false; 3],
+                truncated: &mut [false; 3],
+                reset: &mut [false; 3],
+                info: &mut vec![0.0; 3 * INFO_DIM],
+            },
+        )
+        .unwrap_err(),
+        "actions",
+    );
+    named(
+        b.step(
+            &[0.0; 3],
+            Buffers {
+                obs: &mut vec![0.0; 3 * dim],
+                final_obs: &mut vec![0.0; 3 * dim],
+                rewards: &mut [0.0; 3],
+                terminated: &mut [false; 3],
+                truncated: &mut [false; 3],
+                reset: &mut [false; 3],
+                info: &mut vec![0.0; 2 * INFO_DIM],
+            },
+        )
+        .unwrap_err(),
+        "info",
+    );
+    // a refused step changes nothing: the next one continues from where the last good one left
+    let mut twin = batch(3, 2, Autoreset::SameStep);
+    step(&mut twin, &[0.0; 3]);
+    assert_eq!(step(&mut b, &[0.3; 3]), step(&mut twin, &[0.3; 3]));
 }

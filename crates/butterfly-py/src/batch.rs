@@ -6,7 +6,7 @@ use crate::plate::PyPlate;
 use crate::simulator::{PySimulator, State};
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
 use butterfly_core::randomization::RobotRanges;
-use butterfly_core::task::{AsPrimitive, Randomization, TaskConfig, ENCODED_DIM, RAW_DIM};
+use butterfly_core::task::{AsPrimitive, Episode, Randomization, TaskConfig, ENCODED_DIM, RAW_DIM};
 use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -204,7 +204,8 @@ impl PyBatch {
                 info,
             };
             batch.step(&[action], out)
-        });
+        })
+        .map_err(to_py)?;
         Ok(PyArray1::from_slice(py, &obs[..dim]))
     }
 
@@ -232,8 +233,8 @@ impl PyBatch {
         let (obs, final_obs) = (obs.as_slice_mut()?, final_obs.as_slice_mut()?);
         let (rewards, terminated, truncated, reset, info) = rest;
         let batch = &mut self.batch;
-        py.detach(|| batch.step(actions, Buffers { obs, final_obs, rewards, terminated, truncated, reset, info }));
-        Ok(())
+        py.detach(|| batch.step(actions, Buffers { obs, final_obs, rewards, terminated, truncated, reset, info }))
+            .map_err(to_py)
     }
 }
 
@@ -302,27 +303,16 @@ impl PyBatch {
         q: Option<Vec<f64>>,
         qd: Option<Vec<f64>>,
     ) -> PyResult<()> {
-        if index >= self.batch.len() {
-            return Err(PyValueError::new_err(format!("index {index} out of range for {} episodes", self.batch.len())));
-        }
         let state = match (q, qd) {
             (Some(q), Some(qd)) => Some((vector4("q", q)?, vector4("qd", qd)?)),
             (None, None) => None,
             _ => return Err(PyValueError::new_err("give both q and qd, or neither")),
         };
-        let dim = self.batch.obs_dim();
-        let wrong = |len: usize| PyValueError::new_err(format!("obs buffer must have {dim} entries, got {len}"));
         if self.raw {
             let mut out: PyReadwriteArray1<'_, f64> = obs.extract()?;
-            if out.len() != dim {
-                return Err(wrong(out.len()));
-            }
             self.batch.reset(index, seed, state, out.as_slice_mut()?).map_err(to_py)
         } else {
             let mut out: PyReadwriteArray1<'_, f32> = obs.extract()?;
-            if out.len() != dim {
-                return Err(wrong(out.len()));
-            }
             self.batch.reset(index, seed, state, out.as_slice_mut()?).map_err(to_py)
         }
     }
@@ -343,19 +333,6 @@ impl PyBatch {
         mut info: PyReadwriteArray2<'_, f64>,
     ) -> PyResult<()> {
         let n = self.batch.len();
-        if actions.len() != n {
-            return Err(PyValueError::new_err(format!("actions must have {n} entries, got {}", actions.len())));
-        }
-        for (name, len) in [
-            ("rewards", rewards.len()),
-            ("terminated", terminated.len()),
-            ("truncated", truncated.len()),
-            ("reset", reset.len()),
-        ] {
-            if len != n {
-                return Err(PyValueError::new_err(format!("{name} buffer must have {n} entries, got {len}")));
-            }
-        }
         if info.shape() != [n, INFO_DIM] {
             return Err(PyValueError::new_err(format!("info buffer must have shape ({n}, {INFO_DIM})")));
         }
@@ -397,23 +374,20 @@ impl PyBatch {
 
     /// The info dict of episode `index` as a reset leaves it (`ButterflyRollEnv.reset`'s info).
     fn info<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyDict>> {
-        self.check(index)?;
         let mut row = [0.0; INFO_DIM];
-        self.batch.info(index, &mut row);
+        self.batch.info(index, &mut row).map_err(to_py)?;
         self.info_dict(py, index, &row)
     }
 
     /// State `(q, qd)` of episode `index`.
     fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<State<'py>> {
-        self.check(index)?;
-        let (q, v) = self.batch.episode(index).sim.state();
+        let (q, v) = self.episode(index)?.sim.state();
         Ok((array4(py, &q), array4(py, &v)))
     }
 
     /// A copy of the simulator of episode `index` (for rendering and analysis).
     fn simulator(&self, index: usize) -> PyResult<PySimulator> {
-        self.check(index)?;
-        let sim = self.batch.episode(index).sim.clone();
+        let sim = self.episode(index)?.sim.clone();
         let params = PyParams { inner: sim.model().params.clone() };
         let outline = sim.model().outline.as_ref();
         let plate = if *outline == self.plate.inner { self.plate.clone() } else { PyPlate::from_outline(outline) };
@@ -422,8 +396,7 @@ impl PyBatch {
 
     /// Torque limit of episode `index` [N m] (randomized with domain randomization).
     fn max_torque(&self, index: usize) -> PyResult<f64> {
-        self.check(index)?;
-        Ok(self.batch.episode(index).max_torque())
+        Ok(self.episode(index)?.max_torque())
     }
 
     /// Sets the width of the robot distribution for the episodes that start from now on (a
@@ -457,14 +430,12 @@ impl PyBatch {
 
     /// Sensing delay of episode `index` [control steps] (drawn by the robot distribution).
     fn latency(&self, index: usize) -> PyResult<usize> {
-        self.check(index)?;
-        Ok(self.batch.episode(index).latency())
+        Ok(self.episode(index)?.latency())
     }
 
     /// Observation noise scale of episode `index` (drawn by the robot distribution).
     fn observation_noise(&self, index: usize) -> PyResult<f64> {
-        self.check(index)?;
-        Ok(self.batch.episode(index).observation_noise())
+        Ok(self.episode(index)?.observation_noise())
     }
 
     /// Pickles the whole batch (episodes, generators, bookkeeping): the copy continues bit for bit.
@@ -508,17 +479,13 @@ impl PyBatch {
                 _ => dict.set_item(name, value)?,
             }
         }
-        let (q, v) = self.batch.episode(index).sim.state();
+        let (q, v) = self.episode(index)?.sim.state();
         dict.set_item("q", array4(py, &q))?;
         dict.set_item("qd", array4(py, &v))?;
         Ok(dict)
     }
 
-    fn check(&self, index: usize) -> PyResult<()> {
-        if index < self.batch.len() {
-            Ok(())
-        } else {
-            Err(PyValueError::new_err(format!("index {index} out of range for {} episodes", self.batch.len())))
-        }
+    fn episode(&self, index: usize) -> PyResult<&Episode> {
+        self.batch.episode(index).map_err(to_py)
     }
 }
