@@ -50,6 +50,28 @@ def test_rl_zoo3_trains_with_the_hyperparameters_file(tmp_path):
     assert list((tmp_path / "ppo").glob("ButterflyRoll-v0_*/ButterflyRoll-v0.zip"))
 
 
+def test_rl_zoo3_hyperparameters_match_the_default_config():
+    """train/hyperparams/ppo.yml restates the default config's PPO settings for rl-zoo3."""
+    import ast
+
+    import yaml
+
+    root = Path(__file__).resolve().parents[1]
+    zoo = yaml.safe_load((root / "train" / "hyperparams" / "ppo.yml").read_text())["ButterflyRoll-v0"]
+    config = ppo.load_config(ppo.DEFAULT_CONFIG)
+    settings = config["ppo"]
+    assert zoo["n_envs"] == config["env"]["num_envs"] and zoo["n_timesteps"] == config["total_timesteps"]
+    for key in ("n_steps", "batch_size", "n_epochs", "gamma", "gae_lambda", "clip_range", "ent_coef"):
+        assert zoo[key] == settings[key], key
+    schedule, rate = zoo["learning_rate"].split("_") if isinstance(zoo["learning_rate"], str) else ("", zoo["learning_rate"])
+    assert (schedule == "lin") == settings["anneal_lr"] and float(rate) == float(settings["learning_rate"])
+    call = ast.parse(zoo["policy_kwargs"], mode="eval").body
+    assert {k.arg: ast.literal_eval(k.value) for k in call.keywords} == settings["policy_kwargs"]
+    normalize = ast.literal_eval(zoo["normalize"])
+    assert normalize == {"norm_obs": config["normalize"]["obs"], "norm_reward": config["normalize"]["reward"],
+                         "gamma": config["normalize"]["gamma"]}
+
+
 def test_committed_default_model_rolls_the_ball(tmp_path):
     folder = Path(__file__).resolve().parents[1] / "models" / "ppo_default"
     row = evaluate.evaluate("ppo", 2, tmp_path, policy=folder, env_kwargs={"max_episode_steps": 300})
