@@ -313,7 +313,8 @@ def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
     assert set(results["single"]) == {"ButterflyRoll-v0", "CartPole-v1", "Pendulum-v1", "InvertedPendulum-v5"}
     assert all(rate > 0 for rate in [*results["single"].values(), *results["vector"].values()])
     out = capsys.readouterr().out
-    assert "| 256 |" in out and "| single env >= CartPole-v1 |" in out
+    assert "| 256 |" in out and "| single env >= CartPole-v1 |" in out and "on 1 thread |" in out
+    assert "ButterflyRoll-v0 make_vec N=256 (1 thread)" in results["vector"]
 
 
 def test_bench_physics_ours_is_exact_and_mujoco_is_soft():

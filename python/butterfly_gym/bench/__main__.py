@@ -29,14 +29,16 @@ def single_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
 
 def vector_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
     rates = envs.vector_table(seconds)
+    threads = os.cpu_count() or 1
     lines = [
-        "| N | ButterflyRoll-v0 make_vec | CartPole-v1 numpy vector env | SyncVectorEnv over ButterflyRoll-v0 | ours / SyncVectorEnv |",
-        "|---|---|---|---|---|",
+        f"| N | ButterflyRoll-v0 make_vec, {threads} threads | per thread | make_vec, 1 thread | CartPole-v1 numpy vector env "
+        "(1 thread) | SyncVectorEnv over ButterflyRoll-v0 (1 thread) | ours, 1 thread / SyncVectorEnv |",
+        "|---|---|---|---|---|---|---|",
     ]
     for n in envs.SIZES:
-        ours, cart = rates[f"ButterflyRoll-v0 make_vec N={n}"], rates[f"CartPole-v1 make_vec N={n} (numpy)"]
-        sync = rates[f"ButterflyRoll-v0 SyncVectorEnv N={n}"]
-        lines.append(f"| {n} | {ours:,.0f} | {cart:,.0f} | {sync:,.0f} | {ours / sync:.1f}x |")
+        ours, one = rates[f"ButterflyRoll-v0 make_vec N={n}"], rates[f"ButterflyRoll-v0 make_vec N={n} (1 thread)"]
+        cart, sync = rates[f"CartPole-v1 make_vec N={n} (numpy)"], rates[f"ButterflyRoll-v0 SyncVectorEnv N={n}"]
+        lines.append(f"| {n} | {ours:,.0f} | {ours / threads:,.0f} | {one:,.0f} | {cart:,.0f} | {sync:,.0f} | {one / sync:.1f}x |")
     return rates, lines
 
 
@@ -83,6 +85,8 @@ def goals(results: dict[str, Any]) -> list[str]:
         checks.append(("single env >= 5x InvertedPendulum-v5", single["ButterflyRoll-v0"] / single["InvertedPendulum-v5"], 5.0))
     if "vector" in results:
         checks.append(("make_vec N=256 >= 1e6 steps/s", results["vector"]["ButterflyRoll-v0 make_vec N=256"] / 1e6, 1.0))
+        checks.append(("make_vec N=256 >= 5e5 steps/s on 1 thread",
+                       results["vector"]["ButterflyRoll-v0 make_vec N=256 (1 thread)"] / 5e5, 1.0))
     if "physics" in results:
         speed = results["physics"]["speed"]
         checks.append(("physics >= 20x MuJoCo", speed["ours"] / speed["mujoco"], 20.0))

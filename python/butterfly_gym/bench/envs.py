@@ -60,9 +60,9 @@ def single(env_id: str, seconds: float) -> float:
     return result
 
 
-def vector(env_id: str, num_envs: int, seconds: float, mode: str = "vector_entry_point") -> float:
-    """Env steps per second of ``gym.make_vec(env_id, num_envs, vectorization_mode=mode)``."""
-    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
+def vector(env_id: str, num_envs: int, seconds: float, mode: str = "vector_entry_point", **kwargs) -> float:
+    """Env steps per second of ``gym.make_vec(env_id, num_envs, vectorization_mode=mode, **kwargs)``."""
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode, **kwargs)
     env.reset(seed=0)
     result = rate(_stepping(env, _actions(env.action_space, 100), num_envs, manual_reset=False), seconds)
     env.close()
@@ -84,11 +84,13 @@ def single_table(seconds: float) -> dict[str, float]:
 
 
 def vector_table(seconds: float, sizes: tuple[int, ...] = SIZES) -> dict[str, float]:
-    """Env steps per second of our native vector env, Gymnasium's numpy CartPole vector env and
-    SyncVectorEnv over our single env, at each size."""
+    """Env steps per second of our native vector env (one thread per core, and one thread),
+    Gymnasium's numpy CartPole vector env and SyncVectorEnv over our single env (both one
+    thread), at each size."""
     results = {}
     for n in sizes:
         results[f"ButterflyRoll-v0 make_vec N={n}"] = vector("ButterflyRoll-v0", n, seconds)
+        results[f"ButterflyRoll-v0 make_vec N={n} (1 thread)"] = vector("ButterflyRoll-v0", n, seconds, num_threads=1)
         results[f"CartPole-v1 make_vec N={n} (numpy)"] = vector("CartPole-v1", n, seconds)
         results[f"ButterflyRoll-v0 SyncVectorEnv N={n}"] = vector("ButterflyRoll-v0", n, seconds, "sync")
     return results
