@@ -1,14 +1,20 @@
 # PPO baseline on ButterflyRoll-v0, trained for the robot: python train/ppo.py
-# Training episodes draw the robot distribution (domain_randomization: robot), widened from the
-# nominal robot by the curriculum as training episodes succeed. Reward: progress towards a
-# target speed of 6 rad/s, a cost on steps ending slipping or in flight. Validation (the
-# training-time evaluation) is on the full robot distribution; train/evaluate.py tests on the
-# default env and its corners.
+# Training episodes draw the robot distribution (domain_randomization: robot) with frame inertia
+# and friction ranges a little wider than the documented ones (training harder than the test),
+# widened from the nominal robot by the curriculum as training episodes succeed. Reward: progress
+# towards a target speed of 6 rad/s, a cost on steps ending slipping or in flight; an entropy
+# bonus keeps the policy exploring until it rolls. Validation (the training-time evaluation) is
+# on the documented robot distribution; train/evaluate.py tests on the default env and corners.
 env:
   num_envs: 16
   max_episode_steps: 2000
   frame_stack: 1
-  kwargs: {domain_randomization: robot, target_speed: 6.0, slip_cost: 0.05, flight_cost: 0.2}
+  kwargs:
+    domain_randomization: robot
+    robot_ranges: {frame_inertia: [6.5e-4, 1.9e-3], friction_static: [0.17, 1.0], friction_kinetic: [0.17, 1.0]}
+    target_speed: 6.0
+    slip_cost: 0.05
+    flight_cost: 0.2
 seed: 3
 total_timesteps: 2500000
 normalize: {obs: true, reward: true, gamma: 0.99}
@@ -24,7 +30,7 @@ ppo:
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.0
+  ent_coef: 0.01
   policy_kwargs: {net_arch: [64, 64], log_std_init: 0.0}
 eval: {every_steps: 100000, episodes: 16, seed: 10000, kwargs: {domain_randomization: robot, target_speed: 6.0}}
 checkpoint_every_steps: 250000
