@@ -1,17 +1,18 @@
 # PPO baseline on ButterflyRoll-v0, trained for the robot: python train/ppo.py
-# Training episodes draw the robot distribution (domain_randomization: robot) with frame inertia
-# and friction ranges a little wider than the documented ones (training harder than the test),
-# widened from the nominal robot by the curriculum as training episodes succeed. Reward: progress
-# towards a target speed of 6 rad/s, a cost on steps ending slipping or in flight; an entropy
-# bonus keeps the policy exploring until it rolls. Validation (the training-time evaluation) is
-# on the documented robot distribution; train/evaluate.py tests on the default env and corners.
+# Training episodes draw the robot distribution (domain_randomization: robot) with the frame
+# inertia, friction and sensing delay a little wider than the documented ranges (training harder
+# than the test), widened from the nominal robot by the curriculum as training episodes succeed.
+# Reward: progress towards a target speed of 6 rad/s, a cost on steps ending slipping or in
+# flight; an entropy bonus keeps the policy exploring until it rolls. Validation (the
+# training-time evaluation) is on the documented robot distribution; train/evaluate.py tests on
+# the default env and its corners.
 env:
   num_envs: 16
   max_episode_steps: 2000
   frame_stack: 1
   kwargs:
     domain_randomization: robot
-    robot_ranges: {frame_inertia: [6.5e-4, 1.9e-3], friction_static: [0.17, 1.0], friction_kinetic: [0.17, 1.0]}
+    robot_ranges: {frame_inertia: [6.5e-4, 1.9e-3], friction_static: [0.17, 1.0], friction_kinetic: [0.17, 1.0], latency: [0, 3]}
     target_speed: 6.0
     slip_cost: 0.05
     flight_cost: 0.2
