@@ -136,7 +136,6 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         self.config = RollConfig(**kwargs)
-        self._kwargs = kwargs
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None, 'human' or 'rgb_array'")
         self.render_mode = render_mode

@@ -50,7 +50,6 @@ class ButterflyRollVectorEnv(VectorEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None or 'rgb_array'")
         self.config = RollConfig(**kwargs)
-        self._kwargs = {"max_episode_steps": max_episode_steps, "autoreset_mode": mode.value, "num_threads": num_threads, **kwargs}
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": round(1.0 / self.config.control_period)}
