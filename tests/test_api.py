@@ -162,7 +162,10 @@ def test_states_of_the_wrong_type_are_type_errors(sim):
         sim.set_state(np.zeros((2, 2)), [0.0] * 4)
 
 
-@pytest.mark.parametrize(("command", "duration", "name"), [(math.nan, 0.01, "command"), (11.0, 0.01, r"command = 11 is invalid: must be finite and within \+-10 N m"), (0.0, 0.0, "duration"), (0.0, -1.0, "duration"), (0.0, math.inf, "duration"), (0.0, 1e4, "duration")])
+@pytest.mark.parametrize(("command", "duration", "name"), [
+    (math.nan, 0.01, "command"), (11.0, 0.01, r"command = 11 is invalid: must be finite and within \+-10 N m"),
+    (0.0, 0.0, "duration"), (0.0, -1.0, "duration"), (0.0, math.inf, "duration"), (0.0, 1e4, "duration"),
+])
 def test_bad_step_arguments_are_value_errors(sim, command, duration, name):
     with pytest.raises(ValueError, match=name):
         sim.step(command, duration)

@@ -11,9 +11,9 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from gymnasium.utils.env_checker import check_env
 
 import butterfly_gym  # noqa: F401  (registers the env)
 from butterfly_gym.envs import ButterflyRollEnv
@@ -175,7 +175,8 @@ def test_any_action_steps_or_raises_a_type_or_value_error(action):
 
 @pytest.mark.parametrize(
     ("action", "error"),
-    [(np.array([np.nan]), ValueError), (np.array([np.inf]), ValueError), (np.zeros(2), ValueError), (np.zeros((1, 2)), ValueError), ("push", TypeError)],
+    [(np.array([np.nan]), ValueError), (np.array([np.inf]), ValueError), (np.zeros(2), ValueError),
+     (np.zeros((1, 2)), ValueError), ("push", TypeError)],
 )
 def test_bad_actions_raise(action, error):
     env = make()

@@ -45,8 +45,8 @@ def test_physics_follow_each_episode_and_terminal_observations_keep_the_finished
 
 
 def test_physics_need_the_native_vec_env():
-    from stable_baselines3.common.vec_env import DummyVecEnv
     import gymnasium as gym
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
     with pytest.raises(TypeError, match="ButterflyVecEnv"):
         VecPhysics(DummyVecEnv([lambda: gym.make("ButterflyRoll-v0")]))

@@ -106,8 +106,8 @@ def iqm_interval(values: list[float]) -> tuple[float, float, float]:
 
 def table(results: list[dict[str, Any]], seeds: list[int], episodes: int) -> str:
     """The markdown table of a sweep."""
-    lines = [f"| seed | success, default env | success, robot distribution | laps (default) | half lap [s] | mean abs u [N m] "
-             f"| time slipping | time in flight |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| seed | success, default env | success, robot distribution | laps (default) | half lap [s] | mean abs u [N m] "
+             "| time slipping | time in flight |", "|---|---|---|---|---|---|---|---|"]
     for seed, r in zip(seeds, results):
         n, b = r["nominal"], r["robot"]
         lines.append(f"| {seed} | {100 * n['success']:.0f}% | {100 * b['success']:.0f}% | {n['laps']:.2f} | {n['half_lap_s']:.2f} | "

@@ -25,7 +25,6 @@ from torch import nn
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions
 from butterfly_gym.render import Renderer
 
-
 #: What :class:`VecPhysics` appends to observations, with units: the quantities the robot
 #: distribution draws per episode (the plate's outline aside).
 PHYSICS_NAMES = ("frame_inertia [g m^2]", "friction_static", "friction_kinetic", "restitution", "frame_coulomb [mN m]",

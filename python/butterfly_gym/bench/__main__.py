@@ -49,16 +49,20 @@ def physics_section() -> tuple[dict[str, Any], list[str]]:
     c, roll, rest, speed = r["circle"], r["rolling"], r["rest"], r["speed"]
     ours_angle, mj_angle = c["ours"]["angle"], c["mujoco"]["angle"]
     rows = [
-        ("circle", "separation angle [rad], friction 1", f"{ours_angle:.6f}", f"{mj_angle:.6f} ({(mj_angle - ours_angle) * 57.29578:+.1f} deg)"),
+        ("circle", "separation angle [rad], friction 1", f"{ours_angle:.6f}",
+         f"{mj_angle:.6f} ({(mj_angle - ours_angle) * 57.29578:+.1f} deg)"),
         ("circle", "separation angle [rad], rolling (analytic "
          f"{c['analytic, no slip']:.6f})", f"{c['ours, no slip']['angle']:.6f}", "-"),
-        ("circle", "contact losses up to separation", f"{c['ours']['contact_losses']}", f"{c['mujoco']['contact_losses']}"),
-        ("rolling 10 s", "energy drift / oscillation energy", f"{roll['ours']['energy_drift']:.1e}", f"{roll['mujoco']['energy_drift']:.2f}"),
+        ("circle", "contact losses up to separation", f"{c['ours']['contact_losses']}",
+         f"{c['mujoco']['contact_losses']}"),
+        ("rolling 10 s", "energy drift / oscillation energy", f"{roll['ours']['energy_drift']:.1e}",
+         f"{roll['mujoco']['energy_drift']:.2f}"),
         ("rolling 10 s", "deepest penetration [m]", f"{roll['ours']['penetration']:.1e}", f"{roll['mujoco']['penetration']:.1e}"),
         ("rolling 10 s", "contact losses", f"{roll['ours']['contact_losses']}", f"{roll['mujoco']['contact_losses']}"),
         ("rest 10 s", "creep of the ball centre [m]", f"{rest['ours']['creep']:.1e}", f"{rest['mujoco']['creep']:.1e}"),
         ("rest 10 s", "penetration [m]", f"{rest['ours']['penetration']:.1e}", f"{rest['mujoco']['penetration']:.1e}"),
-        ("rolling 10 s", "simulated s per wall s (10 ms calls)", f"{speed['ours']:,.0f}", f"{speed['mujoco']:,.0f} (ours {speed['ours'] / speed['mujoco']:.0f}x)"),
+        ("rolling 10 s", "simulated s per wall s (10 ms calls)", f"{speed['ours']:,.0f}",
+         f"{speed['mujoco']:,.0f} (ours {speed['ours'] / speed['mujoco']:.0f}x)"),
     ]
     lines = ["| scenario | quantity | ours | MuJoCo 1 ms |", "|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c_} | {d} |" for a, b, c_, d in rows]

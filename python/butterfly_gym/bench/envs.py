@@ -11,6 +11,7 @@ import time
 from collections.abc import Callable
 
 import gymnasium as gym
+
 import butterfly_gym  # noqa: F401  (registers the env)
 
 #: Single-env peers: Gymnasium's CartPole (Euler in Python), Pendulum, MuJoCo's InvertedPendulum.

@@ -66,8 +66,9 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Starting State
 
-    The ball rolling in contact near the waist (varphi = 0): varphi and theta uniform in ``[-reset_angle, reset_angle]`` (0.05 rad), varphi' and theta'
-    uniform in ``[-reset_rate, reset_rate]`` (0.05 rad/s), the ball's spin from the no-slip
+    The ball rolling in contact near the waist (varphi = 0): varphi and theta uniform in
+    ``[-reset_angle, reset_angle]`` (0.05 rad), varphi' and theta' uniform in
+    ``[-reset_rate, reset_rate]`` (0.05 rad/s), the ball's spin from the no-slip
     condition. ``reset(options={"state": (q, qd)})`` starts at an exact state instead. With
     ``domain_randomization`` the parameters are redrawn at every reset.
 

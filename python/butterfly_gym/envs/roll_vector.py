@@ -75,7 +75,8 @@ class ButterflyRollVectorEnv(VectorEnv):
             if len(seed) != self.num_envs:
                 raise ValueError(f"seed must be an int, None or a list of {self.num_envs} seeds, got {len(seed)}")
             seeds = list(seed)
-        mask = np.ones(self.num_envs, dtype=bool) if options is None or "reset_mask" not in options else np.asarray(options["reset_mask"], dtype=bool)
+        masked = options is not None and "reset_mask" in options
+        mask = np.asarray(options["reset_mask"], dtype=bool) if masked else np.ones(self.num_envs, dtype=bool)
         if mask.shape != (self.num_envs,):
             raise ValueError(f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}")
         for i in np.flatnonzero(mask):

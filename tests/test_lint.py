@@ -1,0 +1,14 @@
+"""The Python code keeps the style configured in pyproject.toml (ruff: pyflakes, pycodestyle
+with 140 columns, import order)."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+
+def test_ruff_finds_nothing():
+    ruff = shutil.which("ruff") or str(Path(sys.executable).with_name("ruff"))
+    root = Path(__file__).resolve().parents[1]
+    result = subprocess.run([ruff, "check", "--no-cache", str(root)], capture_output=True, text=True, cwd=root)
+    assert result.returncode == 0, result.stdout + result.stderr
