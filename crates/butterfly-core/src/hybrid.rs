@@ -1,6 +1,7 @@
-//! The hybrid system: contact modes (flight, stick, slip) and frame modes (free, stuck, driven),
-//! their accelerations, event functions, projection onto the constraint manifold and the
-//! transitions between modes (docs/physics.md section 7).
+//! The hybrid system's model: contact modes (flight, stick, slip) and frame modes (free, stuck,
+//! driven), their accelerations, the event functions and their slots, the classification of a
+//! state's modes, projection onto the constraint manifold and the impact law's application
+//! (docs/physics.md section 7). What happens at each event is `simulator::transitions`.
 
 use crate::contact::{self, ContactSolution, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion, Mobility};
@@ -98,6 +99,35 @@ pub enum EventKind {
 
 /// Number of [`EventKind`]s.
 pub const EVENT_KINDS: usize = 9;
+
+/// The mode change an event function watches: event functions come as [`Events`], one per
+/// slot, and an event happens where one goes from `>= 0` to `< 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventSlot {
+    /// In flight the gap (impact); in contact the normal force (lift-off), negative at once
+    /// when a slipping contact's solve is inconsistent.
+    Normal = 0,
+    /// Rolling: the friction margin to the static cone (slip start); slipping: the slip
+    /// velocity along the sliding direction (stick, or reversal).
+    Friction = 1,
+    /// The frame turning: its speed along its direction (stop); held by stiction: the margin
+    /// of the torque to the bearing's Coulomb friction (release).
+    Frame = 2,
+}
+
+impl EventSlot {
+    /// Every slot, in the order of [`Events`].
+    pub const ALL: [EventSlot; 3] = [EventSlot::Normal, EventSlot::Friction, EventSlot::Frame];
+}
+
+/// Event functions, indexed by [`EventSlot`]; unused slots are `+inf`.
+pub type Events = [f64; 3];
+
+/// Of the slots `among` (those that passed zero), the one whose function at `events` is the
+/// most negative: the event to handle first.
+pub fn first_event(events: &Events, among: impl Fn(EventSlot) -> bool) -> Option<EventSlot> {
+    EventSlot::ALL.into_iter().filter(|&s| among(s)).min_by(|&a, &b| events[a as usize].total_cmp(&events[b as usize]))
+}
 
 /// The robot: parameters, outline and derived constants.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -246,8 +276,7 @@ impl Model {
         (distance - self.radius, concave / (1.0 - distance * concave))
     }
 
-    /// Event functions: an event happens where one goes from `>= 0` to `< 0`.
-    /// Index 0 and 1: contact; 2: frame. Unused entries are `+inf`.
+    /// Event functions at a state ([`EventSlot`] says what each watches).
     pub fn events(
         &self,
         v: &Coords,
@@ -255,30 +284,31 @@ impl Model {
         eval: &Eval,
         frame_torque: f64,
         flight: Option<&Kinematics>,
-    ) -> [f64; 3] {
+    ) -> Events {
+        use EventSlot::{Frame, Friction, Normal};
         let mut e = [f64::INFINITY; 3];
         let f = &eval.forces;
         match modes.contact {
             ContactMode::Flight => {
                 if let Some(k) = flight {
                     let separating = k.gap_rate >= -LIFT_OFF_SPEED && k.gap >= -LIFT_OFF_DEPTH;
-                    e[0] = if separating { k.gap.abs() } else { k.gap };
+                    e[Normal as usize] = if separating { k.gap.abs() } else { k.gap };
                 }
             }
             ContactMode::Stick => {
-                e[0] = f.normal_force;
-                e[1] = self.mu_static * f.normal_force - f.friction_force.abs();
+                e[Normal as usize] = f.normal_force;
+                e[Friction as usize] = self.mu_static * f.normal_force - f.friction_force.abs();
             }
             ContactMode::Slip(dir) => {
-                e[0] = if f.consistent { f.normal_force } else { -1.0 };
+                e[Normal as usize] = if f.consistent { f.normal_force } else { -1.0 };
                 let vt = eval.kin.map_or(0.0, |k| k.slip_velocity);
-                e[1] = dir * vt + SLIP_HYSTERESIS;
+                e[Friction as usize] = dir * vt + SLIP_HYSTERESIS;
             }
         }
         let tau_c = self.params.frame_coulomb;
         match modes.frame {
-            FrameMode::Free(dir) if dir != 0.0 => e[2] = dir * v[0] + FRAME_HYSTERESIS,
-            FrameMode::Stuck => e[2] = tau_c - frame_torque.abs(),
+            FrameMode::Free(dir) if dir != 0.0 => e[Frame as usize] = dir * v[0] + FRAME_HYSTERESIS,
+            FrameMode::Stuck => e[Frame as usize] = tau_c - frame_torque.abs(),
             _ => {}
         }
         e

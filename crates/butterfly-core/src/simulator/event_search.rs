@@ -5,6 +5,7 @@
 use super::{Point, Simulator};
 use crate::contact::Kinematics;
 use crate::flight;
+use crate::hybrid::{EventSlot, Events};
 
 /// Deepest touch of the plate [m] the flight search may leave unseen: between the points it
 /// accepts, the gap provably stays above `-FLIGHT_DEPTH`.
@@ -17,7 +18,7 @@ impl Simulator {
     /// of the plate (searched by [`Simulator::first_touch`]) or the frame's stop, whose rate is
     /// monotone in flight so that the end tells.
     pub(super) fn flight_event(&self, start: &Point, end: &Point, h: f64) -> Option<Bracket> {
-        let frame_passed = |p: &Point| p.events[2] < 0.0;
+        let frame_passed = |p: &Point| p.events[EventSlot::Frame as usize] < 0.0;
         match self.first_touch(start, end, h) {
             Some(b) if frame_passed(&b.at_lo) => Some(Bracket { lo: 0.0, at_lo: *start, hi: b.lo, at_hi: b.at_lo }),
             Some(b) => Some(b),
@@ -57,7 +58,7 @@ impl Simulator {
     ) -> Option<Bracket> {
         const MAX_DEPTH: u32 = 64;
         let (ka, kb) = (a.flight.as_ref()?, b.flight.as_ref()?);
-        let touched = b.events[0] < 0.0;
+        let touched = b.events[EventSlot::Normal as usize] < 0.0;
         if !touched && bounds.certify(tb - ta, ka, kb) {
             return None;
         }
@@ -79,7 +80,7 @@ impl Simulator {
     /// dips below zero and comes back inside one sub-step must first fall by its margin, which
     /// at the start rate takes at least `margin / |rate|`); an event function negative at one of
     /// the method's stages is checked on the solution at that time.
-    pub(super) fn contact_event(&self, start: &Point, end: &Point, stages: &[[f64; 3]; 4], h: f64) -> Hidden {
+    pub(super) fn contact_event(&self, start: &Point, end: &Point, stages: &[Events; 4], h: f64) -> Hidden {
         if end.events.iter().any(|&e| e < 0.0) {
             return Hidden::At(Bracket { lo: 0.0, at_lo: *start, hi: h, at_hi: *end });
         }
@@ -172,7 +173,7 @@ const STAGE_TIMES: [f64; 4] = [0.2, 0.3, 0.8, 8.0 / 9.0];
 /// dip below zero and come back: 1.5 times its margin over its rate (a function that turns back
 /// up falls more slowly than its start rate, and a quadratic dip lasts beyond twice that),
 /// at least `MIN_EVENT_STEP`.
-fn rate_limit(events: &[f64; 3], rates: &[f64; 3]) -> f64 {
+fn rate_limit(events: &Events, rates: &Events) -> f64 {
     let limit = (0..3)
         .filter(|&i| events[i].is_finite() && events[i] > 0.0 && rates[i] < 0.0)
         .map(|i| -1.5 * events[i] / rates[i])
@@ -182,7 +183,7 @@ fn rate_limit(events: &[f64; 3], rates: &[f64; 3]) -> f64 {
 
 /// [`rate_limit`] for the next sub-step after one of `h` [s] from `start` to `end`, the rates
 /// from their secants (for a function turning back up, at least its rate at the end).
-pub(super) fn margin_limit(start: &[f64; 3], end: &[f64; 3], h: f64) -> f64 {
+pub(super) fn margin_limit(start: &Events, end: &Events, h: f64) -> f64 {
     let rates = std::array::from_fn(|i| (end[i] - start[i]) / h);
     rate_limit(end, &rates)
 }

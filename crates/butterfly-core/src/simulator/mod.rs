@@ -1,18 +1,21 @@
 //! The simulator: state, the event-driven step, and the quantities users read off it.
 
-use crate::contact::{self, Kinematics};
+use crate::contact::Kinematics;
 use crate::dynamics::{self, Coords, FrameMotion};
 use crate::error::Error;
 use crate::flight;
 use crate::geometry::{rotate, ClosestPoint, Outline};
-use crate::hybrid::{ContactMode, Drive, Eval, EventKind, FrameMode, Model, Modes, EVENT_KINDS};
+use crate::hybrid::{
+    first_event, ContactMode, Drive, Eval, EventKind, EventSlot, Events, FrameMode, Model, Modes, EVENT_KINDS,
+};
 use crate::integrator::{dopri5, locate_event, END_ERROR_WEIGHT};
 use crate::params::{FrameDrive, Params};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 mod event_search;
-use event_search::{margin_limit, Hidden};
+mod transitions;
+use event_search::{margin_limit, Bracket, Hidden};
 pub use event_search::{FLIGHT_DEPTH, MIN_EVENT_STEP};
 
 /// `set_state` treats a gap within this [m] as contact (and projects it away).
@@ -56,8 +59,19 @@ struct Point {
     eval: Eval,
     frame_torque: f64,
     flight: Option<Kinematics>,
-    events: [f64; 3],
+    events: Events,
     hint: f64,
+}
+
+/// What one attempt at a sub-step did.
+#[allow(clippy::large_enum_variant)] // returned by value, once per sub-step: no allocation
+enum SubStep {
+    /// Nothing advanced: an event was handled at the start, or the length was refused.
+    Retry,
+    /// The sub-step of this length [s] was accepted.
+    Advanced(f64),
+    /// An event lies inside the sub-step from this start, within the bracket.
+    Event(Point, Bracket),
 }
 
 /// Event-driven simulator of the Butterfly robot's unconstrained polar model.
@@ -271,77 +285,20 @@ impl Simulator {
                     self.step_limit()
                 )));
             }
-            // a new command can put the start itself past an event (a torque that breaks the
-            // friction cone or pulls the ball off): the event happens at once
-            let now = self.point.events;
-            if let Some(index) = (0..3).filter(|&i| now[i] < 0.0).min_by(|&a, &b| now[a].total_cmp(&now[b])) {
-                self.record_limit()?;
-                self.transition(index);
-                continue;
-            }
-            let h_mode = self.step_limit();
-            let mut h = (duration - elapsed).min(h_mode);
-            if duration - elapsed - h < 0.01 * h_mode {
-                h = duration - elapsed;
-            }
-            let start = self.point;
-            let (end, error, stages) = self.trial(&start, h);
-            if end.q.iter().chain(end.v.iter()).any(|x| !x.is_finite()) {
-                return Err(Error::Simulation(format!(
-                    "the state became non-finite at t = {:.6} s in mode {:?}",
-                    self.time, self.modes
-                )));
-            }
-            let bracket = if self.modes.contact == ContactMode::Flight {
-                self.flight_event(&start, &end, h)
-            } else {
-                let mut next = h * step_factor(error);
-                if error > 1.0 {
-                    self.next_step = next;
-                    continue;
+            let remaining = duration - elapsed;
+            match self.sub_step(remaining)? {
+                SubStep::Retry => continue,
+                SubStep::Advanced(h) => elapsed = if h == remaining { duration } else { elapsed + h },
+                SubStep::Event(start, bracket) => {
+                    let (tau, at, slot) = self.locate(&start, &bracket);
+                    self.point = at;
+                    elapsed += tau;
+                    self.time = t0 + elapsed;
+                    self.record_limit()?;
+                    self.transition(slot);
                 }
-                if h < h_mode {
-                    // shortened to land on the end of the call: keep the length it had
-                    next = next.max(h_mode);
-                }
-                self.next_step = next.min(h_max);
-                match self.contact_event(&start, &end, &stages, h) {
-                    Hidden::Reject(limit) => {
-                        self.next_step = limit;
-                        continue;
-                    }
-                    Hidden::At(bracket) => Some(bracket),
-                    Hidden::None => {
-                        self.next_step = self.next_step.min(margin_limit(&start.events, &end.events, h));
-                        None
-                    }
-                }
-            };
-            let Some(b) = bracket else {
-                self.point = end;
-                elapsed = if h == duration - elapsed { duration } else { elapsed + h };
-                self.time = t0 + elapsed;
-                continue;
-            };
-            let passed = b.at_hi.events;
-            let triggered =
-                |p: &Point| (0..3).filter(|&i| passed[i] < 0.0).map(|i| p.events[i]).fold(f64::INFINITY, f64::min);
-            let offset = locate_event(
-                triggered(&b.at_lo),
-                triggered(&b.at_hi),
-                b.hi - b.lo,
-                self.model.params.event_tolerance,
-                |t| triggered(&self.trial(&start, b.lo + t).0),
-            );
-            let tau = b.lo + offset;
-            let (at, _, _) = self.trial(&start, tau);
-            let index =
-                (0..3).filter(|&i| passed[i] < 0.0).min_by(|&a, &b| at.events[a].total_cmp(&at.events[b])).unwrap_or(0);
-            self.point = at;
-            elapsed += tau;
+            }
             self.time = t0 + elapsed;
-            self.record_limit()?;
-            self.transition(index);
         }
         self.time = t0 + duration;
         if velocity_drive {
@@ -349,6 +306,91 @@ impl Simulator {
             self.reevaluate();
         }
         Ok(())
+    }
+
+    /// One sub-step of at most `remaining` [s] in the current modes: an event already due at the
+    /// start is handled at once; else the sub-step is tried, its length controlled, and its end
+    /// accepted when no event lies inside it.
+    fn sub_step(&mut self, remaining: f64) -> Result<SubStep, Error> {
+        // a new command can put the start itself past an event (a torque that breaks the
+        // friction cone or pulls the ball off): the event happens at once
+        let now = self.point.events;
+        if let Some(slot) = first_event(&now, |s| now[s as usize] < 0.0) {
+            self.record_limit()?;
+            self.transition(slot);
+            return Ok(SubStep::Retry);
+        }
+        let h_mode = self.step_limit();
+        let h_max = self.model.params.time_step;
+        let mut h = remaining.min(h_mode);
+        if remaining - h < 0.01 * h_mode {
+            h = remaining;
+        }
+        let start = self.point;
+        let (end, error, stages) = self.trial(&start, h);
+        if end.q.iter().chain(end.v.iter()).any(|x| !x.is_finite()) {
+            return Err(Error::Simulation(format!(
+                "the state became non-finite at t = {:.6} s in mode {:?}",
+                self.time, self.modes
+            )));
+        }
+        let bracket = if self.modes.contact == ContactMode::Flight {
+            self.flight_event(&start, &end, h)
+        } else {
+            let mut next = h * step_factor(error);
+            if error > 1.0 {
+                self.next_step = next;
+                return Ok(SubStep::Retry);
+            }
+            if h < h_mode {
+                // shortened to land on the end of the call: keep the length it had
+                next = next.max(h_mode);
+            }
+            self.next_step = next.min(h_max);
+            match self.contact_event(&start, &end, &stages, h) {
+                Hidden::Reject(limit) => {
+                    self.next_step = limit;
+                    return Ok(SubStep::Retry);
+                }
+                Hidden::At(bracket) => Some(bracket),
+                Hidden::None => {
+                    self.next_step = self.next_step.min(margin_limit(&start.events, &end.events, h));
+                    None
+                }
+            }
+        };
+        Ok(match bracket {
+            Some(b) => SubStep::Event(start, b),
+            None => {
+                self.point = end;
+                SubStep::Advanced(h)
+            }
+        })
+    }
+
+    /// The event inside `b`, a bracket of a sub-step from `start`: its time into the sub-step
+    /// (to `event_tolerance`, on the side where it has happened), the point there and the slot
+    /// that fired.
+    fn locate(&self, start: &Point, b: &Bracket) -> (f64, Point, EventSlot) {
+        let passed = b.at_hi.events;
+        let triggered = |p: &Point| {
+            EventSlot::ALL
+                .into_iter()
+                .filter(|&s| passed[s as usize] < 0.0)
+                .map(|s| p.events[s as usize])
+                .fold(f64::INFINITY, f64::min)
+        };
+        let offset = locate_event(
+            triggered(&b.at_lo),
+            triggered(&b.at_hi),
+            b.hi - b.lo,
+            self.model.params.event_tolerance,
+            |t| triggered(&self.trial(start, b.lo + t).0),
+        );
+        let tau = b.lo + offset;
+        let (at, _, _) = self.trial(start, tau);
+        let slot = first_event(&at.events, |s| passed[s as usize] < 0.0).unwrap_or(EventSlot::Normal);
+        (tau, at, slot)
     }
 
     /// The point at `(q, v)`, its closest outline point searched from `hint` unless `known`.
@@ -405,7 +447,7 @@ impl Simulator {
     /// the tolerance and the event functions at the method's stages at `STAGE_TIMES` h: in
     /// contact one Dormand-Prince step projected onto the constraint manifold, in flight the
     /// exact solution (error 0, no stages).
-    fn trial(&self, start: &Point, h: f64) -> (Point, f64, [[f64; 3]; 4]) {
+    fn trial(&self, start: &Point, h: f64) -> (Point, f64, [Events; 4]) {
         let mut stages = [[f64::INFINITY; 3]; 4];
         if h == 0.0 {
             return (*start, 0.0, stages);
@@ -450,102 +492,6 @@ impl Simulator {
             })
             .fold(0.0, f64::max);
         (end, error, stages)
-    }
-
-    /// Refuses a step whose events reach `MAX_EVENTS_PER_STEP` (a Zeno run).
-    fn record_limit(&self) -> Result<(), Error> {
-        if self.events.len() >= MAX_EVENTS_PER_STEP {
-            return Err(Error::Simulation(format!(
-                "more than {MAX_EVENTS_PER_STEP} events within one step at t = {:.6} s (mode {:?})",
-                self.time, self.modes
-            )));
-        }
-        Ok(())
-    }
-
-    fn record(&mut self, kind: EventKind, q: Coords, v: Coords) {
-        self.counts[kind as usize] += 1;
-        self.events.push(Event { time: self.time, kind, q, v });
-    }
-
-    /// Handles event `index` of the current point: 0 and 1 contact, 2 frame.
-    fn transition(&mut self, index: usize) {
-        let (mut q, mut v, hint) = (self.point.q, self.point.v, self.point.hint);
-        let m = &self.model;
-        match (index, self.modes.contact) {
-            (0, ContactMode::Flight) => return self.impact(),
-            (0, ContactMode::Slip(_)) if !self.point.eval.forces.consistent => {
-                let k = m.project_position(&mut q, &v, hint);
-                let mob = dynamics::Mobility::new(&m.params, &q, FrameMotion::Free);
-                v += contact::impact(&k, &mob, 0.0, f64::INFINITY, m.mu_kinetic).dv;
-                self.modes.contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
-                self.record(EventKind::Inconsistent, q, v);
-            }
-            (0, _) => {
-                self.modes.contact = ContactMode::Flight;
-                self.record(EventKind::LiftOff, q, v);
-            }
-            (1, ContactMode::Stick) => {
-                self.modes.contact = ContactMode::Slip(-self.point.eval.forces.friction_force.signum());
-                self.record(EventKind::SlipStart, q, v);
-            }
-            (1, ContactMode::Slip(dir)) => {
-                let stick = Modes { contact: ContactMode::Stick, frame: self.modes.frame };
-                let hint = m.project(&mut q, &mut v, stick, hint).map_or(hint, |c| c.phi);
-                let next = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
-                self.modes.contact = next;
-                match next {
-                    ContactMode::Stick => self.record(EventKind::StickStart, q, v),
-                    ContactMode::Slip(d) if d != dir => self.record(EventKind::SlipReversal, q, v),
-                    ContactMode::Flight => self.record(EventKind::LiftOff, q, v),
-                    ContactMode::Slip(_) => {}
-                }
-            }
-            _ => {
-                let was_stuck = self.modes.frame == FrameMode::Stuck;
-                if let FrameMode::Free(_) = self.modes.frame {
-                    v[0] = 0.0;
-                }
-                self.modes.frame = if was_stuck {
-                    FrameMode::Free(-self.point.frame_torque.signum())
-                } else {
-                    m.classify_frame(&q, &v, self.modes.contact, &self.drive, hint)
-                };
-                match (was_stuck, self.modes.frame) {
-                    (true, _) => self.record(EventKind::FrameRelease, q, v),
-                    (false, FrameMode::Stuck) => self.record(EventKind::FrameStick, q, v),
-                    _ => {}
-                }
-            }
-        }
-        let known = self.model.project(&mut q, &mut v, self.modes, hint);
-        self.point = self.point_at(q, v, hint, known);
-    }
-
-    /// Impact at the current point: restitution or capture, then the modes after it.
-    fn impact(&mut self) {
-        let (mut q, mut v, hint) = (self.point.q, self.point.v, self.point.hint);
-        let m = &self.model;
-        let hint = m.project_position(&mut q, &v, hint).closest.phi;
-        let (captured, frictionless) = m.impact(&q, &mut v, self.modes.frame, hint);
-        let mut contact = ContactMode::Flight;
-        if captured {
-            let normal = Modes { contact: ContactMode::Slip(1.0), frame: self.modes.frame };
-            let hint = m.project(&mut q, &mut v, normal, hint).map_or(hint, |c| c.phi);
-            contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
-        }
-        let frame = if self.modes.frame == FrameMode::Driven {
-            FrameMode::Driven
-        } else {
-            m.classify_frame(&q, &v, contact, &self.drive, hint)
-        };
-        self.modes = Modes { contact, frame };
-        self.record(EventKind::Impact, q, v);
-        if frictionless {
-            self.record(EventKind::FrictionlessImpact, q, v);
-        }
-        let known = self.model.project(&mut q, &mut v, self.modes, hint);
-        self.point = self.point_at(q, v, hint, known);
     }
 
     /// Accelerations `q''` at the current state in the current modes, under the last command.
