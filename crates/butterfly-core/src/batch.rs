@@ -355,86 +355,85 @@ struct Part<'a, T> {
     out: Buffers<'a, T>,
 }
 
-impl<'a, T: Copy> Part<'a, T> {
+impl<'a, T> Buffers<'a, T> {
+    /// The buffers of the first `k` episodes and of the rest (`dim` observation entries each).
     fn split_at(self, k: usize, dim: usize) -> (Self, Self) {
-        let Buffers { obs, final_obs, rewards, terminated, truncated, reset, info } = self.out;
-        let (slots, actions) = (self.slots.split_at_mut(k), self.actions.split_at(k));
-        let (o0, o1) = obs.split_at_mut(k * dim);
-        let (f0, f1) = final_obs.split_at_mut(k * dim);
-        let (r0, r1) = rewards.split_at_mut(k);
-        let (te0, te1) = terminated.split_at_mut(k);
-        let (tr0, tr1) = truncated.split_at_mut(k);
-        let (s0, s1) = reset.split_at_mut(k);
-        let (i0, i1) = info.split_at_mut(k * INFO_DIM);
+        let Buffers { obs, final_obs, rewards, terminated, truncated, reset, info } = self;
+        let (obs, final_obs) = (obs.split_at_mut(k * dim), final_obs.split_at_mut(k * dim));
+        let (rewards, terminated) = (rewards.split_at_mut(k), terminated.split_at_mut(k));
+        let (truncated, reset, info) =
+            (truncated.split_at_mut(k), reset.split_at_mut(k), info.split_at_mut(k * INFO_DIM));
         (
-            Part {
-                slots: slots.0,
-                actions: actions.0,
-                out: Buffers {
-                    obs: o0,
-                    final_obs: f0,
-                    rewards: r0,
-                    terminated: te0,
-                    truncated: tr0,
-                    reset: s0,
-                    info: i0,
-                },
+            Buffers {
+                obs: obs.0,
+                final_obs: final_obs.0,
+                rewards: rewards.0,
+                terminated: terminated.0,
+                truncated: truncated.0,
+                reset: reset.0,
+                info: info.0,
             },
-            Part {
-                slots: slots.1,
-                actions: actions.1,
-                out: Buffers {
-                    obs: o1,
-                    final_obs: f1,
-                    rewards: r1,
-                    terminated: te1,
-                    truncated: tr1,
-                    reset: s1,
-                    info: i1,
-                },
+            Buffers {
+                obs: obs.1,
+                final_obs: final_obs.1,
+                rewards: rewards.1,
+                terminated: terminated.1,
+                truncated: truncated.1,
+                reset: reset.1,
+                info: info.1,
             },
         )
+    }
+
+    /// Episode `i`'s row of every buffer.
+    fn row(&mut self, i: usize, dim: usize) -> Row<'_, T> {
+        Row {
+            obs: &mut self.obs[i * dim..(i + 1) * dim],
+            final_obs: &mut self.final_obs[i * dim..(i + 1) * dim],
+            reward: &mut self.rewards[i],
+            terminated: &mut self.terminated[i],
+            truncated: &mut self.truncated[i],
+            reset: &mut self.reset[i],
+            info: &mut self.info[i * INFO_DIM..(i + 1) * INFO_DIM],
+        }
+    }
+}
+
+/// One episode's row of the [`Buffers`].
+struct Row<'a, T> {
+    obs: &'a mut [T],
+    final_obs: &'a mut [T],
+    reward: &'a mut f64,
+    terminated: &'a mut bool,
+    truncated: &'a mut bool,
+    reset: &'a mut bool,
+    info: &'a mut [f64],
+}
+
+impl<'a, T: Copy> Part<'a, T> {
+    fn split_at(self, k: usize, dim: usize) -> (Self, Self) {
+        let (slots, actions) = (self.slots.split_at_mut(k), self.actions.split_at(k));
+        let (head, tail) = self.out.split_at(k, dim);
+        (Part { slots: slots.0, actions: actions.0, out: head }, Part { slots: slots.1, actions: actions.1, out: tail })
     }
 
     fn run(self, s: &Settings<'_>)
     where
         f64: AsPrimitive<T>,
     {
-        let o = self.out;
+        let mut out = self.out;
         for (i, (slot, &action)) in self.slots.iter_mut().zip(self.actions).enumerate() {
-            let rows = i * s.dim..(i + 1) * s.dim;
-            step_slot(
-                slot,
-                action,
-                s,
-                &mut o.obs[rows.clone()],
-                &mut o.final_obs[rows],
-                &mut o.rewards[i],
-                &mut o.terminated[i],
-                &mut o.truncated[i],
-                &mut o.reset[i],
-                &mut o.info[i * INFO_DIM..(i + 1) * INFO_DIM],
-            );
+            step_slot(slot, action, s, out.row(i, s.dim));
         }
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn step_slot<T: Copy>(
-    slot: &mut Slot,
-    action: f64,
-    settings: &Settings<'_>,
-    obs: &mut [T],
-    final_obs: &mut [T],
-    reward: &mut f64,
-    terminated: &mut bool,
-    truncated: &mut bool,
-    reset: &mut bool,
-    info: &mut [f64],
-) where
+fn step_slot<T: Copy>(slot: &mut Slot, action: f64, settings: &Settings<'_>, row: Row<'_, T>)
+where
     f64: AsPrimitive<T>,
 {
     let Settings { config, raw, max_steps, autoreset, .. } = *settings;
+    let Row { obs, final_obs, reward, terminated, truncated, reset, info } = row;
     *reset = false;
     if slot.done && autoreset == Autoreset::NextStep {
         let ok = slot.restart(config, raw, obs);
