@@ -31,7 +31,7 @@ ppo:
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.01
+  ent_coef: 0.03
   policy_kwargs: {net_arch: [64, 64], log_std_init: 0.0}
 eval: {every_steps: 100000, episodes: 16, seed: 10000, kwargs: {domain_randomization: robot, target_speed: 6.0}}
 checkpoint_every_steps: 250000

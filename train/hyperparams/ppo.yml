@@ -16,5 +16,5 @@ ButterflyRoll-v0:
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
-  ent_coef: 0.01
+  ent_coef: 0.03
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=0.0)"
