@@ -9,6 +9,19 @@ env:
   kwargs:
     domain_randomization: robot
     flight_cost: 0.2
+    robot_ranges:
+      frame_inertia:
+      - 0.00065
+      - 0.0019
+      friction_kinetic:
+      - 0.17
+      - 1.0
+      friction_static:
+      - 0.17
+      - 1.0
+      latency:
+      - 0
+      - 3
     slip_cost: 0.05
     target_speed: 6.0
   max_episode_steps: 2000
@@ -29,7 +42,7 @@ ppo:
   anneal_lr: true
   batch_size: 256
   clip_range: 0.2
-  ent_coef: 0.0
+  ent_coef: 0.03
   gae_lambda: 0.95
   gamma: 0.99
   learning_rate: 0.0003
@@ -41,6 +54,6 @@ ppo:
     net_arch:
     - 64
     - 64
-seed: 3
+seed: 1
 torch_threads: 1
 total_timesteps: 2500000

@@ -16,7 +16,7 @@ env:
     target_speed: 6.0
     slip_cost: 0.05
     flight_cost: 0.2
-seed: 3
+seed: 1
 total_timesteps: 2500000
 normalize: {obs: true, reward: true, gamma: 0.99}
 torch_threads: 1
