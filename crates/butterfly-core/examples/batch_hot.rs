@@ -1,6 +1,6 @@
 //! A fixed batch workload for profiling: `batch_hot N STEPS THREADS` steps N rolling-task
 //! episodes (default task, seeded uniform random actions) and prints the time per env step.
-use butterfly_core::batch::{Batch, BatchOptions, Buffers, INFO_DIM};
+use butterfly_core::batch::{Batch, BatchOptions, BufferSet};
 use butterfly_core::task::TaskConfig;
 use butterfly_core::{Outline, Params};
 use rand::{RngExt, SeedableRng};
@@ -13,11 +13,9 @@ fn main() {
     let outline = Outline::robot();
     let mut batch = Batch::new(n, Params::default(), outline, TaskConfig::default(), options).unwrap();
     let dim = batch.obs_dim();
-    let (mut obs, mut final_obs) = (vec![0f32; n * dim], vec![0f32; n * dim]);
-    let (mut rewards, mut info) = (vec![0.0; n], vec![0.0; n * INFO_DIM]);
-    let (mut terminated, mut truncated, mut reset) = (vec![false; n], vec![false; n], vec![false; n]);
+    let mut out = BufferSet::<f32>::new(n, dim);
     for i in 0..n {
-        batch.reset(i, Some(i as u64), None, &mut obs[i * dim..(i + 1) * dim]).unwrap();
+        batch.reset(i, Some(i as u64), None, &mut out.obs[i * dim..(i + 1) * dim]).unwrap();
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     let mut actions = vec![0.0; n];
@@ -25,17 +23,8 @@ fn main() {
     let mut ended = 0;
     for _ in 0..steps {
         actions.iter_mut().for_each(|a| *a = rng.random_range(-1.0..1.0));
-        let out = Buffers {
-            obs: &mut obs,
-            final_obs: &mut final_obs,
-            rewards: &mut rewards,
-            terminated: &mut terminated,
-            truncated: &mut truncated,
-            reset: &mut reset,
-            info: &mut info,
-        };
-        batch.step(&actions, out).unwrap();
-        ended += terminated.iter().filter(|&&t| t).count();
+        batch.step(&actions, out.view()).unwrap();
+        ended += out.terminated.iter().filter(|&&t| t).count();
     }
     let per = start.elapsed().as_secs_f64() / (n * steps) as f64;
     println!("{n} envs x {steps} steps, {threads} threads: {:.2} us per env step, {ended} terminations", per * 1e6);

@@ -85,6 +85,54 @@ pub struct Buffers<'a, T> {
     pub info: &'a mut [f64],
 }
 
+/// Output buffers a caller owns, sized for a batch; [`BufferSet::view`] lends them to
+/// [`Batch::step`] (the Python binding writes into numpy arrays instead).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BufferSet<T> {
+    /// Observations, `num_envs x obs_dim`.
+    pub obs: Vec<T>,
+    /// Observations before an autoreset in the same step.
+    pub final_obs: Vec<T>,
+    /// Rewards.
+    pub rewards: Vec<f64>,
+    /// Episodes ended by dropping the ball.
+    pub terminated: Vec<bool>,
+    /// Episodes ended by the time limit.
+    pub truncated: Vec<bool>,
+    /// Episodes reset during the step.
+    pub reset: Vec<bool>,
+    /// Diagnostics, `num_envs x INFO_DIM`.
+    pub info: Vec<f64>,
+}
+
+impl<T: Copy + Default> BufferSet<T> {
+    /// Zeroed buffers for `num_envs` episodes with observations of `obs_dim` values.
+    pub fn new(num_envs: usize, obs_dim: usize) -> Self {
+        BufferSet {
+            obs: vec![T::default(); num_envs * obs_dim],
+            final_obs: vec![T::default(); num_envs * obs_dim],
+            rewards: vec![0.0; num_envs],
+            terminated: vec![false; num_envs],
+            truncated: vec![false; num_envs],
+            reset: vec![false; num_envs],
+            info: vec![0.0; num_envs * INFO_DIM],
+        }
+    }
+
+    /// The buffers as [`Batch::step`] takes them.
+    pub fn view(&mut self) -> Buffers<'_, T> {
+        Buffers {
+            obs: &mut self.obs,
+            final_obs: &mut self.final_obs,
+            rewards: &mut self.rewards,
+            terminated: &mut self.terminated,
+            truncated: &mut self.truncated,
+            reset: &mut self.reset,
+            info: &mut self.info,
+        }
+    }
+}
+
 /// How a batch is run (defaults: encoded observations, no time limit, NEXT_STEP autoreset,
 /// one worker thread per core).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -2,24 +2,12 @@
 //! large enough to step in parallel (67 episodes, which no thread count divides), on 1, 2 and 3
 //! threads, in both autoreset modes, under the robot distribution and a time limit.
 
-use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM};
+use butterfly_core::batch::{Autoreset, Batch, BatchOptions, BufferSet, INFO_DIM};
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::task::TaskConfig;
 use butterfly_core::{Outline, Params};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-/// Everything one step writes, per episode.
-#[derive(Debug, PartialEq)]
-struct Outputs {
-    obs: Vec<f64>,
-    final_obs: Vec<f64>,
-    rewards: Vec<f64>,
-    terminated: Vec<bool>,
-    truncated: Vec<bool>,
-    reset: Vec<bool>,
-    info: Vec<f64>,
-}
 
 fn batch(num_envs: usize, threads: usize, autoreset: Autoreset) -> Batch {
     let config = TaskConfig { robot: Some(RobotRanges::default()), ..TaskConfig::default() };
@@ -27,34 +15,16 @@ fn batch(num_envs: usize, threads: usize, autoreset: Autoreset) -> Batch {
     Batch::new(num_envs, Params::default(), Outline::robot(), config, options).unwrap()
 }
 
-fn step(b: &mut Batch, actions: &[f64]) -> Outputs {
-    let (n, dim) = (b.len(), b.obs_dim());
-    let mut o = Outputs {
-        obs: vec![0.0; n * dim],
-        final_obs: vec![0.0; n * dim],
-        rewards: vec![0.0; n],
-        terminated: vec![false; n],
-        truncated: vec![false; n],
-        reset: vec![false; n],
-        info: vec![0.0; n * INFO_DIM],
-    };
-    let out = Buffers {
-        obs: &mut o.obs,
-        final_obs: &mut o.final_obs,
-        rewards: &mut o.rewards,
-        terminated: &mut o.terminated,
-        truncated: &mut o.truncated,
-        reset: &mut o.reset,
-        info: &mut o.info,
-    };
-    b.step(actions, out).unwrap();
-    o
+fn step(b: &mut Batch, actions: &[f64]) -> BufferSet<f64> {
+    let mut out = BufferSet::new(b.len(), b.obs_dim());
+    b.step(actions, out.view()).unwrap();
+    out
 }
 
 /// Row `i` of a step's outputs, as a one-episode batch writes it.
-fn row(o: &Outputs, i: usize, dim: usize) -> Outputs {
+fn row(o: &BufferSet<f64>, i: usize, dim: usize) -> BufferSet<f64> {
     let rows = |v: &[f64], w: usize| v[i * w..(i + 1) * w].to_vec();
-    Outputs {
+    BufferSet {
         obs: rows(&o.obs, dim),
         final_obs: rows(&o.final_obs, dim),
         rewards: vec![o.rewards[i]],
@@ -80,7 +50,7 @@ fn parallel_batches_equal_single_episodes_bit_for_bit() {
         for (i, s) in singles.iter_mut().enumerate() {
             s.reset(0, Some(1000 + i as u64), None, &mut scratch).unwrap();
         }
-        let reference: Vec<Vec<Outputs>> =
+        let reference: Vec<Vec<BufferSet<f64>>> =
             actions.iter().map(|a| singles.iter_mut().zip(a).map(|(s, &u)| step(s, &[u])).collect()).collect();
         let (mut ended, mut resets) = (0, 0);
         for threads in [1, 2, 3] {
@@ -115,38 +85,14 @@ fn bad_indices_and_buffers_are_errors_not_panics() {
     named(b.reset(3, None, None, &mut vec![0.0; dim]).unwrap_err(), "index");
     named(b.reset(0, None, None, &mut vec![0.0; dim - 1]).unwrap_err(), "obs");
     step(&mut b, &[0.0; 3]);
-    named(
-        b.step(
-            &[0.0; 2],
-            Buffers {
-                obs: &mut vec![0.0; 3 * dim],
-                final_obs: &mut vec![0.0; 3 * dim],
-                rewards: &mut [0.0; 3],
-                terminated: &mut [false; 3],
-                truncated: &mut [false; 3],
-                reset: &mut [false; 3],
-                info: &mut vec![0.0; 3 * INFO_DIM],
-            },
-        )
-        .unwrap_err(),
-        "actions",
-    );
-    named(
-        b.step(
-            &[0.0; 3],
-            Buffers {
-                obs: &mut vec![0.0; 3 * dim],
-                final_obs: &mut vec![0.0; 3 * dim],
-                rewards: &mut [0.0; 3],
-                terminated: &mut [false; 3],
-                truncated: &mut [false; 3],
-                reset: &mut [false; 3],
-                info: &mut vec![0.0; 2 * INFO_DIM],
-            },
-        )
-        .unwrap_err(),
-        "info",
-    );
+    // a step with `actions` actions and `info_rows` rows of info buffer, the rest right
+    let mut refused = |actions: usize, info_rows: usize| {
+        let mut out = BufferSet::<f64>::new(3, dim);
+        out.info.truncate(info_rows * INFO_DIM);
+        b.step(&vec![0.0; actions], out.view()).unwrap_err()
+    };
+    named(refused(2, 3), "actions");
+    named(refused(3, 2), "info");
     // a refused step changes nothing: the next one continues from where the last good one left
     let mut twin = batch(3, 2, Autoreset::SameStep);
     step(&mut twin, &[0.0; 3]);
