@@ -155,13 +155,8 @@ impl Default for BatchOptions {
 
 /// A batch of episodes.
 pub struct Batch {
-    /// Task settings shared by all episodes.
-    pub config: TaskConfig,
-    raw: bool,
-    max_steps: Option<u64>,
-    autoreset: Autoreset,
-    slots: Vec<Slot>,
-    threads: Option<usize>,
+    /// Everything but the worker threads: what a snapshot keeps.
+    state: BatchParts,
     /// Threads stepping the batch, the caller's included (`threads` or one per core).
     thread_count: usize,
     /// Workers beside the calling thread, started at the first parallel step (None for good if
@@ -170,7 +165,7 @@ pub struct Batch {
 }
 
 /// Everything of a batch but its worker threads (see [`crate::snapshot`]).
-#[derive(Serialize, Deserialize)]
+#[derive(Clone, Serialize, Deserialize)]
 pub(crate) struct BatchParts {
     config: TaskConfig,
     raw: bool,
@@ -182,14 +177,7 @@ pub(crate) struct BatchParts {
 
 impl Batch {
     pub(crate) fn parts(&self) -> BatchParts {
-        BatchParts {
-            config: self.config.clone(),
-            raw: self.raw,
-            max_steps: self.max_steps,
-            autoreset: self.autoreset,
-            slots: self.slots.clone(),
-            threads: self.threads,
-        }
+        self.state.clone()
     }
 
     pub(crate) fn from_parts(p: BatchParts) -> Result<Self, Error> {
@@ -204,18 +192,20 @@ impl Batch {
     }
 
     /// The batch of `parts`, its workers not started yet.
-    fn assemble(p: BatchParts) -> Self {
-        let BatchParts { config, raw, max_steps, autoreset, slots, threads } = p;
-        Batch {
-            config,
-            raw,
-            max_steps,
-            autoreset,
-            slots,
-            threads,
-            thread_count: thread_count(threads),
-            pool: OnceLock::new(),
-        }
+    fn assemble(state: BatchParts) -> Self {
+        Batch { thread_count: thread_count(state.threads), state, pool: OnceLock::new() }
+    }
+
+    /// Task settings shared by all episodes.
+    pub fn config(&self) -> &TaskConfig {
+        &self.state.config
+    }
+
+    /// Replaces the task settings (for the episodes' next steps and resets) after checking them.
+    pub fn set_config(&mut self, config: TaskConfig) -> Result<(), Error> {
+        config.validate()?;
+        self.state.config = config;
+        Ok(())
     }
 }
 
@@ -267,17 +257,17 @@ impl Batch {
 
     /// Number of episodes.
     pub fn len(&self) -> usize {
-        self.slots.len()
+        self.state.slots.len()
     }
 
     /// Whether the batch is empty (never: construction needs at least one episode).
     pub fn is_empty(&self) -> bool {
-        self.slots.is_empty()
+        self.state.slots.is_empty()
     }
 
     /// Length of one observation.
     pub fn obs_dim(&self) -> usize {
-        if self.raw {
+        if self.state.raw {
             RAW_DIM
         } else {
             ENCODED_DIM
@@ -286,19 +276,19 @@ impl Batch {
 
     /// The episode at `index`.
     pub fn episode(&self, index: usize) -> Result<&Episode, Error> {
-        self.slots.get(index).map(|s| &s.episode).ok_or_else(|| self.out_of_range(index))
+        self.state.slots.get(index).map(|s| &s.episode).ok_or_else(|| self.out_of_range(index))
     }
 
     /// Writes the info row (`INFO_DIM` values) of episode `index` as a reset leaves it: the
     /// state's quantities, no step's torque or events.
     pub fn info(&self, index: usize, out: &mut [f64]) -> Result<(), Error> {
         check_len("info", out.len(), INFO_DIM)?;
-        write_info(self.episode(index)?, &self.config, &StepInfo::default(), out);
+        write_info(self.episode(index)?, &self.state.config, &StepInfo::default(), out);
         Ok(())
     }
 
     fn out_of_range(&self, index: usize) -> Error {
-        Error::parameter("index", index as f64, &format!("an integer in [0, {})", self.slots.len()))
+        Error::parameter("index", index as f64, &format!("an integer in [0, {})", self.state.slots.len()))
     }
 
     /// Resets episode `index` (seeded if `seed`, at `state` if given) and writes its observation
@@ -314,11 +304,11 @@ impl Batch {
         f64: AsPrimitive<T>,
     {
         check_len("obs", obs.len(), self.obs_dim())?;
-        if index >= self.slots.len() {
+        if index >= self.state.slots.len() {
             return Err(self.out_of_range(index));
         }
-        let (config, raw) = (&self.config, self.raw);
-        let slot = &mut self.slots[index];
+        let (config, raw) = (&self.state.config, self.state.raw);
+        let slot = &mut self.state.slots[index];
         slot.episode.reset(config, seed, state)?;
         slot.steps = 0;
         slot.done = false;
@@ -332,7 +322,7 @@ impl Batch {
     where
         f64: AsPrimitive<T>,
     {
-        let (n, dim) = (self.slots.len(), self.obs_dim());
+        let (n, dim) = (self.state.slots.len(), self.obs_dim());
         for (name, len, want) in [
             ("actions", actions.len(), n),
             ("obs", out.obs.len(), n * dim),
@@ -346,13 +336,13 @@ impl Batch {
             check_len(name, len, want)?;
         }
         let settings = Settings {
-            config: &self.config,
+            config: &self.state.config,
             dim: self.obs_dim(),
-            raw: self.raw,
-            max_steps: self.max_steps,
-            autoreset: self.autoreset,
+            raw: self.state.raw,
+            max_steps: self.state.max_steps,
+            autoreset: self.state.autoreset,
         };
-        let part = Part { slots: &mut self.slots, actions, out };
+        let part = Part { slots: &mut self.state.slots, actions, out };
         if part.slots.len() < PARALLEL_FROM || self.thread_count == 1 {
             part.run(&settings);
             return Ok(());

@@ -402,30 +402,29 @@ impl PyBatch {
     /// Sets the width of the robot distribution for the episodes that start from now on (a
     /// curriculum): `scale` in [0, 1], see `robot_ranges`.
     fn set_robot_scale(&mut self, scale: f64) -> PyResult<()> {
-        let Some(robot) = self.batch.config.robot.as_mut() else {
+        let mut config = self.batch.config().clone();
+        let Some(robot) = config.robot.as_mut() else {
             return Err(PyValueError::new_err("set_robot_scale needs domain_randomization='robot'"));
         };
         if !(0.0..=1.0).contains(&scale) {
             return Err(PyValueError::new_err(format!("scale = {scale} is invalid: must be in [0, 1]")));
         }
         robot.scale = scale;
-        Ok(())
+        self.batch.set_config(config).map_err(to_py)
     }
 
     /// Sets the rolling speed the reward tracks [rad/s] (None: maximal progress) from the next
     /// step on, in every episode (a curriculum on the gait).
     #[pyo3(signature = (speed))]
     fn set_target_speed(&mut self, speed: Option<f64>) -> PyResult<()> {
-        let mut config = self.batch.config.clone();
+        let mut config = self.batch.config().clone();
         config.target_speed = speed;
-        config.validate().map_err(to_py)?;
-        self.batch.config = config;
-        Ok(())
+        self.batch.set_config(config).map_err(to_py)
     }
 
     /// Width of the robot distribution (None without it).
     fn robot_scale(&self) -> Option<f64> {
-        self.batch.config.robot.as_ref().map(|r| r.scale)
+        self.batch.config().robot.as_ref().map(|r| r.scale)
     }
 
     /// Sensing delay of episode `index` [control steps] (drawn by the robot distribution).
