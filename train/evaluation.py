@@ -58,7 +58,9 @@ class PolicyAgent:
         dim = full.shape[1]
         self.frames = np.roll(self.frames, -dim, axis=1)
         self.frames[:, -dim:] = full
-        observed = np.concatenate([self.frames, np.zeros((obs.shape[0], self.privileged), obs.dtype)], axis=1)
+        observed = self.frames
+        if self.privileged:
+            observed = np.concatenate([observed, np.zeros((obs.shape[0], self.privileged), obs.dtype)], axis=1)
         action, _ = self.model.predict(self.norm.normalize_obs(observed), deterministic=True)
         action = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
         if self.history_length:

@@ -125,7 +125,41 @@ class ButterflyVecEnv(VecEnv):
         return [False for _ in self._indices(indices)]
 
 
-class VecActionHistory(VecEnvWrapper):
+class VecExtraColumns(VecEnvWrapper):
+    """Appends per-env columns ``self.columns`` (bounded by ``low``, ``high``) to every
+    observation; an env whose episode ends gets its finished episode's columns in
+    ``infos[i]["terminal_observation"]``, then :meth:`restart` sets them for the new episode."""
+
+    def __init__(self, venv: VecEnv, low: np.ndarray, high: np.ndarray) -> None:
+        box = venv.observation_space
+        space = spaces.Box(np.concatenate([box.low, low.astype(box.dtype)]), np.concatenate([box.high, high.astype(box.dtype)]),
+                           dtype=box.dtype)
+        super().__init__(venv, observation_space=space)
+        self.columns = np.zeros((venv.num_envs, len(low)), dtype=box.dtype)
+
+    def restart(self, index: int) -> None:
+        """Sets the columns of env ``index`` for the episode it starts."""
+        raise NotImplementedError
+
+    def _with_columns(self, obs: np.ndarray) -> np.ndarray:
+        return np.concatenate([obs, self.columns], axis=1)
+
+    def reset(self) -> np.ndarray:
+        obs = self.venv.reset()
+        for i in range(self.num_envs):
+            self.restart(i)
+        return self._with_columns(obs)
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i in np.flatnonzero(dones):
+            if "terminal_observation" in infos[i]:
+                infos[i]["terminal_observation"] = np.concatenate([infos[i]["terminal_observation"], self.columns[i]])
+            self.restart(i)
+        return self._with_columns(obs), rewards, dones, infos
+
+
+class VecActionHistory(VecExtraColumns):
     """Appends the last ``length`` actions (oldest first, zeros before an episode's first step)
     to every observation: under a sensing delay of ``d`` steps the policy observes a state from
     before its last ``d`` actions, and this tells it what they were. Terminal observations in
@@ -134,35 +168,19 @@ class VecActionHistory(VecEnvWrapper):
     def __init__(self, venv: VecEnv, length: int) -> None:
         if isinstance(length, bool) or not isinstance(length, (int, np.integer)) or length < 1:
             raise ValueError(f"length = {length!r} is invalid: must be an integer >= 1")
-        box = venv.observation_space
-        low = np.concatenate([box.low, np.full(length, -1.0, box.dtype)])
-        high = np.concatenate([box.high, np.full(length, 1.0, box.dtype)])
-        super().__init__(venv, observation_space=spaces.Box(low, high, dtype=box.dtype))
+        super().__init__(venv, np.full(length, -1.0), np.full(length, 1.0))
         self.length = int(length)
-        self.history = np.zeros((venv.num_envs, self.length), dtype=box.dtype)
 
-    def _with_history(self, obs: np.ndarray) -> np.ndarray:
-        return np.concatenate([obs, self.history], axis=1)
-
-    def reset(self) -> np.ndarray:
-        self.history[:] = 0.0
-        return self._with_history(self.venv.reset())
+    def restart(self, index: int) -> None:
+        self.columns[index] = 0.0
 
     def step_async(self, actions: np.ndarray) -> None:
-        self.history = np.roll(self.history, -1, axis=1)
-        self.history[:, -1] = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs), -1.0, 1.0)
+        self.columns = np.roll(self.columns, -1, axis=1)
+        self.columns[:, -1] = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs), -1.0, 1.0)
         self.venv.step_async(actions)
 
-    def step_wait(self):
-        obs, rewards, dones, infos = self.venv.step_wait()
-        for i in np.flatnonzero(dones):
-            if "terminal_observation" in infos[i]:
-                infos[i]["terminal_observation"] = np.concatenate([infos[i]["terminal_observation"], self.history[i]])
-            self.history[i] = 0.0
-        return self._with_history(obs), rewards, dones, infos
 
-
-class VecPhysics(VecEnvWrapper):
+class VecPhysics(VecExtraColumns):
     """Appends each episode's physics (:data:`PHYSICS_NAMES`) to its observations, for a critic
     that knows what the actor must infer (:class:`PrivilegedCriticPolicy`): a value function that
     sees the friction and the delay tells a hard episode from a bad action. Wrap it outside the
@@ -170,32 +188,14 @@ class VecPhysics(VecEnvWrapper):
     in ``infos`` get the finished episode's physics."""
 
     def __init__(self, venv: VecEnv) -> None:
-        box = venv.observation_space
-        columns = len(PHYSICS_NAMES)
-        low = np.concatenate([box.low, np.zeros(columns, box.dtype)])
-        high = np.concatenate([box.high, np.full(columns, np.inf, box.dtype)])
-        super().__init__(venv, observation_space=spaces.Box(low, high, dtype=box.dtype))
-        self.base = venv.unwrapped
-        if not isinstance(self.base, ButterflyVecEnv):
-            raise TypeError(f"VecPhysics needs a ButterflyVecEnv inside, got {type(self.base).__name__}")
-        self.physics = np.zeros((venv.num_envs, columns), dtype=box.dtype)
+        base = venv.unwrapped
+        if not isinstance(base, ButterflyVecEnv):
+            raise TypeError(f"VecPhysics needs a ButterflyVecEnv inside, got {type(base).__name__}")
+        super().__init__(venv, np.zeros(len(PHYSICS_NAMES)), np.full(len(PHYSICS_NAMES), np.inf))
+        self.base = base
 
-    def _with_physics(self, obs: np.ndarray) -> np.ndarray:
-        return np.concatenate([obs, self.physics], axis=1)
-
-    def reset(self) -> np.ndarray:
-        obs = self.venv.reset()
-        for i in range(self.num_envs):
-            self.physics[i] = self.base.episode_physics(i)
-        return self._with_physics(obs)
-
-    def step_wait(self):
-        obs, rewards, dones, infos = self.venv.step_wait()
-        for i in np.flatnonzero(dones):
-            if "terminal_observation" in infos[i]:
-                infos[i]["terminal_observation"] = np.concatenate([infos[i]["terminal_observation"], self.physics[i]])
-            self.physics[i] = self.base.episode_physics(i)
-        return self._with_physics(obs), rewards, dones, infos
+    def restart(self, index: int) -> None:
+        self.columns[index] = self.base.episode_physics(index)
 
 
 class ActorColumns(BaseFeaturesExtractor):

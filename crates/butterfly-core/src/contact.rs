@@ -200,7 +200,8 @@ pub fn impact(k: &Kinematics, mob: &Mobility, restitution: f64, mu_static: f64, 
 /// velocities `u = before + a lambda` move linearly in each phase (sliding either way, or
 /// sticking), to the total `(1 + e) P_c` with `P_c` where the gap rate reaches zero. Returns the
 /// impulse and whether the contact sticks at the end; `None` when the gap rate stops rising with
-/// the impulse (the compression would never end).
+/// the impulse (the compression would never end) or the phases do not end in the four a slip
+/// can have (slide, compression's end, stick or reversal, total).
 fn sliding_impact(
     a: &Matrix2<f64>,
     before: &Vector2<f64>,
@@ -242,7 +243,7 @@ fn sliding_impact(
             direction = if can_stick { 0.0 } else { -direction };
         }
     }
-    Some((lambda, direction == 0.0))
+    None
 }
 
 /// Solves a 2x2 system by Cramer's rule (the matrices here are symmetric positive definite).

@@ -97,8 +97,8 @@ pub enum EventKind {
     FrictionlessImpact,
 }
 
-/// Number of [`EventKind`]s.
-pub const EVENT_KINDS: usize = 9;
+/// Number of [`EventKind`]s (the last one's index plus one).
+pub const EVENT_KINDS: usize = EventKind::FrictionlessImpact as usize + 1;
 
 /// The mode change an event function watches: event functions come as [`Events`], one per
 /// slot, and an event happens where one goes from `>= 0` to `< 0`.

@@ -288,7 +288,10 @@ impl Simulator {
             let remaining = duration - elapsed;
             match self.sub_step(remaining)? {
                 SubStep::Retry => continue,
-                SubStep::Advanced(h) => elapsed = if h == remaining { duration } else { elapsed + h },
+                SubStep::Advanced(h) => {
+                    elapsed = if h == remaining { duration } else { elapsed + h };
+                    self.time = t0 + elapsed;
+                }
                 SubStep::Event(start, bracket) => {
                     let (tau, at, slot) = self.locate(&start, &bracket);
                     self.point = at;
@@ -298,7 +301,6 @@ impl Simulator {
                     self.transition(slot);
                 }
             }
-            self.time = t0 + elapsed;
         }
         self.time = t0 + duration;
         if velocity_drive {
