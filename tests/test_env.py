@@ -206,6 +206,23 @@ def test_bad_arguments_raise_value_errors_naming_them(kwargs, match):
         ButterflyRollEnv(**kwargs)
 
 
+def test_task_settings_come_from_the_core_schema():
+    """The env's real-valued settings and their defaults are the core's, and the core refuses a
+    value outside each one's range with a message naming it."""
+    import dataclasses
+
+    from butterfly_gym._native import TASK_DEFAULTS
+    from butterfly_gym.envs.config import RollConfig
+
+    fields = {f.name: f.default for f in dataclasses.fields(RollConfig)}
+    assert set(TASK_DEFAULTS) <= set(fields)
+    assert {name: fields[name] for name in TASK_DEFAULTS} == TASK_DEFAULTS
+    assert set(TASK_DEFAULTS) >= {"control_period", "slip_cost", "flight_cost", "observation_noise"}
+    for name in TASK_DEFAULTS:
+        with pytest.raises(ValueError, match=name):
+            RollConfig(**{name: -1.0}).batch(1)
+
+
 def test_bad_reset_options_raise():
     env = make()
     with pytest.raises(ValueError, match="state"):
@@ -320,15 +337,27 @@ def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
 
 def test_bench_physics_ours_is_exact_and_mujoco_is_soft():
     from butterfly_gym.bench import physics
+    from butterfly_gym.bench.mujoco_peer import BUILDS
 
     circle, rolling, rest = physics.circle(), physics.rolling(), physics.rest()
+    impact, free = physics.impact(), physics.free_frame()
     assert abs(circle["ours, no slip"]["angle"] - circle["analytic, no slip"]) < 1e-6
-    assert circle["ours"]["contact_losses"] == 1 and circle["mujoco"]["contact_losses"] >= 1
+    assert circle["ours"]["contact_losses"] == 1 and circle["ours"]["slip_starts"] == 1
     assert rolling["ours"]["energy_drift"] < 1e-6 and rolling["ours"]["penetration"] < 1e-12
     assert rest["ours"]["creep"] < 1e-12
-    # MuJoCo's soft contact: the ball sinks in by more than 10 um and rolling loses energy
-    assert rolling["mujoco"]["penetration"] > 1e-5 and rest["mujoco"]["creep"] > 1e-5
-    assert rolling["mujoco"]["energy_drift"] > 1e-3
+    # the default settings against the refined reference, in every scenario
+    for ours in (circle["ours"], rolling["ours"], impact["ours"], free["ours"]):
+        assert ours["deviation"] < 1e-7, ours
+    assert impact["ours"]["impacts"] >= 1 and impact["ours"]["penetration"] < 1e-12 and free["ours"]["drops"] == 0
+    assert set(circle["mujoco"]) == {b.label for b in BUILDS}
+    for b in BUILDS:
+        # MuJoCo's soft contact: the ball sinks in by more than 1 um, rolling loses energy, and
+        # every scenario ends more than 0.1 mm from the exact motion
+        assert circle["mujoco"][b.label]["contact_losses"] >= 1
+        assert rolling["mujoco"][b.label]["penetration"] > 1e-6 and rest["mujoco"][b.label]["creep"] > 1e-6
+        assert rolling["mujoco"][b.label]["energy_drift"] > 1e-3
+        for scenario in (circle, rolling, impact, free):
+            assert scenario["mujoco"][b.label]["deviation"] > 1e-4
 
 
 def test_bench_ppo_section_trains_on_both_envs():

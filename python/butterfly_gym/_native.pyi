@@ -8,6 +8,14 @@ from numpy.typing import ArrayLike, NDArray
 #: The robot's plate, ``delta = a - b cos(2 phi_p)``: a [m] (0.1095) and b [m] (0.0405).
 BUTTERFLY_A: float
 BUTTERFLY_B: float
+#: Default of each real-valued task setting of ``Batch``, by name (the core's ``TaskConfig``).
+TASK_DEFAULTS: dict[str, float]
+#: Names of the contact modes, indexed by the ``mode`` info column.
+CONTACT_MODES: list[str]
+#: Largest magnitude of each encoded observation entry.
+ENCODED_LIMITS: list[float]
+#: Raw observations are clipped to ``[-RAW_BOUND, RAW_BOUND]``.
+RAW_BOUND: float
 
 class SimulationError(RuntimeError):
     """The simulation met a condition it cannot integrate through."""

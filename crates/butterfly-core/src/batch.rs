@@ -5,7 +5,6 @@
 use crate::dynamics::Coords;
 use crate::error::Error;
 use crate::geometry::Outline;
-use crate::hybrid::ContactMode;
 use crate::params::Params;
 use crate::task::{AsPrimitive, Episode, StepInfo, TaskConfig, ENCODED_DIM, RAW_DIM};
 use serde::{Deserialize, Serialize};
@@ -497,13 +496,8 @@ where
 
 fn write_info(episode: &Episode, config: &TaskConfig, step: &StepInfo, info: &mut [f64]) {
     let sim = &episode.sim;
-    let mode = match sim.modes().contact {
-        ContactMode::Flight => 0.0,
-        ContactMode::Stick => 1.0,
-        ContactMode::Slip(_) => 2.0,
-    };
     let values = [
-        mode,
+        sim.modes().contact.code() as f64,
         sim.gap(),
         sim.contact_angle(),
         sim.normal_force(),

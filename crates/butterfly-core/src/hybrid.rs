@@ -33,6 +33,20 @@ pub enum ContactMode {
     Slip(f64),
 }
 
+impl ContactMode {
+    /// Names of the contact modes, indexed by [`ContactMode::code`].
+    pub const NAMES: [&'static str; 3] = ["flight", "stick", "slip"];
+
+    /// The mode's index in [`ContactMode::NAMES`] (the `mode` info column).
+    pub fn code(self) -> usize {
+        match self {
+            ContactMode::Flight => 0,
+            ContactMode::Stick => 1,
+            ContactMode::Slip(_) => 2,
+        }
+    }
+}
+
 /// State of the frame bearing.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum FrameMode {

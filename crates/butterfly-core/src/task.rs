@@ -26,6 +26,66 @@ pub const RAW_DIM: usize = 8;
 pub const ENCODED_BOUND: f64 = 10.0;
 /// Raw observations are clipped to `[-RAW_BOUND, RAW_BOUND]`.
 pub const RAW_BOUND: f64 = 1e6;
+/// The largest magnitude of each encoded entry: 1 for the sines and cosines, [`ENCODED_BOUND`]
+/// for the scaled lengths and rates (the bounds of the observation space).
+pub const ENCODED_LIMITS: [f64; ENCODED_DIM] = {
+    const B: f64 = ENCODED_BOUND;
+    [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, B, 1.0, 1.0, B, B, B, B]
+};
+
+/// A real-valued setting of [`TaskConfig`]: its name (the field's and the keyword argument's)
+/// and valid range.
+#[derive(Clone, Copy, Debug)]
+pub struct NumberSetting {
+    /// Name of the field.
+    pub name: &'static str,
+    /// The valid range, as error messages state it.
+    pub range: &'static str,
+    valid: fn(f64) -> bool,
+}
+
+/// Lists the real-valued settings once: [`TASK_NUMBERS`] and the by-name accessors follow.
+macro_rules! task_numbers {
+    ($($name:ident: $range:literal, |$v:ident| $valid:expr;)*) => {
+        /// Every real-valued setting of [`TaskConfig`], with its range: the one list that
+        /// bindings parse and export and [`TaskConfig::validate`] checks.
+        pub const TASK_NUMBERS: &[NumberSetting] =
+            &[$(NumberSetting { name: stringify!($name), range: $range, valid: |$v| $valid }),*];
+
+        impl TaskConfig {
+            /// The real-valued setting `name` (one of [`TASK_NUMBERS`]), None for any other name.
+            pub fn number(&self, name: &str) -> Option<f64> {
+                match name {
+                    $(stringify!($name) => Some(self.$name),)*
+                    _ => None,
+                }
+            }
+
+            /// The real-valued setting `name` to change (one of [`TASK_NUMBERS`]).
+            pub fn number_mut(&mut self, name: &str) -> Option<&mut f64> {
+                match name {
+                    $(stringify!($name) => Some(&mut self.$name),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+task_numbers! {
+    control_period: "in (0, 1] s", |v| v > 0.0 && v <= 1.0;
+    max_torque: "in (0, 5] N m", |v| v > 0.0 && v <= 5.0;
+    progress_weight: ">= 0", |v| v >= 0.0;
+    torque_cost: ">= 0", |v| v >= 0.0;
+    drop_penalty: ">= 0", |v| v >= 0.0;
+    flight_cost: ">= 0", |v| v >= 0.0;
+    slip_cost: ">= 0", |v| v >= 0.0;
+    drop_distance: "> 0 m", |v| v > 0.0;
+    reset_angle: "in [0, 0.5] rad", |v| (0.0..=0.5).contains(&v);
+    reset_rate: "in [0, 5] rad/s", |v| (0.0..=5.0).contains(&v);
+    observation_noise: ">= 0", |v| v >= 0.0;
+}
+
 /// Standard deviations of observation noise at `observation_noise = 1`, per raw component:
 /// theta [rad], R_c [m], varphi [rad], psi [rad], and their rates [rad/s, m/s, rad/s, rad/s].
 pub const NOISE_SCALE: [f64; RAW_DIM] = [1e-3, 1e-4, 1e-3, 1e-2, 1e-2, 1e-3, 1e-2, 1e-1];
@@ -94,34 +154,14 @@ impl Default for TaskConfig {
 impl TaskConfig {
     /// Checks every field; the error names the field and its valid range.
     pub fn validate(&self) -> Result<(), Error> {
-        let checks: [(&str, f64, bool, &str); 12] = [
-            (
-                "control_period",
-                self.control_period,
-                self.control_period > 0.0 && self.control_period <= 1.0,
-                "in (0, 1] s",
-            ),
-            ("max_torque", self.max_torque, self.max_torque > 0.0 && self.max_torque <= 5.0, "in (0, 5] N m"),
-            (
-                "direction",
-                self.direction,
-                self.direction == 1.0 || self.direction == -1.0,
-                "+1 (forward) or -1 (backward)",
-            ),
-            ("progress_weight", self.progress_weight, self.progress_weight >= 0.0, ">= 0"),
-            ("torque_cost", self.torque_cost, self.torque_cost >= 0.0, ">= 0"),
-            ("drop_penalty", self.drop_penalty, self.drop_penalty >= 0.0, ">= 0"),
-            ("flight_cost", self.flight_cost, self.flight_cost >= 0.0, ">= 0"),
-            ("slip_cost", self.slip_cost, self.slip_cost >= 0.0, ">= 0"),
-            ("drop_distance", self.drop_distance, self.drop_distance > 0.0, "> 0 m"),
-            ("reset_angle", self.reset_angle, (0.0..=0.5).contains(&self.reset_angle), "in [0, 0.5] rad"),
-            ("reset_rate", self.reset_rate, (0.0..=5.0).contains(&self.reset_rate), "in [0, 5] rad/s"),
-            ("observation_noise", self.observation_noise, self.observation_noise >= 0.0, ">= 0"),
-        ];
-        for (name, value, ok, range) in checks {
-            if !(value.is_finite() && ok) {
-                return Err(Error::parameter(name, value, range));
+        for setting in TASK_NUMBERS {
+            let value = self.number(setting.name).unwrap_or(f64::NAN);
+            if !(value.is_finite() && (setting.valid)(value)) {
+                return Err(Error::parameter(setting.name, value, setting.range));
             }
+        }
+        if !(self.direction == 1.0 || self.direction == -1.0) {
+            return Err(Error::parameter("direction", self.direction, "+1 (forward) or -1 (backward)"));
         }
         if let Some(v) = self.target_speed {
             if !(v.is_finite() && v > 0.0) {

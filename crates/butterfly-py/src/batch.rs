@@ -5,8 +5,11 @@ use crate::params::PyParams;
 use crate::plate::PyPlate;
 use crate::simulator::{PySimulator, State};
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
+use butterfly_core::hybrid::ContactMode;
 use butterfly_core::randomization::RobotRanges;
-use butterfly_core::task::{AsPrimitive, Episode, Randomization, TaskConfig, ENCODED_DIM, RAW_DIM};
+use butterfly_core::task::{
+    AsPrimitive, Episode, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
+};
 use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -99,6 +102,22 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
     Ok(r)
 }
 
+/// Exports the task's schema from the core: `TASK_DEFAULTS` (each real-valued setting's
+/// default, by name), `CONTACT_MODES` (the `mode` info column's names), `ENCODED_LIMITS` and
+/// `RAW_BOUND` (the observation bounds).
+pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let defaults = PyDict::new(m.py());
+    let config = TaskConfig::default();
+    for setting in TASK_NUMBERS {
+        defaults.set_item(setting.name, config.number(setting.name))?;
+    }
+    m.add("TASK_DEFAULTS", defaults)?;
+    m.add("CONTACT_MODES", ContactMode::NAMES.to_vec())?;
+    m.add("ENCODED_LIMITS", ENCODED_LIMITS.to_vec())?;
+    m.add("RAW_BOUND", RAW_BOUND)?;
+    Ok(())
+}
+
 /// The task settings from keyword arguments (names as in `TaskConfig`).
 fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
     let mut c = TaskConfig::default();
@@ -108,19 +127,12 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
         let number = || -> PyResult<f64> {
             value.extract().map_err(|_| PyTypeError::new_err(format!("{name} must be a real number")))
         };
+        if let Some(setting) = c.number_mut(&name) {
+            *setting = number()?;
+            continue;
+        }
         match name.as_str() {
-            "control_period" => c.control_period = number()?,
-            "max_torque" => c.max_torque = number()?,
             "direction" => c.direction = number()?,
-            "progress_weight" => c.progress_weight = number()?,
-            "torque_cost" => c.torque_cost = number()?,
-            "drop_penalty" => c.drop_penalty = number()?,
-            "flight_cost" => c.flight_cost = number()?,
-            "slip_cost" => c.slip_cost = number()?,
-            "drop_distance" => c.drop_distance = number()?,
-            "reset_angle" => c.reset_angle = number()?,
-            "reset_rate" => c.reset_rate = number()?,
-            "observation_noise" => c.observation_noise = number()?,
             "target_speed" => c.target_speed = if value.is_none() { None } else { Some(number()?) },
             "latency" => {
                 c.latency = value
@@ -168,9 +180,6 @@ pub struct PyBatch {
 
 /// Length of the longest observation.
 const OBS_CAPACITY: usize = if ENCODED_DIM > RAW_DIM { ENCODED_DIM } else { RAW_DIM };
-
-/// Names of the contact modes, indexed by the `mode` info column.
-const MODES: [&str; 3] = ["flight", "stick", "slip"];
 
 /// What `step_one` returns: observation, reward, terminated, info.
 type StepOne<'py> = (Bound<'py, PyAny>, f64, bool, Bound<'py, PyDict>);
@@ -470,7 +479,7 @@ impl PyBatch {
         let dict = PyDict::new(py);
         for (name, &value) in INFO_NAMES.iter().zip(row) {
             match *name {
-                "mode" => dict.set_item(name, MODES[value as usize])?,
+                "mode" => dict.set_item(name, ContactMode::NAMES[value as usize])?,
                 "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => {
                     dict.set_item(name, value as u64)?
                 }

@@ -20,5 +20,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", m.py().get_type::<convert::SimulationError>())?;
     m.add("BUTTERFLY_A", butterfly_core::geometry::BUTTERFLY_A)?;
     m.add("BUTTERFLY_B", butterfly_core::geometry::BUTTERFLY_B)?;
+    batch::add_task_schema(m)?;
     Ok(())
 }

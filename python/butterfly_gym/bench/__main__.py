@@ -44,28 +44,48 @@ def vector_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
 
 def physics_section() -> tuple[dict[str, Any], list[str]]:
     from butterfly_gym.bench import physics
+    from butterfly_gym.bench.mujoco_peer import BUILDS
 
     r = physics.table()
-    c, roll, rest, speed = r["circle"], r["rolling"], r["rest"], r["speed"]
-    ours_angle, mj_angle = c["ours"]["angle"], c["mujoco"]["angle"]
-    rows = [
-        ("circle", "separation angle [rad], friction 1", f"{ours_angle:.6f}",
-         f"{mj_angle:.6f} ({(mj_angle - ours_angle) * 57.29578:+.1f} deg)"),
-        ("circle", "separation angle [rad], rolling (analytic "
-         f"{c['analytic, no slip']:.6f})", f"{c['ours, no slip']['angle']:.6f}", "-"),
-        ("circle", "contact losses up to separation", f"{c['ours']['contact_losses']}",
-         f"{c['mujoco']['contact_losses']}"),
-        ("rolling 10 s", "energy drift / oscillation energy", f"{roll['ours']['energy_drift']:.1e}",
-         f"{roll['mujoco']['energy_drift']:.2f}"),
-        ("rolling 10 s", "deepest penetration [m]", f"{roll['ours']['penetration']:.1e}", f"{roll['mujoco']['penetration']:.1e}"),
-        ("rolling 10 s", "contact losses", f"{roll['ours']['contact_losses']}", f"{roll['mujoco']['contact_losses']}"),
-        ("rest 10 s", "creep of the ball centre [m]", f"{rest['ours']['creep']:.1e}", f"{rest['mujoco']['creep']:.1e}"),
-        ("rest 10 s", "penetration [m]", f"{rest['ours']['penetration']:.1e}", f"{rest['mujoco']['penetration']:.1e}"),
-        ("rolling 10 s", "simulated s per wall s (10 ms calls)", f"{speed['ours']:,.0f}",
-         f"{speed['mujoco']:,.0f} (ours {speed['ours'] / speed['mujoco']:.0f}x)"),
+    c, roll, rest, hit, free = r["circle"], r["rolling"], r["rest"], r["impact"], r["free_frame"]
+
+    def row(scenario: str, quantity: str, ours: str, per_build) -> str:
+        return f"| {scenario} | {quantity} | {ours} | " + " | ".join(per_build(b.label) for b in BUILDS) + " |"
+
+    def sci(x: float) -> str:
+        return f"{x:.1e}"
+
+    def speeds(scenario: str, s: dict[str, float]) -> str:
+        return row(scenario, "simulated s per wall s (10 ms calls)", f"{s['ours']:,.0f}",
+                   lambda b: f"{s[b]:,.0f} (ours {s['ours'] / s[b]:.0f}x)")
+
+    lines = ["| scenario | quantity | ours | " + " | ".join(b.label for b in BUILDS) + " |", "|---|---|---|" + "---|" * len(BUILDS)]
+    lines += [
+        row("circle", "separation angle [rad], friction 1", f"{c['ours']['angle']:.6f}",
+            lambda b: f"{c['mujoco'][b]['angle']:.6f} ({(c['mujoco'][b]['angle'] - c['ours']['angle']) * 57.29578:+.1f} deg)"),
+        row("circle", f"separation angle [rad], rolling (analytic {c['analytic, no slip']:.6f})",
+            f"{c['ours, no slip']['angle']:.6f}", lambda b: "-"),
+        row("circle", "contact losses up to separation", f"{c['ours']['contact_losses']}", lambda b: f"{c['mujoco'][b]['contact_losses']}"),
+        row("circle", "deviation up to separation [m]", sci(c["ours"]["deviation"]), lambda b: sci(c["mujoco"][b]["deviation"])),
+        row("rolling 10 s", "energy drift / oscillation energy", sci(roll["ours"]["energy_drift"]),
+            lambda b: f"{roll['mujoco'][b]['energy_drift']:.2f}"),
+        row("rolling 10 s", "deepest penetration [m]", sci(roll["ours"]["penetration"]), lambda b: sci(roll["mujoco"][b]["penetration"])),
+        row("rolling 10 s", "contact losses", f"{roll['ours']['contact_losses']}", lambda b: f"{roll['mujoco'][b]['contact_losses']}"),
+        row("rolling 10 s", "deviation [m]", sci(roll["ours"]["deviation"]), lambda b: sci(roll["mujoco"][b]["deviation"])),
+        row("rest 10 s", "creep of the ball centre [m]", sci(rest["ours"]["creep"]), lambda b: sci(rest["mujoco"][b]["creep"])),
+        row("rest 10 s", "penetration [m]", sci(rest["ours"]["penetration"]), lambda b: sci(rest["mujoco"][b]["penetration"])),
+        row("impact 2 s", "deviation [m]", sci(hit["ours"]["deviation"]), lambda b: sci(hit["mujoco"][b]["deviation"])),
+        row("impact 2 s", "deepest penetration [m] (ours at the 10 ms samples)", sci(hit["ours"]["penetration"]),
+            lambda b: sci(hit["mujoco"][b]["penetration"])),
+        row("free frame, 3 x 1.5 s", "deviation of the ball [m]", sci(free["ours"]["deviation"]),
+            lambda b: sci(free["mujoco"][b]["deviation"])),
+        row("free frame, 3 x 1.5 s", "deviation of the frame angle [rad]", sci(free["ours"]["frame_deviation"]),
+            lambda b: sci(free["mujoco"][b]["frame_deviation"])),
+        row("free frame, 3 x 1.5 s", "ball dropped (of 3)", f"{free['ours']['drops']}", lambda b: f"{free['mujoco'][b]['drops']}"),
+        speeds("rolling 10 s", r["speed"]),
+        speeds("impact 2 s", hit["speed"]),
+        speeds("free frame, 3 x 1.5 s", free["speed"]),
     ]
-    lines = ["| scenario | quantity | ours | MuJoCo 1 ms |", "|---|---|---|---|"]
-    lines += [f"| {a} | {b} | {c_} | {d} |" for a, b, c_, d in rows]
     return r, lines
 
 
@@ -93,7 +113,7 @@ def goals(results: dict[str, Any]) -> list[str]:
                        results["vector"]["ButterflyRoll-v0 make_vec N=256 (1 thread)"] / 5e5, 1.0))
     if "physics" in results:
         speed = results["physics"]["speed"]
-        checks.append(("physics >= 20x MuJoCo", speed["ours"] / speed["mujoco"], 20.0))
+        checks.append(("physics >= 20x MuJoCo 1 ms (rolling)", speed["ours"] / speed["MuJoCo 1 ms"], 20.0))
     if "ppo" in results:
         r = results["ppo"]
         checks.append(("PPO within 5% of zero-cost", r["ButterflyVecEnv"] / r["zero-cost VecEnv"], 0.95))

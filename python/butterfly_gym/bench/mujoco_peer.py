@@ -1,25 +1,73 @@
-"""The Butterfly robot built in MuJoCo the way a user would, for side-by-side physics checks.
+"""The Butterfly robot built in MuJoCo, for side-by-side physics checks.
 
 The plate is a chain of capsules along the outline (their surface on the outline: the centre
-line offset inward by the capsule radius), fixed to the world with the frame held still; the
-ball is planar (slide x, slide z, hinge about the axis) with the robot's mass and inertia and
-the effective rolling radius ``R = sqrt(R_b^2 - (d/2)^2)`` as its sphere radius, so both
-simulators solve the same planar problem. MuJoCo's defaults otherwise (soft contacts with
-solref 0.02 s, pyramidal friction cone, semi-implicit Euler) at a 1 ms step.
+line offset inward by the capsule radius) on a body that is either fixed to the world (the frame
+held still) or turns on a hinge with the frame's inertia, bearing friction and a torque motor
+(the frame free). The ball is planar (slide x, slide z, hinge about the axis) with the robot's
+mass and inertia and the effective rolling radius ``R = sqrt(R_b^2 - (d/2)^2)`` as its sphere
+radius, so both simulators solve the same planar problem. How the model is built and stepped is
+a :class:`Build`: MuJoCo's defaults at 1 ms and at its default 2 ms, and a build tuned for this
+problem (:data:`TUNED`).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from butterfly_gym._native import Params, Plate
 
-#: Capsules along the outline (default 256: chords of about 3 mm, 15 um from the true curve).
-SEGMENTS = 256
 #: Capsule radius [m].
 CAPSULE_RADIUS = 2e-3
-#: MuJoCo time step [s].
-TIME_STEP = 1e-3
+
+
+@dataclass(frozen=True)
+class Build:
+    """How the MuJoCo model is built and stepped (MuJoCo's defaults unless said)."""
+
+    #: Column label in the benchmark tables.
+    label: str
+    #: Time step [s] (MuJoCo's default 2 ms).
+    timestep: float = 2e-3
+    #: Capsules along the outline (256: chords of about 3 mm, 15 um from the true curve).
+    segments: int = 256
+    #: Friction cone, ``pyramidal`` (default) or ``elliptic``.
+    cone: str = "pyramidal"
+    #: ``Euler`` (default), ``implicitfast``, ``implicit`` or ``RK4``.
+    integrator: str = "Euler"
+    #: Contact softness: time constant [s] and damping ratio (default 0.02 s, 1).
+    solref: tuple[float, float] = (0.02, 1.0)
+    #: Ratio of frictional to normal constraint impedance (default 1; larger: harder friction).
+    impratio: float = 1.0
+    #: Iterations of the post-solve that removes slip from the soft friction (default 0).
+    noslip_iterations: int = 0
+
+
+#: MuJoCo's defaults at a 1 ms step.
+DEFAULTS_1MS = Build("MuJoCo 1 ms", timestep=1e-3)
+#: MuJoCo's defaults, its default 2 ms step included.
+DEFAULTS_2MS = Build("MuJoCo 2 ms")
+#: Tuned as an expert would for a hard rigid contact: elliptic cone with hard friction
+#: (impratio 10) and a no-slip post-solve, implicitfast, and the stiffest contact the 1 ms step
+#: allows (MuJoCo clamps the time constant to two steps). Fewer, longer capsules are cheaper but
+#: drop the ball under the policy's torques (:data:`VARIANTS`, ``python -m
+#: butterfly_gym.bench.physics``); a mesh is no option, MuJoCo collides with a mesh's convex hull
+#: and the figure-eight is not convex.
+TUNED = Build("MuJoCo tuned", timestep=1e-3, cone="elliptic", integrator="implicitfast", solref=(0.002, 1.0), impratio=10.0,
+              noslip_iterations=10)
+#: Every build the benchmark compares.
+BUILDS = (DEFAULTS_1MS, DEFAULTS_2MS, TUNED)
+#: What each setting of the tuned build is worth: the tuned build with one thing changed.
+VARIANTS = (
+    TUNED,
+    replace(TUNED, label="128 capsules", segments=128),
+    replace(TUNED, label="64 capsules", segments=64),
+    replace(TUNED, label="Euler", integrator="Euler"),
+    replace(TUNED, label="impratio 1", impratio=1.0),
+    replace(TUNED, label="no noslip", noslip_iterations=0),
+    replace(TUNED, label="0.5 ms, solref 1 ms", timestep=5e-4, solref=(1e-3, 1.0)),
+)
 
 
 def outline_points(plate: Plate, count: int, inset: float) -> np.ndarray:
@@ -32,57 +80,98 @@ def outline_points(plate: Plate, count: int, inset: float) -> np.ndarray:
     return np.array([np.subtract(plate.point(a), np.multiply(inset, plate.normal(a))) for a in chosen])
 
 
-def model_xml(params: Params, plate: Plate, friction: float, segments: int = SEGMENTS) -> str:
-    """MJCF of the plate held still and the planar ball (friction coefficient ``friction``)."""
-    points = outline_points(plate, segments, CAPSULE_RADIUS)
+def model_xml(params: Params, plate: Plate, friction: float, build: Build = DEFAULTS_1MS, free_frame: bool = False) -> str:
+    """MJCF of the plate (held still, or free on its bearing under a torque motor) and the
+    planar ball, with friction coefficient ``friction``. Angles about the axis are taken about
+    -y, so that the frame angle and the ball's spin have our signs (counter-clockwise seen with
+    x to the right and z up)."""
+    points = outline_points(plate, build.segments, CAPSULE_RADIUS)
     capsules = "\n".join(
         f'      <geom type="capsule" size="{CAPSULE_RADIUS}" fromto="{a[0]} 0 {a[1]} {b[0]} 0 {b[1]}"/>'
         for a, b in zip(points, np.roll(points, -1, axis=0))
     )
+    frame = ""
+    motor = ""
+    if free_frame:
+        frame = (f'      <joint name="frame" type="hinge" axis="0 -1 0" damping="{params.frame_viscous}" '
+                 f'frictionloss="{params.frame_coulomb}"/>\n'
+                 f'      <inertial pos="0 0 0" mass="1" diaginertia="{params.frame_inertia} {params.frame_inertia} '
+                 f'{params.frame_inertia}"/>\n')
+        motor = '  <actuator><motor name="motor" joint="frame" gear="1"/></actuator>\n'
     j = params.ball_inertia
+    timeconst, damping = build.solref
     return f"""<mujoco model="butterfly">
-  <option timestep="{TIME_STEP}" gravity="0 0 {-params.gravity}">
+  <option timestep="{build.timestep}" gravity="0 0 {-params.gravity}" cone="{build.cone}" integrator="{build.integrator}"
+          impratio="{build.impratio}" noslip_iterations="{build.noslip_iterations}">
     <flag energy="enable"/>
   </option>
-  <default><geom friction="{friction} 0 0" condim="3"/></default>
+  <default><geom friction="{friction} 0 0" condim="3" solref="{timeconst} {damping}"/></default>
   <worldbody>
     <body name="plate">
-{capsules}
+{frame}{capsules}
     </body>
     <body name="ball">
       <joint name="x" type="slide" axis="1 0 0"/>
       <joint name="z" type="slide" axis="0 0 1"/>
-      <joint name="spin" type="hinge" axis="0 1 0"/>
+      <joint name="spin" type="hinge" axis="0 -1 0"/>
       <inertial pos="0 0 0" mass="{params.ball_mass}" diaginertia="{j} {j} {j}"/>
       <geom name="ball" type="sphere" size="{params.effective_radius}"/>
     </body>
   </worldbody>
-</mujoco>"""
+{motor}</mujoco>"""
 
 
 class MujocoBall:
-    """The MuJoCo model with the ball centre placed by polar coordinates ``(R_c, varphi)``."""
+    """The MuJoCo model, its state set from ours: ``q = (theta, R_c, varphi, psi)`` and ``qd``."""
 
-    def __init__(self, params: Params, plate: Plate, friction: float, segments: int = SEGMENTS) -> None:
+    def __init__(self, params: Params, plate: Plate, friction: float, build: Build = DEFAULTS_1MS, free_frame: bool = False) -> None:
         import mujoco
 
         self.mujoco = mujoco
-        self.model = mujoco.MjModel.from_xml_string(model_xml(params, plate, friction, segments))
+        self.build = build
+        self.free_frame = free_frame
+        self.model = mujoco.MjModel.from_xml_string(model_xml(params, plate, friction, build, free_frame))
         self.data = mujoco.MjData(self.model)
+        self._ball = 1 if free_frame else 0
 
-    def place(self, rc: float, varphi: float) -> None:
-        """Ball at rest with its centre at ``R_c (sin varphi, cos varphi)``."""
+    def set_state(self, q, qd) -> None:
+        """Our state, mapped to MuJoCo's: the ball centre's world position and velocity, its
+        absolute spin ``theta + psi``, and the frame angle when the frame is free."""
         self.mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:2] = rc * np.sin(varphi), rc * np.cos(varphi)
+        theta, rc, varphi, psi = q
+        dtheta, drc, dvarphi, dpsi = qd
+        angle, rate = varphi - theta, dvarphi - dtheta
+        s, c = np.sin(angle), np.cos(angle)
+        b = self._ball
+        self.data.qpos[b:b + 3] = rc * s, rc * c, theta + psi
+        self.data.qvel[b:b + 3] = drc * s + rc * rate * c, drc * c - rc * rate * s, dtheta + dpsi
+        if self.free_frame:
+            self.data.qpos[0], self.data.qvel[0] = theta, dtheta
         self.mujoco.mj_forward(self.model, self.data)
 
-    def step(self, steps: int = 1) -> None:
+    def place(self, rc: float, varphi: float) -> None:
+        """Ball at rest with its centre at ``R_c (sin varphi, cos varphi)``, frame at rest at 0."""
+        self.set_state((0.0, rc, varphi, 0.0), (0.0, 0.0, 0.0, 0.0))
+
+    def steps_per(self, period: float) -> int:
+        """MuJoCo steps in ``period`` [s]."""
+        return round(period / self.model.opt.timestep)
+
+    def step(self, steps: int = 1, torque: float = 0.0) -> None:
+        """``steps`` steps with motor torque ``torque`` [N m] (free frame only)."""
+        if self.free_frame:
+            self.data.ctrl[0] = torque
         self.mujoco.mj_step(self.model, self.data, nstep=steps)
 
     @property
     def centre(self) -> np.ndarray:
-        """Ball centre (x, z) [m]."""
-        return self.data.qpos[:2].copy()
+        """Ball centre (x, z) in the world [m]."""
+        return self.data.qpos[self._ball:self._ball + 2].copy()
+
+    @property
+    def frame_angle(self) -> float:
+        """Frame angle [rad] (0 for a held frame)."""
+        return float(self.data.qpos[0]) if self.free_frame else 0.0
 
     @property
     def energy(self) -> float:

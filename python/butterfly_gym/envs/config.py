@@ -10,16 +10,14 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
-from butterfly_gym._native import Batch, Params, Plate
+from butterfly_gym._native import CONTACT_MODES, ENCODED_LIMITS, RAW_BOUND, TASK_DEFAULTS, Batch, Params, Plate
 from butterfly_gym.plates import Butterfly
 from butterfly_gym.randomization import robot_ranges
 
-#: Bound of the scaled entries of the encoded observation (values are clipped to it).
-ENCODED_BOUND = 10.0
-#: Bound of the raw observation (values are clipped to it).
-RAW_BOUND = 1e6
-#: Contact mode codes of the ``info["mode"]`` entry of the vector env.
-MODES = ("flight", "stick", "slip")
+#: Contact mode names, indexed by the ``mode`` info column (from the core).
+MODES = tuple(CONTACT_MODES)
+#: The real-valued task settings (names and defaults from the core's ``TaskConfig``).
+NUMBERS = TASK_DEFAULTS
 
 
 @dataclass(frozen=True)
@@ -28,22 +26,22 @@ class RollConfig:
 
     params: Params = field(default_factory=Params)
     plate: Plate = field(default_factory=Butterfly)
-    control_period: float = 0.01
-    max_torque: float = 0.1
+    control_period: float = NUMBERS["control_period"]
+    max_torque: float = NUMBERS["max_torque"]
     direction: str = "forward"
     target_speed: float | None = None
-    progress_weight: float = 10.0
-    torque_cost: float = 0.01
-    drop_penalty: float = 10.0
-    flight_cost: float = 0.0
-    slip_cost: float = 0.0
-    drop_distance: float = 0.02
-    reset_angle: float = 0.05
-    reset_rate: float = 0.05
+    progress_weight: float = NUMBERS["progress_weight"]
+    torque_cost: float = NUMBERS["torque_cost"]
+    drop_penalty: float = NUMBERS["drop_penalty"]
+    flight_cost: float = NUMBERS["flight_cost"]
+    slip_cost: float = NUMBERS["slip_cost"]
+    drop_distance: float = NUMBERS["drop_distance"]
+    reset_angle: float = NUMBERS["reset_angle"]
+    reset_rate: float = NUMBERS["reset_rate"]
     observation_mode: str = "encoded"
     domain_randomization: bool | str | dict[str, tuple[float, float]] | None = None
     robot_ranges: dict[str, Any] | None = None
-    observation_noise: float = 0.0
+    observation_noise: float = NUMBERS["observation_noise"]
     latency: int = 0
 
     def __post_init__(self) -> None:
@@ -62,9 +60,7 @@ class RollConfig:
             raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded' or 'raw'")
         if isinstance(self.latency, bool) or not isinstance(self.latency, (int, np.integer)) or not 0 <= self.latency <= 100:
             raise ValueError(f"latency = {self.latency!r} is invalid: must be an integer number of steps in [0, 100]")
-        for name in ("control_period", "max_torque", "progress_weight", "torque_cost", "drop_penalty", "flight_cost", "slip_cost",
-                     "drop_distance",
-                     "reset_angle", "reset_rate", "observation_noise"):
+        for name in NUMBERS:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
                 raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
@@ -83,22 +79,12 @@ class RollConfig:
             params=self.params,
             plate=self.plate,
             raw=self.raw,
-            control_period=float(self.control_period),
-            max_torque=float(self.max_torque),
             direction=1.0 if self.direction == "forward" else -1.0,
             target_speed=None if self.target_speed is None else float(self.target_speed),
-            progress_weight=float(self.progress_weight),
-            torque_cost=float(self.torque_cost),
-            drop_penalty=float(self.drop_penalty),
-            flight_cost=float(self.flight_cost),
-            slip_cost=float(self.slip_cost),
-            drop_distance=float(self.drop_distance),
-            reset_angle=float(self.reset_angle),
-            reset_rate=float(self.reset_rate),
             domain_randomization=self.domain_randomization,
             robot_ranges=robot_ranges(self.plate, self.robot_ranges) if self.domain_randomization == "robot" else None,
-            observation_noise=float(self.observation_noise),
             latency=int(self.latency),
+            **{name: float(getattr(self, name)) for name in NUMBERS},
             **batch_kwargs,
         )
 
@@ -106,9 +92,8 @@ class RollConfig:
         """The observation space of one env."""
         if self.raw:
             return spaces.Box(-RAW_BOUND, RAW_BOUND, shape=(8,), dtype=np.float64)
-        b = ENCODED_BOUND
-        bounded = np.array([1, 1, 1, 1, 1, 1, b, 1, 1, b, b, b, b], dtype=np.float32)
-        return spaces.Box(-bounded, bounded, dtype=np.float32)
+        limits = np.array(ENCODED_LIMITS, dtype=np.float32)
+        return spaces.Box(-limits, limits, dtype=np.float32)
 
     @staticmethod
     def action_space() -> spaces.Box:
