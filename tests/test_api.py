@@ -204,3 +204,58 @@ def test_step_releases_the_gil():
     for t in threads:
         t.join(timeout=60)
     assert all(s.time == pytest.approx(2.0) for s in sims)
+
+
+def _end_state(sim, q, qd, command, duration):
+    copy_ = bg.Simulator(sim.params.replace(tolerance=1e-13), sim.plate)
+    copy_.set_state(q, qd)
+    copy_.step(command, duration)
+    return np.concatenate(copy_.get_state())
+
+
+def test_linearize_matches_differences_of_the_step_and_leaves_the_state_alone():
+    """In flight (no manifold) A and B against central differences of the step computed here."""
+    sim = bg.Simulator(bg.Params(frame_coulomb=0.0))
+    q, qd = np.array([0.1, 0.13, 0.2, 0.0]), np.array([0.5, 0.1, -1.0, 3.0])
+    sim.set_state(q, qd)
+    lin = sim.linearize(0.02, 0.005)
+    A, B = lin
+    assert A.shape == (8, 8) and B.shape == (8,) and lin.tangent.shape == (8, 8) and not lin.mode_change
+    assert np.array_equal(np.concatenate(sim.get_state()), np.concatenate([q, qd])) and sim.time == 0.0
+    h = 1e-5
+    x = np.concatenate([q, qd])
+    columns = []
+    for i in range(8):
+        e = np.zeros(8)
+        e[i] = h
+        plus, minus = _end_state(sim, *np.split(x + e, 2), 0.02, 0.005), _end_state(sim, *np.split(x - e, 2), 0.02, 0.005)
+        columns.append((plus - minus) / (2 * h))
+    reference = np.column_stack(columns)
+    assert np.max(np.abs(A - reference)) < 1e-6 * np.max(np.abs(reference))
+    b_ref = (_end_state(sim, q, qd, 0.02 + 1e-4, 0.005) - _end_state(sim, q, qd, 0.02 - 1e-4, 0.005)) / 2e-4
+    assert np.max(np.abs(B - b_ref)) < 1e-6 * np.max(np.abs(b_ref))
+
+
+def test_linearize_in_the_locked_waist_has_the_small_oscillation_eigenvalues():
+    p = bg.Params(frame_drive="velocity", friction_static=1e6, friction_kinetic=1e6, frame_coulomb=0.0)
+    sim = bg.Simulator(p)
+    lin = sim.linearize(0.0, 0.01)
+    assert sim.mode == "stick" and lin.tangent.shape == (8, 5) and lin.reduced.shape == (5, 5)
+    # tangent vectors keep the gap, normal speed and slip speed at zero to first order
+    assert np.allclose(lin.tangent.T @ lin.tangent, np.eye(5), atol=1e-12)
+    w = 2 * np.pi / 0.643715
+    eig = np.linalg.eigvals(lin.reduced)
+    assert np.min(np.abs(eig - np.exp(1j * w * 0.01))) < 1e-6, eig
+
+
+def test_env_linearize_is_the_simulators_at_the_episode_torque():
+    import gymnasium as gym
+
+    env = gym.make("ButterflyRoll-v0")
+    env.reset(seed=3)
+    sim = env.unwrapped.simulator()
+    A, B = env.unwrapped.linearize(np.array([0.5], dtype=np.float32))
+    A2, B2 = sim.linearize(0.5 * env.unwrapped.episode_max_torque, 0.01)
+    assert np.array_equal(A, A2) and np.array_equal(B, B2)
+    with pytest.raises(ValueError, match="action"):
+        env.unwrapped.linearize(np.array([np.nan]))

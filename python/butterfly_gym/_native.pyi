@@ -75,6 +75,16 @@ class Plate:
     @property
     def curvature_range(self) -> tuple[float, float]: ...
 
+class Linearization:
+    """The Jacobians of one step (``Simulator.linearize``); unpacks as ``A, B``."""
+
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    tangent: NDArray[np.float64]
+    reduced: NDArray[np.float64]
+    mode_change: bool
+    def __iter__(self) -> Any: ...
+
 class Simulator:
     """Event-driven simulator of the polar model q = (theta, R_c, varphi, psi)."""
 
@@ -83,6 +93,7 @@ class Simulator:
     def set_state(self, q: ArrayLike, qd: ArrayLike) -> None: ...
     def get_state(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
     def step(self, command: float, duration: float) -> None: ...
+    def linearize(self, command: float, duration: float) -> Linearization: ...
     @property
     def time(self) -> float: ...
     @property

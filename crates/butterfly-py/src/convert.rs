@@ -1,7 +1,7 @@
 //! Conversions between Python values and core types, and core errors as Python exceptions.
 
 use butterfly_core::Error;
-use nalgebra::Vector4;
+use nalgebra::{Dim, Matrix, RawStorage, Vector4};
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -38,9 +38,12 @@ pub fn array4<'py>(py: Python<'py>, v: &Vector4<f64>) -> Bound<'py, PyArray1<f64
     PyArray1::from_slice(py, v.as_slice())
 }
 
-/// A 4x4 matrix as a new numpy float64 array of shape (4, 4), row-major.
-pub fn array44<'py>(py: Python<'py>, m: &nalgebra::Matrix4<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let rows: Vec<Vec<f64>> = (0..4).map(|i| (0..4).map(|j| m[(i, j)]).collect()).collect();
+/// A matrix as a new numpy float64 array of its shape, row-major.
+pub fn array2<'py, R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &Matrix<f64, R, C, S>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows: Vec<Vec<f64>> = (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect();
     Ok(PyArray2::from_vec2(py, &rows)?)
 }
 

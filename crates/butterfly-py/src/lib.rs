@@ -4,6 +4,7 @@
 
 mod batch;
 mod convert;
+mod linearization;
 mod params;
 mod plate;
 mod simulator;
@@ -14,6 +15,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<batch::PyBatch>()?;
+    m.add_class::<linearization::PyLinearization>()?;
     m.add_class::<params::PyParams>()?;
     m.add_class::<plate::PyPlate>()?;
     m.add_class::<simulator::PySimulator>()?;

@@ -1,6 +1,7 @@
 //! `Simulator`: the event-driven simulator, stepping with the GIL released.
 
-use crate::convert::{array4, array44, finite, to_py, vector4};
+use crate::convert::{array2, array4, finite, to_py, vector4};
+use crate::linearization::PyLinearization;
 use crate::params::PyParams;
 use crate::plate::PyPlate;
 use butterfly_core::dynamics;
@@ -109,6 +110,17 @@ impl PySimulator {
         py.detach(|| sim.step(command, duration)).map_err(to_py)
     }
 
+    /// The Jacobians of one `step(command, duration)` at the current state, which stays as it
+    /// is: a `Linearization` that unpacks as `A, B = sim.linearize(command, duration)` and
+    /// carries the tangent basis of the contact manifold and whether a mode changed inside the
+    /// step. Central differences of the exact step along the tangent basis (h = 1e-5) at error
+    /// tolerance 1e-13: about 1e-9 relative. Releases the GIL.
+    fn linearize(&self, py: Python<'_>, command: f64, duration: f64) -> PyResult<PyLinearization> {
+        let sim = &self.sim;
+        let lin = py.detach(|| sim.linearize(command, duration)).map_err(to_py)?;
+        Ok(PyLinearization::from(lin))
+    }
+
     /// Simulated time [s].
     #[getter]
     fn time(&self) -> f64 {
@@ -187,12 +199,12 @@ impl PySimulator {
 
     /// Mass matrix `M(q)`, report eq. (3.26).
     fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        array44(py, &dynamics::mass_matrix(&self.params.inner, &vector4("q", q)?))
+        array2(py, &dynamics::mass_matrix(&self.params.inner, &vector4("q", q)?))
     }
 
     /// Coriolis matrix `C(q, qd)`, report eq. (3.27).
     fn coriolis_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>, qd: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        array44(py, &dynamics::coriolis_matrix(&self.params.inner, &vector4("q", q)?, &vector4("qd", qd)?))
+        array2(py, &dynamics::coriolis_matrix(&self.params.inner, &vector4("q", q)?, &vector4("qd", qd)?))
     }
 
     /// Gravity vector `G(q)`, report eq. (3.28).

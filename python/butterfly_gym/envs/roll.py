@@ -176,6 +176,20 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         """A copy of the current simulator (for analysis; changing it does not change the env)."""
         return self._batch.simulator(0)
 
+    @property
+    def episode_max_torque(self) -> float:
+        """Torque at action 1 in the current episode [N m]: ``max_torque``, or the value drawn
+        for the episode under domain randomization."""
+        return self._batch.max_torque(0)
+
+    def linearize(self, action: Any):
+        """The Jacobians of the next control step under ``action`` at the physical state (not
+        the observation; the env is left as it is): a :class:`butterfly_gym.Linearization`,
+        ``A, B = env.unwrapped.linearize(action)``. ``B`` is per N m of motor torque; per unit
+        of action it is ``B * env.unwrapped.episode_max_torque``."""
+        torque = check_action(action) * self.episode_max_torque
+        return self._batch.simulator(0).linearize(torque, self.config.control_period)
+
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human' to make()")

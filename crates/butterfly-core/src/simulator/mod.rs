@@ -14,9 +14,11 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 mod event_search;
+mod linearize;
 mod transitions;
 use event_search::{margin_limit, Bracket, Hidden};
 pub use event_search::{FLIGHT_DEPTH, MIN_EVENT_STEP};
+pub use linearize::{Linearization, StateVector};
 
 /// `set_state` treats a gap within this [m] as contact (and projects it away).
 pub const CONTACT_TOLERANCE: f64 = 1e-9;
