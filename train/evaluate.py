@@ -1,7 +1,7 @@
 """Evaluate a saved PPO policy or a named controller on ButterflyRoll-v0.
 
     python train/evaluate.py --policy runs/ppo_default [--episodes 100] [--out DIR] [env options]
-    python train/evaluate.py --controller classical|zero|random [--episodes 100] [--out DIR]
+    python train/evaluate.py --controller classical|transverse_lqr|zero|random [--episodes 100] [--out DIR]
     python train/evaluate.py --policy models/ppo_default --corners      # the table of physics corners
     python train/evaluate.py --policy models/ppo_default --curves       # robustness curves (PNG)
 
@@ -222,7 +222,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     who = parser.add_mutually_exclusive_group(required=True)
     who.add_argument("--policy", type=Path, help="folder of a trained model (model.zip, vecnormalize.pkl)")
-    who.add_argument("--controller", choices=["classical", "zero", "random"], help="a named controller")
+    who.add_argument("--controller", choices=["classical", "transverse_lqr", "zero", "random"], help="a named controller")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--out", type=Path, help="where to write results and pictures (default: eval/<agent>)")
     what = parser.add_mutually_exclusive_group()

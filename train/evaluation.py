@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from butterfly_gym.controllers import RandomTorque, VirtualConstraint, ZeroTorque
+from butterfly_gym.controllers import RandomTorque, TransverseLQR, VirtualConstraint, ZeroTorque
 from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig
 from butterfly_gym.sb3 import PHYSICS_NAMES
 
@@ -25,7 +25,7 @@ VALIDATION_SEED = 2_000_000
 #: The real robot's gait (docs/physics.md section 2): half lap [s], frame revolution [s], torque [N m].
 ROBOT_ENVELOPE = {"half_lap_s": (1.4, 2.1), "frame_revolution_s": (2.9, 4.4), "max_abs_u": (0.0, 0.031)}
 FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
-CONTROLLERS = {"classical": VirtualConstraint, "zero": ZeroTorque, "random": RandomTorque}
+CONTROLLERS = {"classical": VirtualConstraint, "transverse_lqr": TransverseLQR, "zero": ZeroTorque, "random": RandomTorque}
 
 
 class PolicyAgent:

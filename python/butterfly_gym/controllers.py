@@ -7,6 +7,7 @@ Each is a callable ``controller(q, qd) -> action`` (normalized torque in [-1, 1]
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -75,6 +76,64 @@ class VirtualConstraint:
         target = varphi - self.shape * np.sin(2.0 * varphi)
         rate = (1.0 - 2.0 * self.shape * np.cos(2.0 * varphi)) * dvarphi
         return self.kp * (target - theta) + self.kd * (rate - dtheta)
+
+    def __call__(self, q: np.ndarray, qd: np.ndarray) -> float:
+        return float(np.clip(self.torque(q, qd) / self.max_torque, -1.0, 1.0))
+
+
+@lru_cache(maxsize=8)
+def transverse_design(half_lap: float = 1.75, direction: float = 1.0):
+    """The :class:`butterfly_gym.control.TransverseDesign` of the default robot (cached: a design
+    takes a few seconds)."""
+    from butterfly_gym.control import TransverseDesign
+
+    return TransverseDesign(half_lap=half_lap, direction=direction)
+
+
+@dataclass
+class TransverseLQR:
+    """Orbital stabilization of rolling on a virtual constraint, as the robot's builders did:
+    partial feedback linearization of the frame and a periodic LQR on the transverse
+    coordinates ``(I, y, y')`` (:mod:`butterfly_gym.control`), at a commanded half-lap time, in
+    the commanded direction. The model is the default robot unless a ``design`` is given.
+
+    An episode starts with a launch from rest: the frame is tilted off the constraint by
+    ``launch_tilt`` times ``1 - s`` (``s``: the ball's speed in the commanded direction over the
+    orbit's speed there; ``y`` tracked with ``y'' = -launch_kp (y - y_launch) - launch_kd y'``,
+    with the sign that rolls the ball in the commanded direction) until ``s`` reaches
+    ``launch_fraction``; then the transverse controller takes over.
+    """
+
+    half_lap: float = 1.75  #: [s] commanded time of half a lap
+    direction: float = 1.0  #: +1 forward (varphi increasing), -1 backward
+    launch_tilt: float = 0.15  #: [rad]
+    launch_kp: float = 100.0  #: [1/s^2]
+    launch_kd: float = 20.0  #: [1/s]
+    launch_fraction: float = 0.9  #: [-]
+    max_torque: float = 0.1  #: [N m] torque of action 1
+    design: object = None  #: a TransverseDesign (default: the default robot's)
+    launched: bool = False
+
+    def __post_init__(self) -> None:
+        if self.design is None:
+            self.design = transverse_design(float(self.half_lap), float(self.direction))
+
+    def reset(self, seed: int | None = None) -> None:
+        """Starts the launch phase again."""
+        self.launched = False
+
+    def torque(self, q: np.ndarray, qd: np.ndarray) -> float:
+        """Motor torque [N m] at state ``(q, qd)``."""
+        d = self.design
+        theta, phi, dtheta, dphi = q[0], q[2], qd[0], qd[2]
+        progress = self.direction * dphi / abs(float(d.orbit.speed(phi)))
+        self.launched = self.launched or progress >= self.launch_fraction
+        if self.launched:
+            return d.torque(theta, phi, dtheta, dphi)
+        _, y, dy = d.transverse(theta, phi, dtheta, dphi)
+        # the tilt fades as the ball approaches the orbit's speed, so the hand-over is smooth
+        target = self.launch_tilt * d.launch_tilt(phi) * min(1.0, max(0.0, 1.0 - progress))
+        return d.torque(theta, phi, dtheta, dphi, v=-self.launch_kp * (y - target) - self.launch_kd * dy)
 
     def __call__(self, q: np.ndarray, qd: np.ndarray) -> float:
         return float(np.clip(self.torque(q, qd) / self.max_torque, -1.0, 1.0))

@@ -1,0 +1,98 @@
+"""Model-based control: the rolling model against the simulator, the reduced dynamics on a
+virtual constraint, the periodic Riccati solution and the transverse controller in closed loop."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import butterfly_gym as bg
+from butterfly_gym.control import AtanConstraint, Orbit, RollingModel, SineConstraint, UprightConstraint, reduced_coefficients
+from butterfly_gym.controllers import TransverseLQR, transverse_design
+
+
+@pytest.fixture(scope="module")
+def model():
+    return RollingModel()
+
+
+@pytest.fixture(scope="module")
+def design():
+    return transverse_design()
+
+
+@pytest.mark.parametrize(("varphi", "theta", "rate", "theta_rate", "torque"),
+                         [(0.3, 0.1, 1.0, 0.5, 0.02), (2.5, 2.0, -1.5, 0.3, 0.05), (-1.0, 0.4, 0.7, -2.0, -0.03)])
+def test_rolling_model_gives_the_simulators_accelerations(model, varphi, theta, rate, theta_rate, torque):
+    """The model, derived from the Lagrangian with the outline's R_c(varphi) and spin ratio,
+    against the core's constrained accelerations (ample friction, no bearing friction)."""
+    p = bg.Params(frame_coulomb=0.0, friction_static=10.0, friction_kinetic=10.0)
+    sim = bg.Simulator(p)
+    sim.set_state(*sim.rolling_state(varphi, theta, rate, theta_rate))
+    sim.step(torque, 1e-9)
+    assert sim.mode == "stick"
+    q, qd = sim.get_state()
+    ours = RollingModel(p).accelerations(q[0], q[2], qd[0], qd[2], torque)
+    theirs = sim.accelerations()[[0, 2]]
+    assert np.allclose(ours, theirs, rtol=1e-6, atol=1e-6), (ours, theirs)
+
+
+def test_upright_constraint_leaves_the_ball_at_rest_anywhere(model):
+    """With the contact normal upright, gravity has no component along the ball's path."""
+    upright = UprightConstraint(corrections=())
+    scale = model.m * model.g * 0.1
+    gammas = [reduced_coefficients(model, upright, a)[2] for a in np.linspace(-3.0, 3.0, 25)]
+    assert np.max(np.abs(gammas)) < 1e-6 * scale
+    # the sine form does not: the ball rolls towards the waist
+    assert np.max(np.abs([reduced_coefficients(model, SineConstraint(0.3), a)[2] for a in (0.5, 1.0)])) > 1e-3 * scale
+
+
+def test_constraint_families_give_their_derivatives():
+    for constraint in (SineConstraint(0.49), AtanConstraint(-0.3, (1.0, 0.2)), UprightConstraint()):
+        phi, h = np.linspace(-3.0, 3.0, 13), 1e-5
+        theta, slope, curvature = constraint(phi)
+        assert np.allclose(slope, (constraint(phi + h)[0] - constraint(phi - h)[0]) / (2 * h), atol=1e-6)
+        assert np.allclose(curvature, (constraint(phi + h)[1] - constraint(phi - h)[1]) / (2 * h), atol=1e-5)
+
+
+def test_orbit_closes_and_has_the_commanded_half_lap(model):
+    orbit = Orbit.for_half_lap(model, UprightConstraint(), 1.75)
+    assert orbit.rotates and abs(orbit.closure) < 1e-6 * orbit.w.max()
+    assert orbit.half_lap_time() == pytest.approx(1.75, abs=1e-6)
+
+
+def test_riccati_solution_is_periodic_and_positive_definite(design):
+    p = design.riccati
+    assert np.allclose(p[0], p[-1], rtol=1e-4, atol=1e-8)
+    assert all(np.linalg.eigvalsh(x).min() > 0 for x in p[::30])
+
+
+def test_transverse_lqr_stays_on_the_orbit_from_an_orbit_state(design):
+    sim = bg.Simulator()
+    theta, slope, _ = design.constraint(0.0)
+    speed = float(design.orbit.speed(0.0))
+    sim.set_state(*sim.rolling_state(0.0, float(theta), speed, float(slope) * speed))
+    controller = TransverseLQR(design=design)
+    controller.launched = True
+    worst = np.zeros(3)
+    for _ in range(700):
+        q, qd = sim.get_state()
+        sim.step(controller(q, qd) * controller.max_torque, 0.01)
+        assert sim.mode == "stick"
+        worst = np.maximum(worst, np.abs(design.transverse(q[0], q[2], qd[0], qd[2])))
+    # 7 s at a half lap of 1.75 s: two laps
+    assert sim.get_state()[0][2] / (2 * np.pi) == pytest.approx(2.0, abs=0.05)
+    # the frame within 0.01 rad of the constraint, the level within 10% of the orbit's largest W
+    assert worst[1] < 0.01 and worst[0] < 0.1 * design.orbit.w.max(), worst
+
+
+@pytest.mark.parametrize("direction", ["forward", "backward"])
+def test_transverse_lqr_launches_from_the_env_start_and_rolls_in_the_commanded_direction(direction):
+    env = gym.make("ButterflyRoll-v0", direction=direction)
+    env.reset(seed=11)
+    controller = TransverseLQR(direction=1.0 if direction == "forward" else -1.0)
+    for _ in range(1000):
+        q, qd = env.unwrapped.simulator().get_state()
+        _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
+        assert not terminated
+        assert info["mode"] != "flight"
+    assert info["laps"] > 2.0
