@@ -58,6 +58,21 @@ def test_orbit_closes_and_has_the_commanded_half_lap(model):
     orbit = Orbit.for_half_lap(model, UprightConstraint(), 1.75)
     assert orbit.rotates and abs(orbit.closure) < 1e-6 * orbit.w.max()
     assert orbit.half_lap_time() == pytest.approx(1.75, abs=1e-6)
+    # the reduced dynamics integrated in time for one period return to the start
+    from scipy.integrate import solve_ivp
+
+    def rate(_, x):
+        phi, dphi = x
+        return [dphi, -(orbit.beta(phi) * dphi**2 + orbit.gamma(phi)) / orbit.alpha(phi)]
+
+    start = [0.0, float(orbit.speed(0.0))]
+    end = solve_ivp(rate, (0.0, 2 * orbit.half_lap_time()), start, rtol=1e-13, atol=1e-13).y[:, -1]
+    assert abs(end[0] - 2 * np.pi) < 1e-8 and abs(end[1] - start[1]) < 1e-8, end
+
+
+def test_closed_loop_monodromy_is_contracting(design):
+    radius = np.max(np.abs(np.linalg.eigvals(design.monodromy())))
+    assert radius < 1.0, radius
 
 
 def test_riccati_solution_is_periodic_and_positive_definite(design):
@@ -89,10 +104,13 @@ def test_transverse_lqr_stays_on_the_orbit_from_an_orbit_state(design):
 def test_transverse_lqr_launches_from_the_env_start_and_rolls_in_the_commanded_direction(direction):
     env = gym.make("ButterflyRoll-v0", direction=direction)
     env.reset(seed=11)
-    controller = TransverseLQR(direction=1.0 if direction == "forward" else -1.0)
+    sign = 1.0 if direction == "forward" else -1.0
+    controller = TransverseLQR(direction=sign)
+    start = env.unwrapped.simulator().get_state()[0][2]
     for _ in range(1000):
         q, qd = env.unwrapped.simulator().get_state()
         _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
         assert not terminated
         assert info["mode"] != "flight"
     assert info["laps"] > 2.0
+    assert sign * (env.unwrapped.simulator().get_state()[0][2] - start) > 4 * np.pi

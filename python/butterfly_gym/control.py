@@ -319,6 +319,17 @@ class TransverseDesign:
         gains = np.array([-inverse_r * b_spline(p) @ pp for p, pp in zip(progress, self.riccati)])
         gains[-1] = gains[0]
         self._gains = CubicSpline(progress, gains, axis=0, bc_type="periodic")
+        self._a, self._b, self._speed = a_spline, b_spline, speed
+
+    def monodromy(self) -> np.ndarray:
+        """The closed loop's monodromy matrix (3 x 3): ``x(T) = Phi x(0)`` over one lap of the
+        linearized transverse dynamics under ``v = K x``; orbitally stable where its spectral
+        radius is below 1."""
+        def rate(p, flat):
+            closed = self._a(p) + np.outer(self._b(p), self._gains(p))
+            return (closed @ flat.reshape(3, 3) / self._speed(p)).ravel()
+
+        return solve_ivp(rate, (0.0, 2.0 * np.pi), np.eye(3).ravel(), rtol=1e-9, atol=1e-12).y[:, -1].reshape(3, 3)
 
     def linearization(self, phi: float) -> tuple[np.ndarray, np.ndarray]:
         """``A, B`` of the transverse linearization at ``phi`` on the orbit."""
