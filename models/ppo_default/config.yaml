@@ -22,7 +22,7 @@ env:
       latency:
       - 0
       - 3
-    slip_cost: 0.05
+    slip_cost: 0.2
     target_speed: 6.0
   max_episode_steps: 2000
   num_envs: 16
@@ -54,6 +54,6 @@ ppo:
     net_arch:
     - 64
     - 64
-seed: 1
+seed: 2
 torch_threads: 1
-total_timesteps: 2500000
+total_timesteps: 4000000

@@ -2,8 +2,10 @@
 # Training episodes draw the robot distribution (domain_randomization: robot) with the frame
 # inertia, friction and sensing delay a little wider than the documented ranges (training harder
 # than the test), widened from the nominal robot by the curriculum as training episodes succeed.
-# Reward: progress towards a target speed of 6 rad/s, a cost on steps ending slipping or in
-# flight; an entropy bonus keeps the policy exploring until it rolls. Validation (the
+# Reward: progress towards a target speed of 6 rad/s, a cost on steps ending slipping (0.2, which
+# keeps the gait rolling at the physics corners) or in flight; an entropy bonus keeps the policy
+# exploring until it rolls. 4M steps: at 2.5M one seed of five was still below 90% under the
+# robot distribution. Validation (the
 # training-time evaluation) is on the documented robot distribution; train/evaluate.py tests on
 # the default env and its corners.
 env:
@@ -14,10 +16,10 @@ env:
     domain_randomization: robot
     robot_ranges: {frame_inertia: [6.5e-4, 1.9e-3], friction_static: [0.17, 1.0], friction_kinetic: [0.17, 1.0], latency: [0, 3]}
     target_speed: 6.0
-    slip_cost: 0.05
+    slip_cost: 0.2
     flight_cost: 0.2
-seed: 1
-total_timesteps: 2500000
+seed: 2
+total_timesteps: 4000000
 normalize: {obs: true, reward: true, gamma: 0.99}
 torch_threads: 1
 curriculum: {start: 0.0, step: 0.1, threshold: 0.8, window: 64}

@@ -18,7 +18,7 @@ Deviations are the largest distance [m] of the ball centre (in the world, sample
 from a reference run of ours at refined settings (``Params(time_step=1e-4, tolerance=1e-12)``,
 which the accuracy tests check against analytic solutions). Speed: simulated seconds per wall
 second over each scenario in 10 ms calls (the env's control period): ``Simulator.step`` against
-``mj_step(nstep=...)``, best of three runs. The frame is held still but in the free-frame
+``mj_step(nstep=...)``, best of three runs, nothing recorded while timing. The frame is held still but in the free-frame
 scenario (velocity drive at zero in ours, the plate fixed in MuJoCo's).
 """
 
@@ -68,23 +68,26 @@ def _world(q) -> np.ndarray:
     return np.array([q[1] * np.sin(angle), q[1] * np.cos(angle), q[0]])
 
 
-def _track_ours(sim: Simulator, commands) -> tuple[np.ndarray, float]:
-    """World track after each 10 ms call with the given commands, and the wall time [s]."""
+def _track_ours(sim: Simulator, commands, record: bool = True) -> tuple[np.ndarray, float]:
+    """World track after each 10 ms call with the given commands (when ``record``), and the
+    wall time [s] (of the calls alone when not recording)."""
     rows = []
     start = time.perf_counter()
     for u in commands:
         sim.step(u, PERIOD)
-        rows.append(_world(sim.get_state()[0]))
+        if record:
+            rows.append(_world(sim.get_state()[0]))
     return np.array(rows), time.perf_counter() - start
 
 
-def _track_mujoco(peer: MujocoBall, commands) -> tuple[np.ndarray, float]:
+def _track_mujoco(peer: MujocoBall, commands, record: bool = True) -> tuple[np.ndarray, float]:
     rows = []
     steps = peer.steps_per(PERIOD)
     start = time.perf_counter()
     for u in commands:
         peer.step(steps, u)
-        rows.append([*peer.centre, peer.frame_angle])
+        if record:
+            rows.append([*peer.centre, peer.frame_angle])
     return np.array(rows), time.perf_counter() - start
 
 
@@ -221,10 +224,10 @@ def impact(builds: tuple[Build, ...] = BUILDS) -> dict[str, Any]:
     start = (np.array([0.0, np.hypot(x, z), np.arctan2(x, z), 0.0]), np.zeros(4))
     calls = np.zeros(round(IMPACT_DURATION / PERIOD))
 
-    def run_ours(refined: bool = False) -> tuple[Simulator, np.ndarray, float]:
+    def run_ours(refined: bool = False, record: bool = True) -> tuple[Simulator, np.ndarray, float]:
         sim = _ours(plate, refined=refined, restitution=0.0)
         sim.set_state(*start)
-        return (sim, *_track_ours(sim, calls))
+        return (sim, *_track_ours(sim, calls, record))
 
     _, reference, _ = run_ours(True)
     sim, track, _ = run_ours()
@@ -249,7 +252,7 @@ def impact(builds: tuple[Build, ...] = BUILDS) -> dict[str, Any]:
             rows.append(mj.centre)
         return {"deviation": _deviation(np.array(rows), reference), "penetration": depth}
 
-    speed = _speed(lambda: run_ours()[2], lambda build: _track_mujoco(peer(build), calls)[1], IMPACT_DURATION, builds)
+    speed = _speed(lambda: run_ours(record=False)[2], lambda build: _track_mujoco(peer(build), calls, False)[1], IMPACT_DURATION, builds)
     return {"ours": ours, "mujoco": _mujoco_rows(peer_run, builds), "speed": speed}
 
 
@@ -297,8 +300,8 @@ def free_frame(builds: tuple[Build, ...] = BUILDS) -> dict[str, Any]:
     ours = deviations(lambda q0, qd0, u: _track_ours(ours_sim(q0, qd0), u)[0])
     mujoco = {build.label: deviations(lambda q0, qd0, u, b=build: _track_mujoco(peer(b, q0, qd0), u)[0]) for build in builds}
     duration = sum(len(u) for *_, u in runs) * PERIOD
-    speed = _speed(lambda: sum(_track_ours(ours_sim(q0, qd0), u)[1] for q0, qd0, u in runs),
-                   lambda build: sum(_track_mujoco(peer(build, q0, qd0), u)[1] for q0, qd0, u in runs), duration, builds)
+    speed = _speed(lambda: sum(_track_ours(ours_sim(q0, qd0), u, False)[1] for q0, qd0, u in runs),
+                   lambda build: sum(_track_mujoco(peer(build, q0, qd0), u, False)[1] for q0, qd0, u in runs), duration, builds)
     return {"ours": ours, "mujoco": mujoco, "speed": speed}
 
 
@@ -311,12 +314,12 @@ def speed(builds: tuple[Build, ...] = BUILDS) -> dict[str, float]:
 
     def run_ours() -> float:
         sim.set_state(q, qd)
-        return _track_ours(sim, calls)[1]
+        return _track_ours(sim, calls, False)[1]
 
     def run_peer(build: Build) -> float:
         peer = MujocoBall(Params(), plate, FRICTION, build)
         peer.place(q[1], q[2])
-        return _track_mujoco(peer, calls)[1]
+        return _track_mujoco(peer, calls, False)[1]
 
     return _speed(run_ours, run_peer, DURATION, builds)
 
