@@ -167,6 +167,9 @@ impl Outline {
     /// (R times the largest concave curvature < 1) and that its centre curve is star-shaped
     /// about the axis (so `varphi <-> phi_p` is one-to-one). Returns a message naming the cause.
     pub fn check_ball_fits(&self, radius: f64) -> Result<(), String> {
+        if self.fitting_radius.get() == Some(&radius) {
+            return Ok(());
+        }
         let (kmin, _) = self.curvature_range();
         if radius * (-kmin) >= 1.0 {
             return Err(format!(
@@ -185,6 +188,8 @@ impl Outline {
                 ));
             }
         }
+        // the first radius that fits is remembered (a set lock keeps its value)
+        let _ = self.fitting_radius.set(radius);
         Ok(())
     }
 }

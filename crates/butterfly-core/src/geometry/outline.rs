@@ -48,6 +48,21 @@ pub struct Radius {
     pub ddr: f64,
 }
 
+impl Radius {
+    /// Signed curvature of the polar curve here [1/m].
+    #[inline]
+    pub fn curvature(&self) -> f64 {
+        self.curvature_with(1.0 / (self.r * self.r + self.dr * self.dr).sqrt())
+    }
+
+    /// [`Radius::curvature`] given `1 / |P'|`.
+    #[inline]
+    fn curvature_with(&self, inv_speed: f64) -> f64 {
+        let Radius { r, dr, ddr } = *self;
+        (r * r + 2.0 * dr * dr - r * ddr) * (inv_speed * inv_speed * inv_speed)
+    }
+}
+
 /// Outline point, tangent and normal at one contact angle, in the plate frame.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
@@ -81,6 +96,10 @@ pub struct Outline {
     max_curvature: f64,
     /// Computed at its first use (only flight near the plate needs it).
     outer_reach: OnceLock<f64>,
+    /// The first ball radius [m] that `check_ball_fits` accepted: a drawn plate is checked
+    /// once where it is drawn and again by the simulator that takes it.
+    #[serde(skip)]
+    pub(crate) fitting_radius: OnceLock<f64>,
 }
 
 /// The robot's plate, `delta = a - b cos(2 phi_p)`: its `a` [m] (docs/physics.md section 1).
@@ -149,10 +168,14 @@ impl Outline {
             min_curvature: f64::INFINITY,
             max_curvature: f64::NEG_INFINITY,
             outer_reach: OnceLock::new(),
+            fitting_radius: OnceLock::new(),
         };
+        // one evaluation per sample serves the samples, the radius range and the curvature's
+        let mut kappa = Vec::with_capacity(SAMPLES);
         for i in 0..SAMPLES {
             let phi = 2.0 * PI * i as f64 / SAMPLES as f64;
-            let rad = outline.radius(phi);
+            let (sin, cos) = phi.sin_cos();
+            let rad = outline.radius_sin_cos(sin, cos);
             if rad.r.is_nan() || rad.r <= 0.0 {
                 return Err(Error::parameter_msg(
                     "plate",
@@ -161,7 +184,8 @@ impl Outline {
             }
             outline.min_radius = outline.min_radius.min(rad.r);
             outline.max_radius = outline.max_radius.max(rad.r);
-            outline.samples.push([phi, rad.r * phi.sin(), rad.r * phi.cos()]);
+            outline.samples.push([phi, rad.r * sin, rad.r * cos]);
+            kappa.push(rad.curvature());
         }
         if outline.min_radius < MIN_RADIUS || outline.max_radius > MAX_RADIUS {
             return Err(Error::parameter_msg(
@@ -172,7 +196,7 @@ impl Outline {
                 ),
             ));
         }
-        let (lo, hi) = outline.curvature_extrema();
+        let (lo, hi) = outline.curvature_extrema(&kappa);
         outline.min_curvature = lo;
         outline.max_curvature = hi;
         Ok(outline)
@@ -254,12 +278,11 @@ impl Outline {
         let point = [r * s, r * c];
         let dpoint = [dr * s + r * c, dr * c - r * s];
         let ddpoint = [(ddr - r) * s + 2.0 * dr * c, (ddr - r) * c - 2.0 * dr * s];
-        let speed2 = r * r + dr * dr;
-        let speed = speed2.sqrt();
+        let speed = (r * r + dr * dr).sqrt();
         let inv = 1.0 / speed;
         let tangent = [dpoint[0] * inv, dpoint[1] * inv];
         let normal = [-tangent[1], tangent[0]];
-        let curvature = (r * r + 2.0 * dr * dr - r * ddr) * (inv * inv * inv);
+        let curvature = Radius { r, dr, ddr }.curvature_with(inv);
         Frame { point, dpoint, ddpoint, tangent, normal, curvature, speed }
     }
 
@@ -268,11 +291,11 @@ impl Outline {
         self.frame(phi).curvature
     }
 
-    /// Extrema of the curvature: dense sampling refined by golden-section search.
-    fn curvature_extrema(&self) -> (f64, f64) {
+    /// Extrema of the curvature from its values `kappa` at the samples, refined by
+    /// golden-section search.
+    fn curvature_extrema(&self, kappa: &[f64]) -> (f64, f64) {
         const N: usize = SAMPLES;
         let h = 2.0 * PI / N as f64;
-        let kappa: Vec<f64> = (0..N).map(|i| self.curvature(i as f64 * h)).collect();
         let argmin = (0..N).min_by(|&a, &b| kappa[a].total_cmp(&kappa[b])).unwrap_or(0);
         let argmax = (0..N).max_by(|&a, &b| kappa[a].total_cmp(&kappa[b])).unwrap_or(0);
         let lo = golden_min(|x| self.curvature(x), argmin as f64 * h, h);
