@@ -54,6 +54,17 @@ def test_constraint_families_give_their_derivatives():
         assert np.allclose(curvature, (constraint(phi + h)[1] - constraint(phi - h)[1]) / (2 * h), atol=1e-5)
 
 
+def test_tuned_corrections_lower_the_gait_cost(model):
+    from butterfly_gym.control import gait_cost, tune_corrections
+
+    upright = UprightConstraint(corrections=())
+    start = gait_cost(model, upright.with_corrections((0.0, 0.0)))
+    tuned = tune_corrections(model, evaluations=6)
+    assert len(tuned) == 2 and gait_cost(model, upright.with_corrections(tuned)) < start
+    # the defaults: mean torque a third of the real robot's, friction far inside the cone
+    assert gait_cost(model, UprightConstraint()) < 0.4
+
+
 def test_orbit_closes_and_has_the_commanded_half_lap(model):
     orbit = Orbit.for_half_lap(model, UprightConstraint(), 1.75)
     assert orbit.rotates and abs(orbit.closure) < 1e-6 * orbit.w.max()

@@ -26,6 +26,7 @@ over one lap gives the gains ``v = K(ph) x`` (:class:`TransverseDesign`).
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,6 +150,12 @@ class UprightConstraint:
         self._offset = CubicSpline(phi, offset, bc_type="periodic")
         self.corrections = tuple(float(c) for c in corrections)
 
+    def with_corrections(self, corrections: tuple[float, ...]) -> UprightConstraint:
+        """The same upright constraint with other harmonics (sharing the tabulated normal)."""
+        other = copy.copy(self)
+        other.corrections = tuple(float(c) for c in corrections)
+        return other
+
     def __call__(self, phi):
         """``Theta, Theta', Theta''`` at ``phi``."""
         phi = np.asarray(phi, dtype=float)
@@ -253,29 +260,29 @@ def gait_profile(model: RollingModel, constraint, orbit: Orbit, plate: Plate | N
     return {"phi": phi, "torque": torque, "normal_force": normal, "friction_ratio": ratio}
 
 
+def gait_cost(model: RollingModel, constraint, half_lap: float = 1.75, plate: Plate | None = None) -> float:
+    """How close the rolling at half-lap time ``half_lap`` [s] on ``constraint`` comes to the
+    real robot's limits: the largest of the mean torque over 0.031 N m, the peak torque over
+    0.1 N m and the friction ratio over the static friction cone (10 where there is no rotation)."""
+    cone = model.params.friction_static * model.params.groove_factor
+    try:
+        g = gait_profile(model, constraint, Orbit.for_half_lap(model, constraint, half_lap), plate, 90)
+    except (ValueError, RuntimeError):
+        return 10.0
+    u = np.abs(g["torque"])
+    return float(max(u.mean() / 0.031, u.max() / 0.1, g["friction_ratio"].max() / cone)) if np.isfinite(u).all() else 10.0
+
+
 def tune_corrections(model: RollingModel | None = None, half_lap: float = 1.75, start: tuple[float, ...] = (0.0, 0.0),
-                     plate: Plate | None = None) -> tuple[float, ...]:
-    """Harmonic corrections of :class:`UprightConstraint` that minimize the largest of the mean
-    torque over 0.031 N m, the peak torque over 0.1 N m and the friction ratio over the
-    friction cone, at the half lap ``half_lap`` [s] (Nelder-Mead from ``start``)."""
+                     plate: Plate | None = None, evaluations: int = 80) -> tuple[float, ...]:
+    """Harmonic corrections of :class:`UprightConstraint` that minimize :func:`gait_cost`
+    (Nelder-Mead from ``start``, at most ``evaluations`` evaluations of a few seconds each)."""
     from scipy.optimize import minimize
 
     model = model or RollingModel()
     upright = UprightConstraint(plate, model.params)
-    cone = model.params.friction_static * model.params.groove_factor
-
-    def cost(c):
-        constraint = UprightConstraint.__new__(UprightConstraint)
-        constraint._offset, constraint.corrections = upright._offset, tuple(c)
-        try:
-            orbit = Orbit.for_half_lap(model, constraint, half_lap)
-            g = gait_profile(model, constraint, orbit, plate, 90)
-        except (ValueError, RuntimeError):
-            return 10.0
-        u = np.abs(g["torque"])
-        return float(max(u.mean() / 0.031, u.max() / 0.1, g["friction_ratio"].max() / cone)) if np.isfinite(u).all() else 10.0
-
-    result = minimize(cost, np.asarray(start, dtype=float), method="Nelder-Mead", options={"maxfev": 80, "xatol": 1e-3, "fatol": 1e-3})
+    result = minimize(lambda c: gait_cost(model, upright.with_corrections(tuple(c)), half_lap, plate), np.asarray(start, dtype=float),
+                      method="Nelder-Mead", options={"maxfev": evaluations, "xatol": 1e-3, "fatol": 1e-3})
     return tuple(float(c) for c in result.x)
 
 
