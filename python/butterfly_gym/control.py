@@ -179,8 +179,10 @@ def reduced_coefficients(model: RollingModel, constraint, phi: float) -> tuple[f
 
 
 class Orbit:
-    """The rotation ``varphi'^2 = W(varphi)`` of the reduced dynamics with ``W(0) = w0``,
-    direction ``direction`` (+1: varphi increasing), tabulated over one turn."""
+    """The rotation ``varphi'^2 = W(varphi)`` [rad^2/s^2] of the reduced dynamics with
+    ``W(0) = w0``, direction ``direction`` (+1: varphi increasing), tabulated over one turn;
+    ``closure = W(2 pi) - W(0)`` is zero for a periodic rotation (the reduced dynamics of a
+    constraint that advances with varphi are conservative)."""
 
     def __init__(self, model: RollingModel, constraint, w0: float, direction: float = 1.0, points: int = GRID,
                  coefficients: tuple[CubicSpline, CubicSpline, CubicSpline] | None = None) -> None:
@@ -214,6 +216,7 @@ class Orbit:
         return self.direction * np.sqrt(np.maximum(self._w(np.mod(phi, 2.0 * np.pi)), 0.0))
 
     def W(self, phi, derivative: int = 0):
+        """``W`` [rad^2/s^2] at ``phi``, or its ``derivative``-th derivative in ``phi``."""
         return self._w(np.mod(phi, 2.0 * np.pi), derivative)
 
     def half_lap_time(self) -> float:
