@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from butterfly_gym import Params, plates
-from evaluation import ROBOT_ENVELOPE, TEST_SEED, ControllerAgent, PolicyAgent, run_episodes, summarize
+from evaluation import ROBOT_ENVELOPE, TEST_SEED, ControllerAgent, ExportedAgent, PolicyAgent, run_episodes, summarize
 
 HEADER = ("| agent | episodes | success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
           "| time slipping | time in flight | impacts/lap | s per frame turn |")
@@ -76,7 +76,7 @@ def make_agent(agent: str, policy: Path | None):
     if agent == "ppo":
         if policy is None:
             raise ValueError("--policy FOLDER is needed for a PPO evaluation")
-        return PolicyAgent(policy)
+        return ExportedAgent(policy) if (policy / "policy.npz").exists() else PolicyAgent(policy)
     return ControllerAgent(agent)
 
 
@@ -221,7 +221,7 @@ def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     who = parser.add_mutually_exclusive_group(required=True)
-    who.add_argument("--policy", type=Path, help="folder of a trained model (model.zip, vecnormalize.pkl)")
+    who.add_argument("--policy", type=Path, help="folder of a trained model (SB3: model.zip, vecnormalize.pkl; or an exported policy.npz)")
     who.add_argument("--controller", choices=["classical", "transverse_lqr", "zero", "random"], help="a named controller")
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--out", type=Path, help="where to write results and pictures (default: eval/<agent>)")

@@ -69,6 +69,32 @@ class PolicyAgent:
         return action
 
 
+class ExportedAgent:
+    """A policy exported as arrays (``policy.npz``, as ``train/rllib_ppo.py`` writes it: linear
+    layers and their activations), acting on a batch of encoded observations."""
+
+    ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0), "none": lambda x: x}
+
+    def __init__(self, folder: Path) -> None:
+        with np.load(folder / "policy.npz") as data:
+            self.layers = [(data[f"weight_{i}"], data[f"bias_{i}"], self.ACTIVATIONS[str(data[f"activation_{i}"])])
+                           for i in range(int(data["layers"]))]
+        self.name = f"exported ({folder.name})"
+
+    def start(self, obs: np.ndarray) -> None:
+        """The exported policies keep no state."""
+
+    def actions(self, obs: np.ndarray) -> np.ndarray:
+        """The policy's output for a batch of observations (the Gaussian's mean first)."""
+        x = np.asarray(obs, dtype=np.float32)
+        for weight, bias, activation in self.layers:
+            x = activation(x @ weight.T + bias)
+        return x
+
+    def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
+        return np.clip(self.actions(obs)[:, 0].astype(np.float64), -1.0, 1.0)
+
+
 class ControllerAgent:
     """A named controller of ``butterfly_gym.controllers``, one instance per env, acting on the
     true state ``(q, qd)``."""

@@ -3,6 +3,7 @@ validation episodes, test it, and write one table across seeds.
 
     python train/sweep.py [--config train/configs/ppo_default.yaml] [--seeds 5] [--workers 2]
                           [--total-timesteps N] [--output runs/sweep] [--episodes 100]
+                          [--backend local|ray] [--address ADDR]
 
 For each seed ``s`` (0 .. K-1, or ``--first-seed``), ``train/ppo.py``'s training runs in its own
 process (one torch thread) into ``OUTPUT/seed_s``. Every saved checkpoint and the final model are
@@ -13,6 +14,10 @@ copied to ``OUTPUT/seed_s/selected``. Only then is it tested, on test episodes (
 ``OUTPUT/sweep.json``) gives per-seed test success and, across seeds, the interquartile mean
 (IQM) with a 95% percentile-bootstrap interval (scipy; rliable's bootstrap needs the ``arch``
 package, which does not import with pandas 3).
+
+``--backend ray`` runs each seed (training, selection and test) as a Ray Tune trial of one CPU,
+at most ``--workers`` at once, on Ray embedded here or on the cluster at ``--address``; the
+table is the same. Tune's own records go to ``OUTPUT/tune``.
 """
 
 from __future__ import annotations
@@ -93,6 +98,40 @@ def test_seed(folder: Path, validation_episodes: int, episodes: int) -> dict[str
     return {"folder": str(folder), "validation": scores, "nominal": nominal, "robot": robot}
 
 
+def seed_trial(config: dict[str, Any], output: Path, validation_episodes: int, episodes: int, seed: int) -> dict[str, Any]:
+    """One seed of a sweep, from training to test, with its result saved as ``trial.json``."""
+    result = test_seed(train_seed(config, seed, output), validation_episodes, episodes)
+    (output / f"seed_{seed}" / "trial.json").write_text(json.dumps(result, indent=2))
+    return result
+
+
+def run_on_ray(config: dict[str, Any], seeds: list[int], output: Path, validation_episodes: int, episodes: int, workers: int,
+               address: str | None) -> list[dict[str, Any]]:
+    """The seeds as Ray Tune trials (one CPU each, ``workers`` at once); their results."""
+    import os
+
+    import ray
+    from ray import tune
+
+    here = str(Path(__file__).resolve().parent)
+    path = os.pathsep.join(p for p in (here, os.environ.get("PYTHONPATH", "")) if p)
+    ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True,
+             runtime_env={"env_vars": {"PYTHONPATH": path}})
+    output = output.resolve()
+
+    def trial(params: dict[str, Any]) -> None:
+        result = seed_trial(config, output, validation_episodes, episodes, int(params["seed"]))
+        tune.report({"nominal_success": result["nominal"]["success"], "robot_success": result["robot"]["success"]})
+
+    try:
+        tune.Tuner(tune.with_resources(trial, {"cpu": 1}), param_space={"seed": tune.grid_search(seeds)},
+                   tune_config=tune.TuneConfig(max_concurrent_trials=workers),
+                   run_config=tune.RunConfig(name="sweep", storage_path=str(output / "tune"), verbose=0)).fit()
+    finally:
+        ray.shutdown()
+    return [json.loads((output / f"seed_{s}" / "trial.json").read_text()) for s in seeds]
+
+
 def iqm_interval(values: list[float]) -> tuple[float, float, float]:
     """Interquartile mean of ``values`` and its 95% percentile-bootstrap interval."""
     x = np.asarray(values, dtype=float)
@@ -129,15 +168,20 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--output", type=Path, default=Path("runs/sweep"))
     parser.add_argument("--episodes", type=int, default=100, help="test episodes per seed and distribution")
     parser.add_argument("--validation-episodes", type=int, default=50, help="validation episodes per checkpoint")
+    parser.add_argument("--backend", choices=["local", "ray"], default="local", help="local processes (default) or Ray Tune trials")
+    parser.add_argument("--address", help="with --backend ray: a Ray cluster to join (default: Ray embedded here)")
     args = parser.parse_args(argv)
     config = ppo.load_config(args.config)
     if args.total_timesteps is not None:
         config["total_timesteps"] = args.total_timesteps
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     args.output.mkdir(parents=True, exist_ok=True)
-    with ProcessPoolExecutor(args.workers) as pool:
-        folders = list(pool.map(train_seed, [config] * len(seeds), seeds, [args.output] * len(seeds)))
-        results = list(pool.map(test_seed, folders, [args.validation_episodes] * len(seeds), [args.episodes] * len(seeds)))
+    if args.backend == "ray":
+        results = run_on_ray(config, seeds, args.output, args.validation_episodes, args.episodes, args.workers, args.address)
+    else:
+        with ProcessPoolExecutor(args.workers) as pool:
+            folders = list(pool.map(train_seed, [config] * len(seeds), seeds, [args.output] * len(seeds)))
+            results = list(pool.map(test_seed, folders, [args.validation_episodes] * len(seeds), [args.episodes] * len(seeds)))
     text = table(results, seeds, args.episodes)
     print(text)
     (args.output / "sweep.md").write_text(text + "\n")

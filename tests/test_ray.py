@@ -1,0 +1,68 @@
+"""The Ray path (the ``ray`` extra; skipped without it): RLlib PPO on the native batch, its
+exported policy in ``train/evaluate.py``, and the seed sweep as Ray Tune trials."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("ray.rllib")
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "train"))
+
+import ppo  # noqa: E402
+from evaluation import ExportedAgent  # noqa: E402
+
+
+def run(*args: str) -> None:
+    """A training script in its own process (Ray's warnings stay out of pytest's)."""
+    subprocess.run([sys.executable, *args], cwd=ROOT, check=True, capture_output=True, timeout=600)
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rllib")
+    run("train/rllib_ppo.py", "--iterations", "2", "--env-runners", "2", "--output", str(out), "--episodes", "2")
+    return out
+
+
+def test_rllib_smoke_writes_a_checkpoint_an_export_and_a_test_row(trained):
+    assert (trained / "checkpoint_final").is_dir() and (trained / "policy.npz").exists()
+    summary = json.loads((trained / "summary.json").read_text())
+    assert summary["iterations"] == 2 and summary["env_steps"] >= 2 * 4096
+    results = json.loads((trained / "results.json").read_text())
+    assert results["episodes"] == 2 and 0.0 <= results["success"] <= 1.0
+    run("train/evaluate.py", "--policy", str(trained), "--episodes", "2", "--out", str(trained / "eval"))
+    assert len(json.loads((trained / "eval" / "results.json").read_text())) == 2
+
+
+@pytest.mark.filterwarnings("ignore")
+def test_exported_policy_gives_the_rl_modules_actions(trained):
+    import torch
+    from ray.rllib.core.rl_module.rl_module import RLModule
+
+    module = RLModule.from_checkpoint(str(trained / "checkpoint_final" / "learner_group" / "learner" / "rl_module" / "default_policy"))
+    obs = np.random.default_rng(0).uniform(-1.0, 1.0, (16, 13)).astype(np.float32)
+    with torch.no_grad():
+        expected = module.forward_inference({"obs": torch.as_tensor(obs)})["action_dist_inputs"].numpy()
+    ours = ExportedAgent(trained).actions(obs)
+    assert ours.shape == expected.shape
+    assert np.allclose(ours, expected, rtol=1e-5, atol=1e-6)
+
+
+def test_sweep_runs_its_seeds_as_tune_trials(tmp_path):
+    config = ppo.load_config(ppo.DEFAULT_CONFIG)
+    config.update(total_timesteps=2048, checkpoint_every_steps=1024)
+    config["env"].update(num_envs=4, max_episode_steps=200)
+    config["ppo"].update(n_steps=256, batch_size=256, n_epochs=1)
+    config["eval"].update(every_steps=1024, episodes=2)
+    (tmp_path / "small.yaml").write_text(ppo.yaml.safe_dump(config))
+    run("train/sweep.py", "--backend", "ray", "--config", str(tmp_path / "small.yaml"), "--seeds", "2", "--workers", "2",
+        "--output", str(tmp_path / "sweep"), "--episodes", "2", "--validation-episodes", "2")
+    result = json.loads((tmp_path / "sweep" / "sweep.json").read_text())
+    assert result["seeds"] == [0, 1] and [r["nominal"]["episodes"] for r in result["results"]] == [2, 2]
+    assert (tmp_path / "sweep" / "tune").is_dir() and "IQM success" in (tmp_path / "sweep" / "sweep.md").read_text()

@@ -1,0 +1,126 @@
+"""Train PPO with RLlib (Ray's new API stack) on ButterflyRoll-v0, evaluate it on unseen seeds
+and export the policy for ``train/evaluate.py --policy``.
+
+    python train/rllib_ppo.py [--config train/configs/rllib_ppo.yaml] [--iterations N]
+                              [--env-runners K] [--envs-per-runner M] [--address ADDR] [--output DIR]
+
+Without ``--address`` Ray starts embedded on this machine; ``--address auto`` (or
+``ray://host:10001``) joins a running cluster. Each env runner steps one native batch of
+``envs_per_runner`` episodes through the env's ``vector_entry_point`` (RLlib's
+``gym_env_vectorize_mode="vector_entry_point"``), so the batch, not Gymnasium's sub-env loop, is
+what RLlib samples. The output folder gets RLlib checkpoints (``checkpoint_*``), the exported
+deterministic actor (``policy.npz``: its layers as arrays, encoded observation in, action out),
+``config.yaml``, ``results.json`` (test episodes, seeds 1,000,000 + i) and ``summary.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "rllib_ppo.yaml"
+
+
+def algorithm_config(config: dict[str, Any]):
+    """The RLlib ``PPOConfig`` of a YAML config."""
+    import gymnasium as gym
+    from ray.rllib.algorithms.ppo import PPOConfig
+    from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
+
+    ppo = dict(config["ppo"])
+    model = ppo.pop("model", {})
+    return (
+        PPOConfig()
+        .environment("butterfly_gym:ButterflyRoll-v0", env_config=dict(config["env"].get("kwargs", {})))
+        .env_runners(num_env_runners=int(config["env_runners"]), num_envs_per_env_runner=int(config["envs_per_runner"]),
+                     gym_env_vectorize_mode=gym.VectorizeMode.VECTOR_ENTRY_POINT)
+        .training(**ppo)
+        .rl_module(model_config=DefaultModelConfig(**model))
+        .debugging(seed=int(config["seed"]))
+    )
+
+
+def export_policy(module, path: Path) -> None:
+    """The module's deterministic actor (its encoder, then its policy head; the action is the
+    mean of the Gaussian) as plain arrays: ``weight_i``, ``bias_i`` of each linear layer and the
+    activation after it (``tanh``, ``relu`` or ``none``), in an ``.npz`` that needs neither Ray
+    nor torch to run (``evaluation.ExportedAgent``)."""
+    import numpy as np
+    import torch
+
+    layers: list[list[Any]] = []
+    for part in (module.encoder, module.pi):
+        for leaf in (m for m in part.modules() if not list(m.children())):
+            if isinstance(leaf, torch.nn.Linear):
+                layers.append([leaf.weight.detach().numpy(), leaf.bias.detach().numpy(), "none"])
+            elif isinstance(leaf, (torch.nn.Tanh, torch.nn.ReLU)) and layers:
+                layers[-1][2] = "tanh" if isinstance(leaf, torch.nn.Tanh) else "relu"
+            else:
+                raise ValueError(f"cannot export a policy with a {type(leaf).__name__} layer")
+    arrays = {}
+    for i, (weight, bias, activation) in enumerate(layers):
+        arrays[f"weight_{i}"], arrays[f"bias_{i}"], arrays[f"activation_{i}"] = weight, bias, np.array(activation)
+    np.savez(path, layers=np.array(len(layers)), **arrays)
+
+
+def train(config: dict[str, Any], output: Path, address: str | None = None) -> dict[str, Any]:
+    """Trains as the config says, saves checkpoints and the exported policy under ``output``."""
+    import ray
+
+    output.mkdir(parents=True, exist_ok=True)
+    (output / "config.yaml").write_text(yaml.safe_dump(config))
+    ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    algo = algorithm_config(config).build_algo()
+    start, history = time.perf_counter(), []
+    try:
+        for i in range(int(config["iterations"])):
+            result = algo.train()
+            runners = result.get("env_runners", {})
+            history.append({"iteration": i + 1, "env_steps": int(runners.get("num_env_steps_sampled_lifetime", 0)),
+                            "episode_return_mean": runners.get("episode_return_mean"), "seconds": time.perf_counter() - start})
+            print(json.dumps(history[-1]), flush=True)
+            if (i + 1) % int(config["checkpoint_every"]) == 0:
+                algo.save(str((output / f"checkpoint_{i + 1:05d}").resolve()))
+        algo.save(str((output / "checkpoint_final").resolve()))
+        export_policy(algo.get_module(), output / "policy.npz")
+    finally:
+        algo.stop()
+        ray.shutdown()
+    summary = {"iterations": len(history), "env_steps": history[-1]["env_steps"] if history else 0,
+               "seconds": time.perf_counter() - start, "history": history}
+    (output / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
+    parser.add_argument("--iterations", type=int, help="override the config's iterations")
+    parser.add_argument("--env-runners", type=int, help="override the config's env_runners")
+    parser.add_argument("--envs-per-runner", type=int, help="override the config's envs_per_runner")
+    parser.add_argument("--address", help="a Ray cluster to join (default: Ray embedded on this machine)")
+    parser.add_argument("--output", type=Path, help="override the config's output folder")
+    parser.add_argument("--episodes", type=int, help="test episodes (default: the config's eval.episodes)")
+    args = parser.parse_args(argv)
+    config = yaml.safe_load(args.config.read_text())
+    for key, value in (("iterations", args.iterations), ("env_runners", args.env_runners), ("envs_per_runner", args.envs_per_runner)):
+        if value is not None:
+            config[key] = value
+    output = args.output or Path(config["output"])
+    train(config, output, args.address)
+
+    from evaluation import ExportedAgent, run_episodes, summarize
+
+    episodes = args.episodes or int(config["eval"]["episodes"])
+    results = summarize("rllib ppo", run_episodes(ExportedAgent(output), episodes, dict(config["env"].get("kwargs", {}))))
+    (output / "results.json").write_text(json.dumps(results, indent=2))
+    print(json.dumps(results))
+
+
+if __name__ == "__main__":
+    main()
