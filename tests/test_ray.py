@@ -66,3 +66,11 @@ def test_sweep_runs_its_seeds_as_tune_trials(tmp_path):
     result = json.loads((tmp_path / "sweep" / "sweep.json").read_text())
     assert result["seeds"] == [0, 1] and [r["nominal"]["episodes"] for r in result["results"]] == [2, 2]
     assert (tmp_path / "sweep" / "tune").is_dir() and "IQM success" in (tmp_path / "sweep" / "sweep.md").read_text()
+
+
+def test_throughput_compares_env_runners_with_the_native_batch():
+    done = subprocess.run([sys.executable, "train/rllib_ppo.py", "--throughput", "--env-runners", "2", "--envs-per-runner", "4"],
+                          cwd=ROOT, check=True, capture_output=True, text=True, timeout=600)
+    rates = json.loads(done.stdout.strip().splitlines()[-1])
+    assert rates["rllib_env_steps_per_s"] > 0 and rates["native_batch_env_steps_per_s"] > 0
+    assert rates["per_runner_over_native"] == pytest.approx(rates["rllib_per_runner"] / rates["native_batch_env_steps_per_s"])

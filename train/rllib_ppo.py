@@ -3,6 +3,7 @@ and export the policy for ``train/evaluate.py --policy``.
 
     python train/rllib_ppo.py [--config train/configs/rllib_ppo.yaml] [--iterations N]
                               [--env-runners K] [--envs-per-runner M] [--address ADDR] [--output DIR]
+    python train/rllib_ppo.py --throughput     # env runners sampling against the native batch alone
 
 Without ``--address`` Ray starts embedded on this machine; ``--address auto`` (or
 ``ray://host:10001``) joins a running cluster. Each env runner steps one native batch of
@@ -97,6 +98,42 @@ def train(config: dict[str, Any], output: Path, address: str | None = None) -> d
     return summary
 
 
+def throughput(config: dict[str, Any], address: str | None = None, steps_per_runner: int = 20_000) -> dict[str, float]:
+    """Env steps per second of RLlib's env runners sampling (policy inference included, no
+    training), against the same native batches stepped alone under uniform random actions, one
+    per runner, in this process one after the other (so the per-runner rates compare)."""
+    import gymnasium as gym
+    import numpy as np
+    import ray
+
+    ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    algo = algorithm_config(config).build_algo()
+    try:
+        group = algo.env_runner_group
+
+        def sample(n):
+            return group.foreach_env_runner(lambda r: sum(len(e) for e in r.sample(num_timesteps=n)), local_env_runner=False)
+
+        sample(1000)
+        start = time.perf_counter()
+        sampled = sum(sample(steps_per_runner))
+        rllib = sampled / (time.perf_counter() - start)
+    finally:
+        algo.stop()
+        ray.shutdown()
+    runners, envs = int(config["env_runners"]), int(config["envs_per_runner"])
+    env = gym.make_vec("butterfly_gym:ButterflyRoll-v0", num_envs=envs, vectorization_mode="vector_entry_point", **config["env"].get("kwargs", {}))
+    env.reset(seed=0)
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (steps_per_runner // envs, envs, 1))
+    start = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    native = actions.shape[0] * envs / (time.perf_counter() - start)
+    env.close()
+    return {"rllib_env_steps_per_s": rllib, "rllib_per_runner": rllib / runners, "native_batch_env_steps_per_s": native,
+            "per_runner_over_native": rllib / runners / native}
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
@@ -106,11 +143,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--address", help="a Ray cluster to join (default: Ray embedded on this machine)")
     parser.add_argument("--output", type=Path, help="override the config's output folder")
     parser.add_argument("--episodes", type=int, help="test episodes (default: the config's eval.episodes)")
+    parser.add_argument("--throughput", action="store_true", help="measure sampling against the native batch alone, no training")
     args = parser.parse_args(argv)
     config = yaml.safe_load(args.config.read_text())
     for key, value in (("iterations", args.iterations), ("env_runners", args.env_runners), ("envs_per_runner", args.envs_per_runner)):
         if value is not None:
             config[key] = value
+    if args.throughput:
+        print(json.dumps(throughput(config, args.address)))
+        return
     output = args.output or Path(config["output"])
     train(config, output, args.address)
 
