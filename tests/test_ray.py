@@ -34,6 +34,8 @@ def test_rllib_smoke_writes_a_checkpoint_an_export_and_a_test_row(trained):
     assert (trained / "checkpoint_final").is_dir() and (trained / "policy.npz").exists()
     summary = json.loads((trained / "summary.json").read_text())
     assert summary["iterations"] == 2 and summary["env_steps"] >= 2 * 4096
+    # the policy chosen on validation episodes among the exported checkpoints
+    assert summary["selected"]["checkpoint"] == "checkpoint_final" and (trained / "checkpoint_final" / "policy.npz").exists()
     results = json.loads((trained / "results.json").read_text())
     assert results["episodes"] == 2 and 0.0 <= results["success"] <= 1.0
     run("train/evaluate.py", "--policy", str(trained), "--episodes", "2", "--out", str(trained / "eval"))

@@ -9,9 +9,11 @@ Without ``--address`` Ray starts embedded on this machine; ``--address auto`` (o
 ``ray://host:10001``) joins a running cluster. Each env runner steps one native batch of
 ``envs_per_runner`` episodes through the env's ``vector_entry_point`` (RLlib's
 ``gym_env_vectorize_mode="vector_entry_point"``), so the batch, not Gymnasium's sub-env loop, is
-what RLlib samples. The output folder gets RLlib checkpoints (``checkpoint_*``), the exported
-deterministic actor (``policy.npz``: its layers as arrays, encoded observation in, action out),
-``config.yaml``, ``results.json`` (test episodes, seeds 1,000,000 + i) and ``summary.json``.
+what RLlib samples. The output folder gets RLlib checkpoints (``checkpoint_*``, each with its
+exported deterministic actor, ``policy.npz``: its layers as arrays, encoded observation in,
+action out), the one with the best success on validation episodes (seeds 2,000,000 + i) as
+``policy.npz``, ``config.yaml``, ``results.json`` (test episodes, seeds 1,000,000 + i) and
+``summary.json``.
 """
 
 from __future__ import annotations
@@ -69,6 +71,20 @@ def export_policy(module, path: Path) -> None:
     np.savez(path, layers=np.array(len(layers)), **arrays)
 
 
+def select(output: Path, episodes: int, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The exported checkpoint with the best success on validation episodes (seeds 2,000,000
+    + i, ties to the later one), copied to ``output/policy.npz``; the scores."""
+    import shutil
+
+    from evaluation import VALIDATION_SEED, ExportedAgent, run_episodes, summarize
+
+    folders = sorted(output.glob("checkpoint_[0-9]*")) + [output / "checkpoint_final"]
+    scores = [summarize("", run_episodes(ExportedAgent(f), episodes, env_kwargs, seed=VALIDATION_SEED))["success"] for f in folders]
+    best = max(range(len(folders)), key=lambda i: (scores[i], i))
+    shutil.copy(folders[best] / "policy.npz", output / "policy.npz")
+    return {"checkpoint": folders[best].name, "validation_success": {f.name: s for f, s in zip(folders, scores)}}
+
+
 def train(config: dict[str, Any], output: Path, address: str | None = None) -> dict[str, Any]:
     """Trains as the config says, saves checkpoints and the exported policy under ``output``."""
     import ray
@@ -86,14 +102,18 @@ def train(config: dict[str, Any], output: Path, address: str | None = None) -> d
                             "episode_return_mean": runners.get("episode_return_mean"), "seconds": time.perf_counter() - start})
             print(json.dumps(history[-1]), flush=True)
             if (i + 1) % int(config["checkpoint_every"]) == 0:
-                algo.save(str((output / f"checkpoint_{i + 1:05d}").resolve()))
-        algo.save(str((output / "checkpoint_final").resolve()))
-        export_policy(algo.get_module(), output / "policy.npz")
+                folder = output / f"checkpoint_{i + 1:05d}"
+                algo.save(str(folder.resolve()))
+                export_policy(algo.get_module(), folder / "policy.npz")
+        final = output / "checkpoint_final"
+        algo.save(str(final.resolve()))
+        export_policy(algo.get_module(), final / "policy.npz")
     finally:
         algo.stop()
         ray.shutdown()
+    choice = select(output, int(config["eval"].get("validation_episodes", 50)), dict(config["env"].get("kwargs", {})))
     summary = {"iterations": len(history), "env_steps": history[-1]["env_steps"] if history else 0,
-               "seconds": time.perf_counter() - start, "history": history}
+               "seconds": time.perf_counter() - start, "selected": choice, "history": history}
     (output / "summary.json").write_text(json.dumps(summary, indent=2))
     return summary
 
@@ -122,7 +142,8 @@ def throughput(config: dict[str, Any], address: str | None = None, steps_per_run
         algo.stop()
         ray.shutdown()
     runners, envs = int(config["env_runners"]), int(config["envs_per_runner"])
-    env = gym.make_vec("butterfly_gym:ButterflyRoll-v0", num_envs=envs, vectorization_mode="vector_entry_point", **config["env"].get("kwargs", {}))
+    env = gym.make_vec("butterfly_gym:ButterflyRoll-v0", num_envs=envs, vectorization_mode="vector_entry_point",
+                       **config["env"].get("kwargs", {}))
     env.reset(seed=0)
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, (steps_per_runner // envs, envs, 1))
     start = time.perf_counter()

@@ -20,5 +20,5 @@ ppo:
   vf_clip_param: 1.0e+6
   model: {fcnet_hiddens: [64, 64], fcnet_activation: tanh}
 checkpoint_every: 50
-eval: {episodes: 100}
+eval: {episodes: 100, validation_episodes: 50}
 output: runs/rllib_ppo
