@@ -14,6 +14,8 @@ pytest.importorskip("ray.rllib")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "train"))
 
+from test_train import small_config  # noqa: E402
+
 import ppo  # noqa: E402
 from evaluation import ExportedAgent  # noqa: E402
 
@@ -57,12 +59,7 @@ def test_exported_policy_gives_the_rl_modules_actions(trained):
 
 
 def test_sweep_runs_its_seeds_as_tune_trials(tmp_path):
-    config = ppo.load_config(ppo.DEFAULT_CONFIG)
-    config.update(total_timesteps=2048, checkpoint_every_steps=1024)
-    config["env"].update(num_envs=4, max_episode_steps=200)
-    config["ppo"].update(n_steps=256, batch_size=256, n_epochs=1)
-    config["eval"].update(every_steps=1024, episodes=2)
-    (tmp_path / "small.yaml").write_text(ppo.yaml.safe_dump(config))
+    (tmp_path / "small.yaml").write_text(ppo.yaml.safe_dump(small_config()))
     run("train/sweep.py", "--backend", "ray", "--config", str(tmp_path / "small.yaml"), "--seeds", "2", "--workers", "2",
         "--output", str(tmp_path / "sweep"), "--episodes", "2", "--validation-episodes", "2")
     result = json.loads((tmp_path / "sweep" / "sweep.json").read_text())

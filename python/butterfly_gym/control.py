@@ -40,6 +40,11 @@ from butterfly_gym._native import Params, Plate, Simulator
 GRID = 1440
 
 
+def wrap(phi):
+    """``phi`` [rad] wrapped into ``[-pi, pi)``."""
+    return np.mod(np.asarray(phi, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
+
+
 class RollingModel:
     """The two-degree-of-freedom rolling model ``(theta, varphi)`` of a robot (module docstring),
     with ``R_c(varphi)`` and ``k(varphi) = psi'/varphi'`` tabulated from the outline by the
@@ -60,12 +65,9 @@ class RollingModel:
         p = self.params
         self.m, self.jb, self.jf, self.g = p.ball_mass, p.ball_inertia, p.frame_inertia, p.gravity
 
-    def _wrap(self, phi):
-        return np.mod(np.asarray(phi) + np.pi, 2.0 * np.pi) - np.pi
-
     def shape(self, phi):
         """``R_c, R_c', R_c'', k, k'`` at ``phi`` [m, m/rad, m/rad^2, -, 1/rad]."""
-        x = self._wrap(phi)
+        x = wrap(phi)
         return self._rc(x), self._rc(x, 1), self._rc(x, 2), self._spin(x), self._spin(x, 1)
 
     def mass_matrix(self, phi) -> tuple[np.ndarray, np.ndarray]:
@@ -86,6 +88,17 @@ class RollingModel:
         s, c = np.sin(phi - theta), np.cos(phi - theta)
         gravity = self.m * self.g * np.array([rc * s, drc * c - rc * s])
         return coriolis + gravity
+
+    def row_slopes(self, theta, phi, dtheta, dphi) -> tuple[float, float]:
+        """Sensitivities of the ball's (unactuated) row to the frame angle and rate,
+        ``d b_2 / d theta`` and ``d b_2 / d theta'`` (central differences, h = 1e-6)."""
+        h = 1e-6
+
+        def row(th, dth):
+            return self.bias(th, phi, dth, dphi)[1]
+
+        return (float((row(theta + h, dtheta) - row(theta - h, dtheta)) / (2 * h)),
+                float((row(theta, dtheta + h) - row(theta, dtheta - h)) / (2 * h)))
 
     def accelerations(self, theta, phi, dtheta, dphi, torque) -> np.ndarray:
         """``(theta'', varphi'')`` [rad/s^2] under the frame torque ``torque`` [N m]."""
@@ -145,7 +158,7 @@ class UprightConstraint:
         radius = (params or Params()).effective_radius
         phi = np.linspace(-np.pi, np.pi, GRID + 1)
         normal = np.array([plate.normal(plate.contact_angle(a, radius)) for a in phi])
-        offset = np.mod(np.arctan2(normal[:, 0], normal[:, 1]) - phi + np.pi, 2.0 * np.pi) - np.pi
+        offset = wrap(np.arctan2(normal[:, 0], normal[:, 1]) - phi)
         offset[-1] = offset[0]
         self._offset = CubicSpline(phi, offset, bc_type="periodic")
         self.corrections = tuple(float(c) for c in corrections)
@@ -159,7 +172,7 @@ class UprightConstraint:
     def __call__(self, phi):
         """``Theta, Theta', Theta''`` at ``phi``."""
         phi = np.asarray(phi, dtype=float)
-        x = np.mod(phi + np.pi, 2.0 * np.pi) - np.pi
+        x = wrap(phi)
         theta, dtheta, ddtheta = phi + self._offset(x), 1.0 + self._offset(x, 1), self._offset(x, 2)
         for j, c in enumerate(self.corrections, start=1):
             k = 2.0 * j
@@ -348,10 +361,7 @@ class TransverseDesign:
         dphi = float(self.orbit.speed(phi))
         alpha, beta, _ = reduced_coefficients(model, constraint, phi)
         mass, _ = model.mass_matrix(phi)
-        h = 1e-6
-        row = lambda th, dth: model.bias(th, phi, dth, dphi)[1]  # noqa: E731
-        g_y = (row(theta + h, dtheta * dphi) - row(theta - h, dtheta * dphi)) / (2 * h)
-        g_yd = (row(theta, dtheta * dphi + h) - row(theta, dtheta * dphi - h)) / (2 * h)
+        g_y, g_yd = model.row_slopes(theta, phi, dtheta * dphi, dphi)
         g_ydd = mass[1, 0]
         k = -2.0 * dphi / alpha
         a = np.array([[-2.0 * dphi * beta / alpha, k * g_y, k * g_yd], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
@@ -371,8 +381,7 @@ class TransverseDesign:
         in the design's direction (from the ball's row: ``alpha phi'' = -g_y y``)."""
         theta, _, _ = self.constraint(phi)
         alpha, _, _ = reduced_coefficients(self.model, self.constraint, phi)
-        h = 1e-6
-        g_y = (self.model.bias(theta + h, phi, 0.0, 0.0)[1] - self.model.bias(theta - h, phi, 0.0, 0.0)[1]) / (2 * h)
+        g_y, _ = self.model.row_slopes(theta, phi, 0.0, 0.0)
         return float(-self.direction * np.sign(g_y / alpha))
 
     def torque(self, theta: float, phi: float, dtheta: float, dphi: float, v: float | None = None) -> float:

@@ -11,6 +11,7 @@ from a drop, which PPO needs to bootstrap.
 from __future__ import annotations
 
 import dataclasses
+from abc import abstractmethod
 from collections.abc import Sequence
 from typing import Any
 
@@ -137,9 +138,9 @@ class VecExtraColumns(VecEnvWrapper):
         super().__init__(venv, observation_space=space)
         self.columns = np.zeros((venv.num_envs, len(low)), dtype=box.dtype)
 
+    @abstractmethod
     def restart(self, index: int) -> None:
         """Sets the columns of env ``index`` for the episode it starts."""
-        raise NotImplementedError
 
     def _with_columns(self, obs: np.ndarray) -> np.ndarray:
         return np.concatenate([obs, self.columns], axis=1)

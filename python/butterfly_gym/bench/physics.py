@@ -69,14 +69,15 @@ def _world(q) -> np.ndarray:
 
 
 def _track_ours(sim: Simulator, commands, record: bool = True) -> tuple[np.ndarray, float]:
-    """World track after each 10 ms call with the given commands (when ``record``), and the
-    wall time [s] (of the calls alone when not recording)."""
+    """World track after each 10 ms call with the given commands (when ``record``): ball centre
+    (x, z) [m], frame angle [rad] and gap [m]; and the wall time [s] (of the calls alone when
+    not recording)."""
     rows = []
     start = time.perf_counter()
     for u in commands:
         sim.step(u, PERIOD)
         if record:
-            rows.append(_world(sim.get_state()[0]))
+            rows.append([*_world(sim.get_state()[0]), sim.gap()])
     return np.array(rows), time.perf_counter() - start
 
 
@@ -231,12 +232,8 @@ def impact(builds: tuple[Build, ...] = BUILDS) -> dict[str, Any]:
 
     _, reference, _ = run_ours(True)
     sim, track, _ = run_ours()
-    sim.set_state(*start)
-    depth = 0.0
-    for u in calls:
-        sim.step(u, PERIOD)
-        depth = max(depth, -sim.gap())
-    ours = {"deviation": _deviation(track, reference), "impacts": sim.event_counts["impact"], "penetration": depth}
+    ours = {"deviation": _deviation(track, reference), "impacts": sim.event_counts["impact"],
+            "penetration": max(0.0, float(-track[:, 3].min()))}
 
     def peer(build: Build) -> MujocoBall:
         mj = MujocoBall(Params(), plate, FRICTION, build)

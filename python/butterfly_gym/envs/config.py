@@ -16,8 +16,6 @@ from butterfly_gym.randomization import robot_ranges
 
 #: Contact mode names, indexed by the ``mode`` info column (from the core).
 MODES = tuple(CONTACT_MODES)
-#: The real-valued task settings (names and defaults from the core's ``TaskConfig``).
-NUMBERS = TASK_DEFAULTS
 
 
 @dataclass(frozen=True)
@@ -26,22 +24,22 @@ class RollConfig:
 
     params: Params = field(default_factory=Params)
     plate: Plate = field(default_factory=Butterfly)
-    control_period: float = NUMBERS["control_period"]
-    max_torque: float = NUMBERS["max_torque"]
+    control_period: float = TASK_DEFAULTS["control_period"]
+    max_torque: float = TASK_DEFAULTS["max_torque"]
     direction: str = "forward"
     target_speed: float | None = None
-    progress_weight: float = NUMBERS["progress_weight"]
-    torque_cost: float = NUMBERS["torque_cost"]
-    drop_penalty: float = NUMBERS["drop_penalty"]
-    flight_cost: float = NUMBERS["flight_cost"]
-    slip_cost: float = NUMBERS["slip_cost"]
-    drop_distance: float = NUMBERS["drop_distance"]
-    reset_angle: float = NUMBERS["reset_angle"]
-    reset_rate: float = NUMBERS["reset_rate"]
+    progress_weight: float = TASK_DEFAULTS["progress_weight"]
+    torque_cost: float = TASK_DEFAULTS["torque_cost"]
+    drop_penalty: float = TASK_DEFAULTS["drop_penalty"]
+    flight_cost: float = TASK_DEFAULTS["flight_cost"]
+    slip_cost: float = TASK_DEFAULTS["slip_cost"]
+    drop_distance: float = TASK_DEFAULTS["drop_distance"]
+    reset_angle: float = TASK_DEFAULTS["reset_angle"]
+    reset_rate: float = TASK_DEFAULTS["reset_rate"]
     observation_mode: str = "encoded"
     domain_randomization: bool | str | dict[str, tuple[float, float]] | None = None
     robot_ranges: dict[str, Any] | None = None
-    observation_noise: float = NUMBERS["observation_noise"]
+    observation_noise: float = TASK_DEFAULTS["observation_noise"]
     latency: int = 0
 
     def __post_init__(self) -> None:
@@ -60,7 +58,7 @@ class RollConfig:
             raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded' or 'raw'")
         if isinstance(self.latency, bool) or not isinstance(self.latency, (int, np.integer)) or not 0 <= self.latency <= 100:
             raise ValueError(f"latency = {self.latency!r} is invalid: must be an integer number of steps in [0, 100]")
-        for name in NUMBERS:
+        for name in TASK_DEFAULTS:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
                 raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
@@ -84,7 +82,7 @@ class RollConfig:
             domain_randomization=self.domain_randomization,
             robot_ranges=robot_ranges(self.plate, self.robot_ranges) if self.domain_randomization == "robot" else None,
             latency=int(self.latency),
-            **{name: float(getattr(self, name)) for name in NUMBERS},
+            **{name: float(getattr(self, name)) for name in TASK_DEFAULTS},
             **batch_kwargs,
         )
 
