@@ -40,15 +40,22 @@ impl Kinematics {
     /// from the contact-angle hint `hint` [rad].
     #[inline]
     pub fn new(outline: &Outline, radius: f64, q: &Coords, v: &Coords, hint: f64) -> Self {
-        Self::from_hint(outline, radius, q, v, hint, hint.sin_cos())
+        let (s, c) = q[2].sin_cos();
+        let closest = outline.closest_point_near(q[1] * s, q[1] * c, hint);
+        Self::at(closest, radius, q, v, [s, c])
     }
 
-    /// [`Kinematics::new`] given `(sin hint, cos hint)`.
+    /// Kinematics taking the outline point at contact angle `phi` [rad] (given
+    /// `(sin phi, cos phi)`) as the contact point, with no search: the distance is measured
+    /// along its normal. Where `phi` is the closest point's angle these are [`Kinematics::new`];
+    /// the integrator carries `phi` along with the state at the rate `contact_angle_rate`, which
+    /// keeps it the closest point's angle on the exact solution.
     #[inline]
-    pub fn from_hint(outline: &Outline, radius: f64, q: &Coords, v: &Coords, hint: f64, (sh, ch): (f64, f64)) -> Self {
+    pub fn along(outline: &Outline, radius: f64, q: &Coords, v: &Coords, phi: f64, (sp, cp): (f64, f64)) -> Self {
         let (s, c) = q[2].sin_cos();
-        let closest = outline.closest_point_from(q[1] * s, q[1] * c, hint, sh, ch);
-        Self::at(closest, radius, q, v, [s, c])
+        let frame = outline.frame_sin_cos(sp, cp);
+        let distance = (q[1] * s - frame.point[0]) * frame.normal[0] + (q[1] * c - frame.point[1]) * frame.normal[1];
+        Self::at(ClosestPoint { phi, frame, distance }, radius, q, v, [s, c])
     }
 
     /// Kinematics given the closest outline point.

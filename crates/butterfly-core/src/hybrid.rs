@@ -202,18 +202,19 @@ impl Model {
         self.evaluate_with(q, v, modes, drive, || Kinematics::new(&self.outline, self.radius, q, v, hint))
     }
 
-    /// [`Model::evaluate`] given `(sin hint, cos hint)`.
+    /// [`Model::evaluate`] with the outline point at contact angle `phi` [rad] (given its
+    /// `(sin, cos)`) as the contact point ([`Kinematics::along`]): no search.
     #[inline]
-    pub fn evaluate_from(
+    pub fn evaluate_along(
         &self,
         q: &Coords,
         v: &Coords,
         modes: Modes,
         drive: &Drive,
-        hint: f64,
+        phi: f64,
         sc: (f64, f64),
     ) -> Eval {
-        self.evaluate_with(q, v, modes, drive, || Kinematics::from_hint(&self.outline, self.radius, q, v, hint, sc))
+        self.evaluate_with(q, v, modes, drive, || Kinematics::along(&self.outline, self.radius, q, v, phi, sc))
     }
 
     /// [`Model::evaluate`] where the closest outline point is known (after a projection).

@@ -32,8 +32,8 @@ pub struct Dopri5Step {
 /// One step of length `h` [s] of the fifth-order Dormand-Prince method from `(q, v)` whose
 /// acceleration `a0` is known: five new evaluations of `accel`, which takes the stage's time
 /// offset [s], state and the stage value of a scalar `x` carried along, and returns the
-/// acceleration and the rate of `x` (the contact angle, whose stage values warm-start the
-/// closest-point searches; `x0` and `x_rate0` at the start). Returns the end and `x` there.
+/// acceleration and the rate of `x` (the contact angle, whose stage values are the stages'
+/// contact points; `x0` and `x_rate0` at the start). Returns the end and `x` there.
 #[inline]
 pub fn dopri5(
     q: &Coords,

@@ -1,9 +1,9 @@
 //! Closest points, signed gaps and the report's two maps between the contact angle `phi_p` and
 //! the ball-centre angle `varphi`, solved numerically to round-off.
 //!
-//! The Newton iterations here are hand-written: they run inside every right-hand-side
-//! evaluation of the integrator and must be allocation-free, warm-started and safeguarded
-//! (step clamped, global fallback), which no general root-finding crate offers at this cost.
+//! The Newton iterations here are hand-written: they run at every accepted integrator step
+//! and every flight point and must be allocation-free, warm-started and safeguarded (step
+//! clamped, global fallback), which no general root-finding crate offers at this cost.
 
 use super::outline::{Frame, Outline};
 use serde::{Deserialize, Serialize};

@@ -330,8 +330,7 @@ impl Simulator {
         if remaining - h < 0.01 * h_mode {
             h = remaining;
         }
-        let start = self.point;
-        let (end, error, stages) = self.trial(&start, h);
+        let (end, error, stages) = self.trial(&self.point, h);
         if end.q.iter().chain(end.v.iter()).any(|x| !x.is_finite()) {
             return Err(Error::Simulation(format!(
                 "the state became non-finite at t = {:.6} s in mode {:?}",
@@ -339,7 +338,7 @@ impl Simulator {
             )));
         }
         let bracket = if self.modes.contact == ContactMode::Flight {
-            self.flight_event(&start, &end, h)
+            self.flight_event(&self.point, &end, h)
         } else {
             let mut next = h * step_factor(error);
             if error > 1.0 {
@@ -351,20 +350,20 @@ impl Simulator {
                 next = next.max(h_mode);
             }
             self.next_step = next.min(h_max);
-            match self.contact_event(&start, &end, &stages, h) {
+            match self.contact_event(&self.point, &end, &stages, h) {
                 Hidden::Reject(limit) => {
                     self.next_step = limit;
                     return Ok(SubStep::Retry);
                 }
                 Hidden::At(bracket) => Some(bracket),
                 Hidden::None => {
-                    self.next_step = self.next_step.min(margin_limit(&start.events, &end.events, h));
+                    self.next_step = self.next_step.min(margin_limit(&self.point.events, &end.events, h));
                     None
                 }
             }
         };
         Ok(match bracket {
-            Some(b) => SubStep::Event(start, b),
+            Some(b) => SubStep::Event(self.point, b),
             None => {
                 self.point = end;
                 SubStep::Advanced(h)
@@ -423,20 +422,16 @@ impl Simulator {
     }
 
     /// Longest next sub-step [s]: `time_step` in flight (solved exactly, whatever contact needed
-    /// before); in contact also the error control's proposal, a turn of the ball's angle about
-    /// the axis of at most `MAX_TURN` (so each closest-point search starts near its answer;
-    /// below 5 rad/s this allows the default 10 ms), and while slipping the stability bound of
-    /// kinetic friction, which feeds back on itself through the normal force at a rate of about
-    /// `mu kappa |c'|` [1/s].
+    /// before); in contact also the error control's proposal, and while slipping the stability
+    /// bound of kinetic friction, which feeds back on itself through the normal force at a rate
+    /// of about `mu kappa |c'|` [1/s].
     fn step_limit(&self) -> f64 {
-        const MAX_TURN: f64 = 0.05;
         let h_max = self.model.params.time_step;
         if self.modes.contact == ContactMode::Flight {
             return h_max;
         }
         let (q, v) = (&self.point.q, &self.point.v);
-        let turning = v[2].abs() + (v[1] / q[1]).abs();
-        let mut limit = h_max.min(self.next_step).min(MAX_TURN / turning.max(1e-9));
+        let mut limit = h_max.min(self.next_step);
         if let ContactMode::Slip(_) = self.modes.contact {
             let m = &self.model;
             let (kmin, kmax) = m.outline.curvature_range();
@@ -463,7 +458,8 @@ impl Simulator {
             let (q, v) = flight::propagate(&start.q, &start.v, h, m.params.gravity, law);
             return (self.point_at(q, v, hint, None), 0.0, stages);
         }
-        // the contact angle, integrated along, warm-starts each stage's closest-point search
+        // the contact angle, integrated along with the state, is each stage's contact point;
+        // the end point's projection searches the closest point from it
         let rate = start.eval.kin.map_or(0.0, |k| k.contact_angle_rate);
         let (sh, ch) = start.eval.kin.map_or_else(
             || hint.sin_cos(),
@@ -475,7 +471,7 @@ impl Simulator {
         );
         let mut stage = 0;
         let (step, phi) = dopri5(&start.q, &start.v, &start.eval.accel, (hint, rate), h, |_, q, v, phi| {
-            let e = m.evaluate_from(q, v, modes, drive, phi, rotate(sh, ch, phi - hint));
+            let e = m.evaluate_along(q, v, modes, drive, phi, rotate(sh, ch, phi - hint));
             if stage < stages.len() {
                 let torque = m.frame_torque(q, v, modes.frame, drive, &e.accel);
                 stages[stage] = m.events(v, modes, &e, torque, None);
