@@ -96,6 +96,11 @@ pub struct Outline {
     max_curvature: f64,
     /// Computed at its first use (only flight near the plate needs it).
     outer_reach: OnceLock<f64>,
+    /// `(x, y)` [m] of the samples where the curvature is negative, and of their neighbours.
+    concave_samples: Vec<[f64; 2]>,
+    /// Half the longest chord between neighbouring samples [m]: every outline point lies within
+    /// it of a sample.
+    sample_spacing: f64,
     /// The first ball radius [m] that `check_ball_fits` accepted: a drawn plate is checked
     /// once where it is drawn and again by the simulator that takes it.
     #[serde(skip)]
@@ -168,6 +173,8 @@ impl Outline {
             min_curvature: f64::INFINITY,
             max_curvature: f64::NEG_INFINITY,
             outer_reach: OnceLock::new(),
+            concave_samples: Vec::new(),
+            sample_spacing: 0.0,
             fitting_radius: OnceLock::new(),
         };
         // one evaluation per sample serves the samples, the radius range and the curvature's
@@ -199,6 +206,15 @@ impl Outline {
         let (lo, hi) = outline.curvature_extrema(&kappa);
         outline.min_curvature = lo;
         outline.max_curvature = hi;
+        let samples = &outline.samples;
+        for i in 0..SAMPLES {
+            let (before, next) = ((i + SAMPLES - 1) % SAMPLES, (i + 1) % SAMPLES);
+            if kappa[before].min(kappa[i]).min(kappa[next]) < 0.0 {
+                outline.concave_samples.push([samples[i][1], samples[i][2]]);
+            }
+            let chord = (samples[next][1] - samples[i][1]).hypot(samples[next][2] - samples[i][2]);
+            outline.sample_spacing = outline.sample_spacing.max(0.5 * chord);
+        }
         Ok(outline)
     }
 
@@ -243,6 +259,16 @@ impl Outline {
             }
         }
         reach
+    }
+
+    /// Whether a concave part of the outline may lie within `distance` [m] of the point
+    /// `(x, y)` in the plate frame: a sample where the curvature is negative, or next to one,
+    /// lies within `distance` plus the sample spacing (the curvature is trusted between
+    /// samples, as for [`Outline::curvature_range`]).
+    pub fn concave_within(&self, x: f64, y: f64, distance: f64) -> bool {
+        let reach = distance + self.sample_spacing;
+        let reach2 = reach * reach;
+        self.concave_samples.iter().any(|p| (p[0] - x).powi(2) + (p[1] - y).powi(2) <= reach2)
     }
 
     pub(crate) fn samples(&self) -> &[[f64; 3]] {
@@ -410,6 +436,28 @@ mod tests {
         assert_relative_eq!(o.curvature(0.0), (r * r - r * ddr) / (r * r * r), max_relative = 1e-13);
         // nothing beyond the waist's circle of curvature limits the reach outside
         assert_relative_eq!(o.outer_reach(), -1.0 / kmin, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn concave_parts_of_the_butterfly_are_near_its_waist_only() {
+        // delta = a - b cos 2 phi is concave around its waist (phi = 0, pi) and convex at its lobe
+        // tips (phi = +-pi/2, x = +-(a + b))
+        let o = Outline::robot();
+        let (a, b) = (BUTTERFLY_A, BUTTERFLY_B);
+        assert!(o.concave_within(0.0, a - b + 0.02, 0.0205), "the waist at 0.02 m from the centre");
+        assert!(!o.concave_within(a + b + 0.02, 0.0, 0.05), "a lobe tip's neighbourhood is convex");
+        // the nearest concave point to a tip decides, to within the sample spacing
+        let tip = [a + b, 0.0];
+        let nearest = (0..SAMPLES)
+            .map(|i| 2.0 * PI * i as f64 / SAMPLES as f64)
+            .filter(|&phi| o.curvature(phi) < 0.0)
+            .map(|phi| {
+                let p = o.frame(phi).point;
+                (p[0] - tip[0]).hypot(p[1] - tip[1])
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(o.concave_within(tip[0], tip[1], nearest) && !o.concave_within(tip[0], tip[1], nearest - 0.01));
+        assert!(!Outline::circle(0.1).unwrap().concave_within(0.0, 0.0, 1.0), "a circle has no concave part");
     }
 
     #[test]

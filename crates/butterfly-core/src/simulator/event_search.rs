@@ -37,7 +37,15 @@ impl Simulator {
         let m = &self.model;
         let law = m.flight_law(self.modes.frame, &self.drive);
         let (speed, accel) = flight::relative_bounds(&start.q, &start.v, h, m.params.gravity, law);
-        let (band, concave) = m.flight_band();
+        let (band, mut concave) = m.flight_band();
+        // the closest points over the step lie within rho + 2 speed h of the start's centre (the
+        // centre moves at most speed h, its distance to the outline with it): with no concave
+        // part of the outline there, the gap's curvature term is never negative
+        let (s, c) = start.q[2].sin_cos();
+        let rho = start.flight.map_or(f64::INFINITY, |k| k.gap + m.radius);
+        if concave > 0.0 && !m.outline.concave_within(start.q[1] * s, start.q[1] * c, rho + 2.0 * speed * h) {
+            concave = 0.0;
+        }
         let (_, kmax) = m.outline.curvature_range();
         let bounds = GapBounds {
             speed,
