@@ -230,6 +230,17 @@ mod tests {
     }
 
     #[test]
+    fn frame_torque_is_row_zero_of_the_equations_of_motion() {
+        let p = Params::default();
+        for i in 0..20 {
+            let (q, v) = state(i);
+            let a = Vector4::new(0.4 * (i as f64).cos(), -0.3, 1.2, 5.0 * (0.7 * i as f64).sin());
+            let rows = mass_matrix(&p, &q) * a + coriolis_matrix(&p, &q, &v) * v + gravity_vector(&p, &q);
+            assert_relative_eq!(frame_torque(&p, &q, &v, &a), rows[0], epsilon = 1e-15, max_relative = 1e-12);
+        }
+    }
+
+    #[test]
     fn mobility_inverts_the_mass_matrix() {
         let p = Params::default();
         for i in 0..20 {
