@@ -54,6 +54,6 @@ ppo:
     net_arch:
     - 64
     - 64
-seed: 2
+seed: 0
 torch_threads: 1
 total_timesteps: 4000000

@@ -18,7 +18,7 @@ env:
     target_speed: 6.0
     slip_cost: 0.2
     flight_cost: 0.2
-seed: 2
+seed: 0
 total_timesteps: 4000000
 normalize: {obs: true, reward: true, gamma: 0.99}
 torch_threads: 1
