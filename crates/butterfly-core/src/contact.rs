@@ -307,6 +307,27 @@ mod tests {
     }
 
     #[test]
+    fn kinematics_along_the_closest_angle_are_the_searched_ones() {
+        // off the manifold too (2 mm out, 0.01 rad on)
+        let (_, o, r) = setup();
+        let (q, v) = rolling_state(&o, r, 0.4, 2.0, 0.5);
+        let q = q + Vector4::new(0.0, 2e-3, 0.01, 0.0);
+        let k = Kinematics::new(&o, r, &q, &v, 0.4);
+        let a = Kinematics::along(&o, r, &q, &v, k.closest.phi, k.closest.phi.sin_cos());
+        for (x, y) in [
+            (a.gap, k.gap),
+            (a.gap_rate, k.gap_rate),
+            (a.slip_velocity, k.slip_velocity),
+            (a.bias_n, k.bias_n),
+            (a.bias_t, k.bias_t),
+            (a.contact_angle_rate, k.contact_angle_rate),
+        ] {
+            assert_relative_eq!(x, y, epsilon = 1e-14, max_relative = 1e-12);
+        }
+        assert!((a.w_n - k.w_n).amax() < 1e-14 && (a.w_t - k.w_t).amax() < 1e-14);
+    }
+
+    #[test]
     fn bias_terms_match_the_time_derivative_of_gap_rate_and_slip() {
         // g'' = W_n q'' + bias_n: differentiate along q(t) = q + v t + a t^2 / 2
         let (_, o, r) = setup();
