@@ -3,9 +3,11 @@
 //! (`tests/data/policy_seed*.csv`, replayed from their start states), and uniform random
 //! torques within the env's 0.1 N m with a reset to a rolling start after a drop.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
 use butterfly_core::{Outline, Params, Simulator};
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::Vector4;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -33,23 +35,8 @@ fn bench_rolling(c: &mut Criterion, name: &str, params: Params) {
     });
 }
 
-/// Start states and torques of the recorded policy runs.
-fn recorded() -> Vec<(Vector4<f64>, Vector4<f64>, Vec<f64>)> {
-    ["policy_seed9.csv", "policy_seed3.csv", "policy_seed17.csv"]
-        .iter()
-        .map(|name| {
-            let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-            let text = std::fs::read_to_string(path).unwrap();
-            let mut rows = text.lines().filter(|l| !l.starts_with('#'));
-            let s: Vec<f64> = rows.next().unwrap().split(',').map(|x| x.parse().unwrap()).collect();
-            let torques = rows.map(|l| l.parse().unwrap()).collect();
-            (Vector4::new(s[0], s[1], s[2], s[3]), Vector4::new(s[4], s[5], s[6], s[7]), torques)
-        })
-        .collect()
-}
-
 fn bench_policy(c: &mut Criterion) {
-    let runs = recorded();
+    let runs: Vec<_> = common::POLICY_RUNS.map(common::recorded).into();
     let mut sim = simulator(Params::default());
     let (mut run, mut step) = (0, usize::MAX);
     c.bench_function("control_step_10ms_policy_replay", |b| {

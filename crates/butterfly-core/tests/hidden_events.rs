@@ -7,20 +7,6 @@ use common::*;
 use nalgebra::Vector4;
 use proptest::prelude::*;
 
-/// The start state and motor torques [N m] of a recorded policy run in `tests/data`.
-fn recorded(name: &str) -> (Vector4<f64>, Vector4<f64>, Vec<f64>) {
-    let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
-    let text = std::fs::read_to_string(&path).unwrap();
-    let mut rows = text.lines().filter(|l| !l.starts_with('#'));
-    let start: Vec<f64> = rows.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
-    let torques = rows.map(|l| l.parse().unwrap()).collect();
-    (
-        Vector4::new(start[0], start[1], start[2], start[3]),
-        Vector4::new(start[4], start[5], start[6], start[7]),
-        torques,
-    )
-}
-
 /// States after each of the first `steps` torques and the events seen, at `params`.
 fn replay(params: Params, name: &str, steps: usize) -> (Vec<[f64; 8]>, Vec<EventKind>) {
     let (q, v, torques) = recorded(name);
@@ -39,7 +25,7 @@ fn replay(params: Params, name: &str, steps: usize) -> (Vec<[f64; 8]>, Vec<Event
 #[test]
 fn recorded_policy_torques_give_the_refined_trajectory_at_the_defaults() {
     // seed 9 slipped for about 20 ms at step 71 where the defaults saw no slip
-    for name in ["policy_seed9.csv", "policy_seed3.csv", "policy_seed17.csv"] {
+    for name in POLICY_RUNS {
         let refined = Params { time_step: 1e-4, tolerance: 1e-12, ..Params::default() };
         let (a, ka) = replay(Params::default(), name, 120);
         let (b, kb) = replay(refined, name, 120);

@@ -76,15 +76,8 @@ impl Outline {
     /// converge or lands on a maximum of the distance.
     #[inline]
     pub fn closest_point_near(&self, x: f64, y: f64, hint: f64) -> ClosestPoint {
-        let (s, c) = hint.sin_cos();
-        self.closest_point_from(x, y, hint, s, c)
-    }
-
-    /// [`Outline::closest_point_near`] given `(sin hint, cos hint)`.
-    #[inline]
-    pub fn closest_point_from(&self, x: f64, y: f64, hint: f64, sin_hint: f64, cos_hint: f64) -> ClosestPoint {
         let mut phi = hint;
-        let (mut s, mut c) = (sin_hint, cos_hint);
+        let (mut s, mut c) = hint.sin_cos();
         for _ in 0..MAX_ITER {
             let f = self.frame_sin_cos(s, c);
             let d = [x - f.point[0], y - f.point[1]];
