@@ -13,7 +13,8 @@ use butterfly_core::task::{
 use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyTuple};
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyBytes, PyDict, PyString, PyTuple};
 use std::sync::Arc;
 
 fn randomization(value: &Bound<'_, PyAny>) -> PyResult<Randomization> {
@@ -176,6 +177,30 @@ pub struct PyBatch {
     raw: bool,
     params: PyParams,
     plate: PyPlate,
+}
+
+/// The info dict's keys and mode names as Python strings, made once: a single env builds one
+/// dict per step, and making its keys anew cost more than filling it.
+struct InfoKeys {
+    columns: Vec<Py<PyString>>,
+    modes: Vec<Py<PyString>>,
+    q: Py<PyString>,
+    qd: Py<PyString>,
+}
+
+impl InfoKeys {
+    fn get(py: Python<'_>) -> &'static InfoKeys {
+        static KEYS: PyOnceLock<InfoKeys> = PyOnceLock::new();
+        KEYS.get_or_init(py, || {
+            let make = |names: &[&str]| names.iter().map(|n| PyString::intern(py, n).unbind()).collect();
+            InfoKeys {
+                columns: make(&INFO_NAMES),
+                modes: make(&ContactMode::NAMES),
+                q: PyString::intern(py, "q").unbind(),
+                qd: PyString::intern(py, "qd").unbind(),
+            }
+        })
+    }
 }
 
 /// Length of the longest observation.
@@ -476,20 +501,20 @@ impl PyBatch {
     /// An info row of episode `index` as a dict: named values (mode as its name, event counts as
     /// integers) and the state `q`, `qd`.
     fn info_dict<'py>(&self, py: Python<'py>, index: usize, row: &[f64; INFO_DIM]) -> PyResult<Bound<'py, PyDict>> {
+        let keys = InfoKeys::get(py);
         let dict = PyDict::new(py);
-        for (name, &value) in INFO_NAMES.iter().zip(row) {
+        for ((name, key), &value) in INFO_NAMES.iter().zip(&keys.columns).zip(row) {
+            let key = key.bind(py);
             match *name {
-                "mode" => dict.set_item(name, ContactMode::NAMES[value as usize])?,
-                "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => {
-                    dict.set_item(name, value as u64)?
-                }
-                "sim_error" => dict.set_item(name, value != 0.0)?,
-                _ => dict.set_item(name, value)?,
+                "mode" => dict.set_item(key, keys.modes[value as usize].bind(py))?,
+                "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => dict.set_item(key, value as u64)?,
+                "sim_error" => dict.set_item(key, value != 0.0)?,
+                _ => dict.set_item(key, value)?,
             }
         }
         let (q, v) = self.episode(index)?.sim.state();
-        dict.set_item("q", array4(py, &q))?;
-        dict.set_item("qd", array4(py, &v))?;
+        dict.set_item(keys.q.bind(py), array4(py, &q))?;
+        dict.set_item(keys.qd.bind(py), array4(py, &v))?;
         Ok(dict)
     }
 

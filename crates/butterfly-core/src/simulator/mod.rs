@@ -383,15 +383,27 @@ impl Simulator {
                 .map(|s| p.events[s as usize])
                 .fold(f64::INFINITY, f64::min)
         };
+        // the located end is the last trial point where the event had happened: kept, not solved again
+        let mut last = None;
         let offset = locate_event(
             triggered(&b.at_lo),
             triggered(&b.at_hi),
             b.hi - b.lo,
             self.model.params.event_tolerance,
-            |t| triggered(&self.trial(start, b.lo + t).0),
+            |t| {
+                let (p, _, _) = self.trial(start, b.lo + t);
+                let value = triggered(&p);
+                if value < 0.0 {
+                    last = Some((t, p));
+                }
+                value
+            },
         );
         let tau = b.lo + offset;
-        let (at, _, _) = self.trial(start, tau);
+        let at = match last {
+            Some((t, p)) if t == offset => p,
+            _ => self.trial(start, tau).0,
+        };
         let slot = first_event(&at.events, |s| passed[s as usize] < 0.0).unwrap_or(EventSlot::Normal);
         (tau, at, slot)
     }
