@@ -8,7 +8,7 @@ use crate::geometry::Outline;
 use crate::params::Params;
 use crate::task::{AsPrimitive, Episode, StepInfo, TaskConfig, ENCODED_DIM, RAW_DIM};
 use serde::{Deserialize, Serialize};
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 /// Number of diagnostic values per episode written by [`Batch::step`].
 pub const INFO_DIM: usize = 14;
@@ -31,6 +31,8 @@ pub const INFO_NAMES: [&str; INFO_DIM] = [
 ];
 /// Batches smaller than this are stepped on the calling thread.
 const PARALLEL_FROM: usize = 64;
+/// Chunks per thread a parallel step is cut into, taken by whichever thread is free.
+const CHUNKS_PER_THREAD: usize = 16;
 
 /// When a finished episode is reset.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -350,18 +352,34 @@ impl Batch {
             part.run(&settings);
             return Ok(());
         };
-        let parts = self.thread_count;
-        // the calling thread steps the first part while the workers step the others
+        let threads = self.thread_count;
+        // chunks handed out one at a time to whichever thread is free (the calling thread and
+        // the workers): episodes in flight or slipping cost several times one rolling, and a
+        // fixed split would leave one thread waiting for the other
+        let size = part.slots.len().div_ceil(CHUNKS_PER_THREAD * threads);
+        let mut chunks = Vec::with_capacity(CHUNKS_PER_THREAD * threads);
+        let mut rest = part;
+        while rest.slots.len() > size {
+            let (head, tail) = rest.split_at(size, settings.dim);
+            chunks.push(head);
+            rest = tail;
+        }
+        chunks.push(rest);
+        chunks.reverse();
+        let queue = Mutex::new(chunks);
         let settings = &settings;
-        pool.in_place_scope(|scope| {
-            let mut rest = part;
-            for k in (1..parts).rev() {
-                let at = rest.slots.len() * k / (k + 1);
-                let (head, tail) = rest.split_at(at, settings.dim);
-                scope.spawn(move |_| tail.run(settings));
-                rest = head;
+        let work = || loop {
+            let next = queue.lock().unwrap_or_else(PoisonError::into_inner).pop();
+            match next {
+                Some(chunk) => chunk.run(settings),
+                None => break,
             }
-            rest.run(settings);
+        };
+        pool.in_place_scope(|scope| {
+            for _ in 1..threads {
+                scope.spawn(|_| work());
+            }
+            work();
         });
         Ok(())
     }
