@@ -2,9 +2,9 @@
 
 Both train with the settings of the default training configuration, read from
 ``train/configs/ppo_default.yaml`` of the source checkout (its envs, PPO settings and env
-arguments, SB3's ``MlpPolicy``, observation and reward normalization; the learning rate held at
-its start), for the same number of steps on the CPU; the ratio of their steps per second shows
-how much of training time the environment takes.
+arguments, SB3's ``MlpPolicy``, observation and reward normalization, torch's thread count; the
+learning rate held at its start), for the same number of steps on the CPU; the ratio of their
+steps per second shows how much of training time the environment takes.
 """
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ import numpy as np
 DEFAULT_CONFIG = Path(__file__).resolve().parents[3] / "train" / "configs" / "ppo_default.yaml"
 
 
-def training_settings(path: Path = DEFAULT_CONFIG) -> tuple[int, dict[str, Any], float, dict[str, Any]]:
-    """Number of envs, PPO keyword arguments, reward-normalization gamma and env arguments of
-    the training configuration at ``path``."""
+def training_settings(path: Path = DEFAULT_CONFIG) -> tuple[int, dict[str, Any], float, dict[str, Any], int | None]:
+    """Number of envs, PPO keyword arguments, reward-normalization gamma, env arguments and
+    torch thread count (None: torch's default) of the training configuration at ``path``."""
     import yaml
 
     if not path.exists():
@@ -29,7 +29,8 @@ def training_settings(path: Path = DEFAULT_CONFIG) -> tuple[int, dict[str, Any],
     config = yaml.safe_load(path.read_text())
     ppo = {k: v for k, v in config["ppo"].items() if k not in ("policy", "anneal_lr")}
     ppo["learning_rate"] = float(ppo["learning_rate"])
-    return int(config["env"]["num_envs"]), ppo, float(config["normalize"]["gamma"]), dict(config["env"].get("kwargs", {}))
+    env = config["env"]
+    return int(env["num_envs"]), ppo, float(config["normalize"]["gamma"]), dict(env.get("kwargs", {})), config.get("torch_threads")
 
 
 def zero_cost_env(num_envs: int):
@@ -86,18 +87,29 @@ def steps_per_second(env, total_steps: int, ppo: dict[str, Any], gamma: float) -
     return total_steps / (time.perf_counter() - start)
 
 
-def table(rollouts: int = 4, repeats: int = 2, config: Path = DEFAULT_CONFIG) -> dict[str, float]:
+def table(rollouts: int = 4, repeats: int = 5, config: Path = DEFAULT_CONFIG) -> dict[str, float]:
     """Steps per second of PPO on our env (with the training configuration's env arguments) and
-    on the zero-cost env: ``rollouts`` rollouts each, best of ``repeats`` alternating runs, after
-    a warm-up run that pays the lazy imports of torch and SB3."""
+    on the zero-cost env: ``rollouts`` rollouts each, best of ``repeats`` alternating runs (single
+    runs vary by 10-20% on a shared machine), after a warm-up run that pays the lazy imports of
+    torch and SB3; torch runs on the configuration's thread count, as in training, and is
+    restored afterwards."""
+    import torch
+
     from butterfly_gym.sb3 import ButterflyVecEnv
 
-    num_envs, ppo, gamma, kwargs = training_settings(config)
-    rollout = num_envs * ppo["n_steps"]
-    steps_per_second(zero_cost_env(num_envs), rollout, ppo, gamma)
-    best = {"ButterflyVecEnv": 0.0, "zero-cost VecEnv": 0.0}
-    for _ in range(repeats):
-        ours = steps_per_second(ButterflyVecEnv(num_envs, **kwargs), rollouts * rollout, ppo, gamma)
-        zero = steps_per_second(zero_cost_env(num_envs), rollouts * rollout, ppo, gamma)
-        best = {"ButterflyVecEnv": max(best["ButterflyVecEnv"], ours), "zero-cost VecEnv": max(best["zero-cost VecEnv"], zero)}
+    num_envs, ppo, gamma, kwargs, torch_threads = training_settings(config)
+    previous_threads = torch.get_num_threads()
+    if torch_threads is not None:
+        torch.set_num_threads(torch_threads)
+    try:
+        rollout = num_envs * ppo["n_steps"]
+        steps_per_second(zero_cost_env(num_envs), rollout, ppo, gamma)
+        best = {"ButterflyVecEnv": 0.0, "zero-cost VecEnv": 0.0}
+        for _ in range(repeats):
+            ours = steps_per_second(ButterflyVecEnv(num_envs, **kwargs), rollouts * rollout, ppo, gamma)
+            zero = steps_per_second(zero_cost_env(num_envs), rollouts * rollout, ppo, gamma)
+            best = {"ButterflyVecEnv": max(best["ButterflyVecEnv"], ours),
+                    "zero-cost VecEnv": max(best["zero-cost VecEnv"], zero)}
+    finally:
+        torch.set_num_threads(previous_threads)
     return best

@@ -5,7 +5,7 @@
 //! and every flight point and must be allocation-free, warm-started and safeguarded (step
 //! clamped, global fallback), which no general root-finding crate offers at this cost.
 
-use super::outline::{Frame, Outline};
+use super::outline::{sample_angles, Frame, Outline};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -171,13 +171,12 @@ impl Outline {
                 -1.0 / kmin
             ));
         }
-        for s in self.samples() {
-            let rate = self.center_angle_rate(&self.frame(s[0]), radius);
+        for &[phi, sin, cos] in sample_angles() {
+            let rate = self.center_angle_rate(&self.frame_sin_cos(sin, cos), radius);
             if rate.is_nan() || rate <= 0.0 {
                 return Err(format!(
                     "the ball-centre curve of a ball with effective radius R = {radius:.6e} m is not star-shaped \
-                     about the axis near phi_p = {:.4} rad",
-                    s[0]
+                     about the axis near phi_p = {phi:.4} rad"
                 ));
             }
         }

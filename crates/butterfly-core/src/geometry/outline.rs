@@ -179,9 +179,7 @@ impl Outline {
         };
         // one evaluation per sample serves the samples, the radius range and the curvature's
         let mut kappa = Vec::with_capacity(SAMPLES);
-        for i in 0..SAMPLES {
-            let phi = 2.0 * PI * i as f64 / SAMPLES as f64;
-            let (sin, cos) = phi.sin_cos();
+        for &[phi, sin, cos] in sample_angles() {
             let rad = outline.radius_sin_cos(sin, cos);
             if rad.r.is_nan() || rad.r <= 0.0 {
                 return Err(Error::parameter_msg(
@@ -246,7 +244,9 @@ impl Outline {
 
     fn sampled_outer_reach(&self) -> f64 {
         const N: usize = 256;
-        let frames: Vec<Frame> = (0..N).map(|i| self.frame(2.0 * PI * i as f64 / N as f64)).collect();
+        // every fourth of the outline samples' angles
+        let frames: Vec<Frame> =
+            sample_angles().iter().step_by(SAMPLES / N).map(|&[_, s, c]| self.frame_sin_cos(s, c)).collect();
         let mut reach = f64::INFINITY;
         for (i, a) in frames.iter().enumerate() {
             for (j, b) in frames.iter().enumerate() {
@@ -328,6 +328,21 @@ impl Outline {
         let hi = -golden_min(|x| -self.curvature(x), argmax as f64 * h, h);
         (lo.min(kappa[argmin]), hi.max(kappa[argmax]))
     }
+}
+
+/// `[phi_p, sin phi_p, cos phi_p]` at the `SAMPLES` equally spaced sample angles, computed once
+/// for every outline.
+pub(crate) fn sample_angles() -> &'static [[f64; 3]] {
+    static ANGLES: OnceLock<Vec<[f64; 3]>> = OnceLock::new();
+    ANGLES.get_or_init(|| {
+        (0..SAMPLES)
+            .map(|i| {
+                let phi = 2.0 * PI * i as f64 / SAMPLES as f64;
+                let (sin, cos) = phi.sin_cos();
+                [phi, sin, cos]
+            })
+            .collect()
+    })
 }
 
 /// Outlines are equal when their shapes are (the rest is computed from the shape).
