@@ -10,7 +10,9 @@ use butterfly_core::randomization::RobotRanges;
 use butterfly_core::task::{
     AsPrimitive, Episode, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
 };
-use numpy::{Element, PyArray1, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods};
+use numpy::{
+    Element, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
+};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
@@ -206,8 +208,26 @@ impl InfoKeys {
 /// Length of the longest observation.
 const OBS_CAPACITY: usize = if ENCODED_DIM > RAW_DIM { ENCODED_DIM } else { RAW_DIM };
 
-/// What `step_one` returns: observation, reward, terminated, info.
-type StepOne<'py> = (Bound<'py, PyAny>, f64, bool, Bound<'py, PyDict>);
+/// What `step_one` returns: observation, reward, terminated, truncated (always false: the time
+/// limit is `gym.make`'s wrapper), info.
+type StepOne<'py> = (Bound<'py, PyAny>, f64, bool, bool, Bound<'py, PyDict>);
+
+/// The normalized action of a single env: a float32 or float64 array of shape (1,) inside
+/// [-1, 1] is read as it is; anything else goes through `butterfly_gym.envs.config.check_action`
+/// (clipping, conversion, and the errors it raises for bad input).
+fn single_action(action: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let value = if let Ok(a) = action.cast::<PyArray1<f32>>() {
+        a.get_owned(0).filter(|_| a.len() == 1).map(f64::from)
+    } else if let Ok(a) = action.cast::<PyArray1<f64>>() {
+        a.get_owned(0).filter(|_| a.len() == 1)
+    } else {
+        None
+    };
+    match value {
+        Some(v) if (-1.0..=1.0).contains(&v) => Ok(v),
+        _ => action.py().import("butterfly_gym.envs.config")?.getattr("check_action")?.call1((action,))?.extract(),
+    }
+}
 
 impl PyBatch {
     /// Steps the one episode into local buffers; returns the observation as a new array.
@@ -385,16 +405,18 @@ impl PyBatch {
         }
     }
 
-    /// One control step of a one-episode batch under `action` (a float), returned the way a
-    /// single env returns it: `(obs, reward, terminated, info)`, `obs` a new float32 array
-    /// (float64 when raw) and `info` as `ButterflyRollEnv.step` documents it.
-    fn step_one<'py>(&mut self, py: Python<'py>, action: f64) -> PyResult<StepOne<'py>> {
+    /// One control step of a one-episode batch under `action` (normalized, checked as
+    /// `ButterflyRollEnv.step` documents), returned the way a single env returns it:
+    /// `(obs, reward, terminated, False, info)`, `obs` a new float32 array (float64 when raw)
+    /// and `info` as `ButterflyRollEnv.step` documents it.
+    fn step_one<'py>(&mut self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<StepOne<'py>> {
         if self.batch.len() != 1 {
             return Err(PyValueError::new_err(format!(
                 "step_one needs a batch of 1 episode, not {}",
                 self.batch.len()
             )));
         }
+        let action = single_action(action)?;
         let mut info = [0.0; INFO_DIM];
         let (mut reward, mut terminated) = (0.0, false);
         let obs = if self.raw {
@@ -403,7 +425,7 @@ impl PyBatch {
             self.step_single::<f32>(py, action, &mut reward, &mut terminated, &mut info)?.into_any()
         };
         let dict = self.info_dict(py, 0, &info)?;
-        Ok((obs, reward, terminated, dict))
+        Ok((obs, reward, terminated, false, dict))
     }
 
     /// The info dict of episode `index` as a reset leaves it (`ButterflyRollEnv.reset`'s info).

@@ -166,15 +166,16 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._buffers.obs[0].copy(), self._batch.info(0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self.render_mode is None:
+            return self._batch.step_one(action)
         self._last_action = check_action(action)
-        obs, reward, terminated, info = self._batch.step_one(self._last_action)
-        if self.render_mode is not None:
-            if self._renderer is None:
-                self._renderer = Renderer()
-            self._renderer.record(info["q"])
-            if self.render_mode == "human":
-                self.render()
-        return obs, reward, terminated, False, info
+        obs, reward, terminated, truncated, info = self._batch.step_one(self._last_action)
+        if self._renderer is None:
+            self._renderer = Renderer()
+        self._renderer.record(info["q"])
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, truncated, info
 
     def simulator(self):
         """A copy of the current simulator (for analysis; changing it does not change the env)."""
