@@ -50,7 +50,7 @@ impl Kinematics {
     /// along its normal. Where `phi` is the closest point's angle these are [`Kinematics::new`];
     /// the integrator carries `phi` along with the state at the rate `contact_angle_rate`, which
     /// keeps it the closest point's angle on the exact solution.
-    #[inline]
+    #[inline(always)]
     pub fn along(outline: &Outline, radius: f64, q: &Coords, v: &Coords, phi: f64, (sp, cp): (f64, f64)) -> Self {
         let (s, c) = q[2].sin_cos();
         let frame = outline.frame_sin_cos(sp, cp);
@@ -71,7 +71,7 @@ impl Kinematics {
         Self::at(closest, radius, q, v, [s, c])
     }
 
-    #[inline]
+    #[inline(always)]
     fn at(closest: ClosestPoint, radius: f64, q: &Coords, v: &Coords, [s, c]: [f64; 2]) -> Self {
         let (rc, drc, dvarphi) = (q[1], v[1], v[2]);
         let f = &closest.frame;
@@ -119,7 +119,7 @@ pub struct ContactSolution {
 
 /// Rolling without slip: `g'' = 0` and `v_t' = 0`, given the accelerations `free` the same
 /// generalized forces give without contact and the mobility `mob` of the current frame motion.
-#[inline]
+#[inline(always)]
 pub fn solve_stick(k: &Kinematics, mob: &Mobility, free: &Coords) -> ContactSolution {
     let (mn, mt) = (mob.apply(&k.w_n), mob.apply(&k.w_t));
     let a = Matrix2::new(k.w_n.dot(&mn), k.w_n.dot(&mt), k.w_t.dot(&mn), k.w_t.dot(&mt));
@@ -135,7 +135,7 @@ pub fn solve_stick(k: &Kinematics, mob: &Mobility, free: &Coords) -> ContactSolu
 
 /// Slipping in direction `direction` (sign of `v_t`): `g'' = 0`, friction
 /// `lambda_t = -mu direction lambda_n` with `mu` the kinetic coefficient times the groove factor.
-#[inline]
+#[inline(always)]
 pub fn solve_slip(k: &Kinematics, mob: &Mobility, free: &Coords, mu: f64, direction: f64) -> ContactSolution {
     let sigma = -mu * direction;
     let w_f = k.w_n + k.w_t * sigma;

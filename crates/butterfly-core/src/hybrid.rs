@@ -204,7 +204,7 @@ impl Model {
 
     /// [`Model::evaluate`] with the outline point at contact angle `phi` [rad] (given its
     /// `(sin, cos)`) as the contact point ([`Kinematics::along`]): no search.
-    #[inline]
+    #[inline(always)]
     pub fn evaluate_along(
         &self,
         q: &Coords,
@@ -223,7 +223,7 @@ impl Model {
         self.evaluate_with(q, v, modes, drive, || Kinematics::with_closest(closest, self.radius, q, v))
     }
 
-    #[inline]
+    #[inline(always)]
     fn evaluate_with(
         &self,
         q: &Coords,
