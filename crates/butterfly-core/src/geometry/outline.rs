@@ -282,7 +282,7 @@ impl Outline {
         self.radius_sin_cos(s, c)
     }
 
-    #[inline]
+    #[inline(always)]
     fn radius_sin_cos(&self, s: f64, c: f64) -> Radius {
         match &self.shape {
             Shape::Fourier { cos, sin } => fourier_radius(cos, sin, s, c),
@@ -298,7 +298,7 @@ impl Outline {
     }
 
     /// [`Outline::frame`] given `(sin phi_p, cos phi_p)`.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn frame_sin_cos(&self, s: f64, c: f64) -> Frame {
         let Radius { r, dr, ddr } = self.radius_sin_cos(s, c);
         let point = [r * s, r * c];
@@ -402,7 +402,7 @@ fn golden_min(f: impl Fn(f64) -> f64, x: f64, h: f64) -> f64 {
 
 /// Fourier radius by the Chebyshev recurrence for `cos(k phi)`, `sin(k phi)`: one `sin_cos`
 /// whatever the number of harmonics.
-#[inline]
+#[inline(always)]
 fn fourier_radius(cos: &[f64], sin: &[f64], s1: f64, c1: f64) -> Radius {
     let (mut ck, mut sk) = (1.0, 0.0);
     let (mut r, mut dr, mut ddr) = (0.0, 0.0, 0.0);
