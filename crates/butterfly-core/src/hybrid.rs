@@ -254,6 +254,7 @@ impl Model {
 
     /// Stuck: the bearing torque that holds the frame; driven: the motor torque; free: the
     /// bearing friction torque [N m]; at `(q, v)` with accelerations `accel`.
+    #[inline(always)]
     pub fn frame_torque(&self, q: &Coords, v: &Coords, frame: FrameMode, drive: &Drive, accel: &Coords) -> f64 {
         let p = &self.params;
         match frame {
@@ -292,6 +293,7 @@ impl Model {
     }
 
     /// Event functions at a state ([`EventSlot`] says what each watches).
+    #[inline(always)]
     pub fn events(
         &self,
         v: &Coords,
