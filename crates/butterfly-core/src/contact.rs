@@ -38,7 +38,7 @@ pub struct Kinematics {
 impl Kinematics {
     /// Kinematics at `(q, v)` for a ball of effective radius `radius` [m], closest point searched
     /// from the contact-angle hint `hint` [rad].
-    #[inline]
+    #[inline(always)]
     pub fn new(outline: &Outline, radius: f64, q: &Coords, v: &Coords, hint: f64) -> Self {
         let (s, c) = q[2].sin_cos();
         let closest = outline.closest_point_near(q[1] * s, q[1] * c, hint);
@@ -59,7 +59,7 @@ impl Kinematics {
     }
 
     /// Kinematics given the closest outline point.
-    #[inline]
+    #[inline(always)]
     pub fn with_closest(closest: ClosestPoint, radius: f64, q: &Coords, v: &Coords) -> Self {
         Self::at(closest, radius, q, v, q[2].sin_cos().into())
     }

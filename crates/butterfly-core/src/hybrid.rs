@@ -333,6 +333,7 @@ impl Model {
 
     /// Moves the ball centre along the normal onto the offset curve (zero gap); returns the
     /// contact kinematics there.
+    #[inline(always)]
     pub fn project_position(&self, q: &mut Coords, v: &Coords, hint: f64) -> Kinematics {
         let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
         let n = k.closest.frame.normal;
@@ -347,6 +348,7 @@ impl Model {
     /// Puts a contact state back on the constraint manifold: the centre onto the offset curve,
     /// then the constrained velocity components (normal; and slip, when rolling) removed in
     /// the metric of the mass matrix. Returns the closest outline point (`None` in flight).
+    #[inline(always)]
     pub fn project(&self, q: &mut Coords, v: &mut Coords, modes: Modes, hint: f64) -> Option<ClosestPoint> {
         if modes.contact == ContactMode::Flight {
             return None;
