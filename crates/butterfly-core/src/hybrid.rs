@@ -236,20 +236,17 @@ impl Model {
         let (motion, torque) = self.frame_motion(modes.frame, drive, v);
         let free = dynamics::free_accelerations(p, q, v, motion, torque);
         let mob = Mobility::new(p, q, motion);
-        let (forces, kin) = match modes.contact {
-            ContactMode::Flight => {
-                (ContactSolution { accel: free, normal_force: 0.0, friction_force: 0.0, consistent: true }, None)
-            }
-            ContactMode::Stick => {
-                let k = kinematics();
-                (contact::solve_stick(&k, &mob, &free), Some(k))
-            }
-            ContactMode::Slip(dir) => {
-                let k = kinematics();
-                (contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir), Some(k))
-            }
+        if modes.contact == ContactMode::Flight {
+            let forces = ContactSolution { accel: free, normal_force: 0.0, friction_force: 0.0, consistent: true };
+            return Eval { accel: free, forces, kin: None };
+        }
+        // one call of `kinematics`, which the compiler then inlines
+        let k = kinematics();
+        let forces = match modes.contact {
+            ContactMode::Slip(dir) => contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir),
+            _ => contact::solve_stick(&k, &mob, &free),
         };
-        Eval { accel: forces.accel, forces, kin }
+        Eval { accel: forces.accel, forces, kin: Some(k) }
     }
 
     /// Stuck: the bearing torque that holds the frame; driven: the motor torque; free: the
