@@ -332,14 +332,15 @@ impl Model {
     /// contact kinematics there.
     #[inline(always)]
     pub fn project_position(&self, q: &mut Coords, v: &Coords, hint: f64) -> Kinematics {
-        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
-        let n = k.closest.frame.normal;
         let (s, c) = q[2].sin_cos();
-        let centre = [q[1] * s - k.gap * n[0], q[1] * c - k.gap * n[1]];
+        let (x, y) = (q[1] * s, q[1] * c);
+        let closest = self.outline.closest_point_near(x, y, hint);
+        let (gap, n) = (closest.distance - self.radius, closest.frame.normal);
+        let centre = [x - gap * n[0], y - gap * n[1]];
         q[1] = centre[0].hypot(centre[1]);
         q[2] += wrap_angle(centre[0].atan2(centre[1]) - q[2]);
         // moved along the normal, the centre keeps its closest outline point
-        Kinematics::with_closest(ClosestPoint { distance: self.radius, ..k.closest }, self.radius, q, v)
+        Kinematics::with_closest(ClosestPoint { distance: self.radius, ..closest }, self.radius, q, v)
     }
 
     /// Puts a contact state back on the constraint manifold: the centre onto the offset curve,

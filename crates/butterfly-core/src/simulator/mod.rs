@@ -409,6 +409,7 @@ impl Simulator {
     }
 
     /// The point at `(q, v)`, its closest outline point searched from `hint` unless `known`.
+    #[inline(always)]
     fn point_at(&self, q: Coords, v: Coords, hint: f64, known: Option<ClosestPoint>) -> Point {
         let m = &self.model;
         let eval = match known {
