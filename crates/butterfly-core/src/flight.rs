@@ -67,6 +67,7 @@ pub fn relative_bounds(q: &Coords, v: &Coords, h: f64, g: f64, law: FrameLaw) ->
 }
 
 /// State after flying for `t` [s] from `(q, v)` under gravity `g` [m/s^2].
+#[inline(always)]
 pub fn propagate(q: &Coords, v: &Coords, t: f64, g: f64, law: FrameLaw) -> (Coords, Coords) {
     let (rc, beta) = (q[1], q[2] - q[0]);
     let (drc, dbeta) = (v[1], v[2] - v[0]);

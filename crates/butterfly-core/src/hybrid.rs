@@ -265,6 +265,7 @@ impl Model {
 
     /// Contact kinematics of a ball in flight (global search once it is farther from the hint's
     /// point than the ball's radius or than the smooth band of [`Model::flight_band`]).
+    #[inline(always)]
     pub fn flight_kinematics(&self, q: &Coords, v: &Coords, hint: f64) -> Kinematics {
         let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
         if k.gap > self.radius.min(self.flight_band().0) {
