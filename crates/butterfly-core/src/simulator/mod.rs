@@ -65,15 +65,18 @@ struct Point {
     hint: f64,
 }
 
-/// What one attempt at a sub-step did.
+/// What one attempt at a sub-step did (returned as it is, not in a `Result`, which would move
+/// the bracket's points once more per sub-step).
 #[allow(clippy::large_enum_variant)] // returned by value, once per sub-step: no allocation
 enum SubStep {
     /// Nothing advanced: an event was handled at the start, or the length was refused.
     Retry,
     /// The sub-step of this length [s] was accepted.
     Advanced(f64),
-    /// An event lies inside the sub-step from this start, within the bracket.
-    Event(Point, Bracket),
+    /// An event lies inside the sub-step from the current point, within the bracket.
+    Event(Bracket),
+    /// The simulation cannot go on.
+    Failed(Error),
 }
 
 /// Event-driven simulator of the Butterfly robot's unconstrained polar model.
@@ -288,14 +291,15 @@ impl Simulator {
                 )));
             }
             let remaining = duration - elapsed;
-            match self.sub_step(remaining)? {
+            match self.sub_step(remaining) {
                 SubStep::Retry => continue,
+                SubStep::Failed(error) => return Err(error),
                 SubStep::Advanced(h) => {
                     elapsed = if h == remaining { duration } else { elapsed + h };
                     self.time = t0 + elapsed;
                 }
-                SubStep::Event(start, bracket) => {
-                    let (tau, at, slot) = self.locate(&start, &bracket);
+                SubStep::Event(bracket) => {
+                    let (tau, at, slot) = self.locate(&self.point, &bracket);
                     self.point = at;
                     elapsed += tau;
                     self.time = t0 + elapsed;
@@ -315,14 +319,16 @@ impl Simulator {
     /// One sub-step of at most `remaining` [s] in the current modes: an event already due at the
     /// start is handled at once; else the sub-step is tried, its length controlled, and its end
     /// accepted when no event lies inside it.
-    fn sub_step(&mut self, remaining: f64) -> Result<SubStep, Error> {
+    fn sub_step(&mut self, remaining: f64) -> SubStep {
         // a new command can put the start itself past an event (a torque that breaks the
         // friction cone or pulls the ball off): the event happens at once
         let now = self.point.events;
         if let Some(slot) = first_event(&now, |s| now[s as usize] < 0.0) {
-            self.record_limit()?;
+            if let Err(error) = self.record_limit() {
+                return SubStep::Failed(error);
+            }
             self.transition(slot);
-            return Ok(SubStep::Retry);
+            return SubStep::Retry;
         }
         let h_mode = self.step_limit();
         let h_max = self.model.params.time_step;
@@ -332,7 +338,7 @@ impl Simulator {
         }
         let (end, error, stages) = self.trial(&self.point, h);
         if end.q.iter().chain(end.v.iter()).any(|x| !x.is_finite()) {
-            return Err(Error::Simulation(format!(
+            return SubStep::Failed(Error::Simulation(format!(
                 "the state became non-finite at t = {:.6} s in mode {:?}",
                 self.time, self.modes
             )));
@@ -343,7 +349,7 @@ impl Simulator {
             let mut next = h * step_factor(error);
             if error > 1.0 {
                 self.next_step = next;
-                return Ok(SubStep::Retry);
+                return SubStep::Retry;
             }
             if h < h_mode {
                 // shortened to land on the end of the call: keep the length it had
@@ -353,7 +359,7 @@ impl Simulator {
             match self.contact_event(&self.point, &end, &stages, h) {
                 Hidden::Reject(limit) => {
                     self.next_step = limit;
-                    return Ok(SubStep::Retry);
+                    return SubStep::Retry;
                 }
                 Hidden::At(bracket) => Some(bracket),
                 Hidden::None => {
@@ -362,13 +368,13 @@ impl Simulator {
                 }
             }
         };
-        Ok(match bracket {
-            Some(b) => SubStep::Event(self.point, b),
+        match bracket {
+            Some(b) => SubStep::Event(b),
             None => {
                 self.point = end;
                 SubStep::Advanced(h)
             }
-        })
+        }
     }
 
     /// The event inside `b`, a bracket of a sub-step from `start`: its time into the sub-step
