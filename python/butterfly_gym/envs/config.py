@@ -116,13 +116,9 @@ def check_actions(actions: Any, count: int) -> np.ndarray:
 
 
 def check_action(action: Any) -> float:
-    """The action of a single env as a float clipped to [-1, 1] (fast path for a float array of
-    shape (1,) already inside the range); the errors of :func:`check_actions` otherwise."""
-    if type(action) is np.ndarray and action.shape == (1,):
-        value = action.item()
-        # a float dtype gives a float; NaN fails the comparison and takes the checked path
-        if type(value) is float and -1.0 <= value <= 1.0:
-            return value
+    """The action of a single env as a float clipped to [-1, 1]; the errors of
+    :func:`check_actions` otherwise. (``Batch.step_one`` reads an in-range float array itself
+    and calls this for anything else.)"""
     return float(check_actions(action, 1)[0])
 
 

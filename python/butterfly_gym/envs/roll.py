@@ -169,7 +169,7 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode is None:
             return self._batch.step_one(action)
         self._last_action = check_action(action)
-        obs, reward, terminated, truncated, info = self._batch.step_one(self._last_action)
+        obs, reward, terminated, truncated, info = self._batch.step_one(action)
         if self._renderer is None:
             self._renderer = Renderer()
         self._renderer.record(info["q"])
