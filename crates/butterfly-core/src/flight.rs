@@ -44,26 +44,45 @@ fn frame_after(law: FrameLaw, theta: f64, omega: f64, t: f64) -> (f64, f64) {
     }
 }
 
+/// Bounds of the ball centre's motion relative to the plate over a flight.
+#[derive(Clone, Copy, Debug)]
+pub struct RelativeBounds {
+    /// Largest speed [m/s].
+    pub speed: f64,
+    /// Largest acceleration [m/s^2].
+    pub accel: f64,
+    /// Largest jerk [m/s^3].
+    pub jerk: f64,
+}
+
 /// Bounds over a flight of `h` [s] from `(q, v)` under gravity `g` [m/s^2] of the ball centre's
-/// motion relative to the plate: `(speed [m/s], acceleration [m/s^2])`. With `c` the centre in
-/// the inertial frame (a parabola), `w` the frame's rate and `a` its acceleration, the relative
-/// velocity is `c' - w k x c` and the relative acceleration is bounded by
-/// `g + 2 |w| |c'| + |a| |c| + w^2 |c|`; the frame's rate and acceleration are monotone over the
-/// flight under either law, so their largest values are at the ends.
-pub fn relative_bounds(q: &Coords, v: &Coords, h: f64, g: f64, law: FrameLaw) -> (f64, f64) {
+/// motion relative to the plate. With `z` the centre in the inertial frame as a complex number
+/// (a parabola: `|z''| = g` and no jerk), `w`, `a` and `a'` the frame's rate, acceleration and
+/// the rate of that, the relative centre `e^{-i theta} z` has the derivatives `z' - i w z`,
+/// `z'' - 2 i w z' - i a z - w^2 z` and `-3 i w z'' - 3 (i a + w^2) z' - (i a' + 3 w a - i w^3) z`
+/// (each turned by `e^{-i theta}`), bounded term by term; the frame's rate and acceleration are
+/// monotone over the flight under either law, so their largest values are at the ends.
+pub fn relative_bounds(q: &Coords, v: &Coords, h: f64, g: f64, law: FrameLaw) -> RelativeBounds {
     let (rc, drc, dbeta) = (q[1], v[1], v[2] - v[0]);
     let speed0 = drc.hypot(rc * dbeta);
     let centre = rc + speed0 * h + 0.5 * g * h * h;
     let speed = speed0 + g * h;
     let (_, omega1) = frame_after(law, q[0], v[0], h);
     let omega = v[0].abs().max(omega1.abs());
-    let alpha = match law {
-        FrameLaw::Accel(alpha) => alpha.abs(),
+    let (alpha, alpha_rate) = match law {
+        FrameLaw::Accel(alpha) => (alpha.abs(), 0.0),
         FrameLaw::Free { torque, viscous, inertia } => {
-            (torque - viscous * v[0]).abs().max((torque - viscous * omega1).abs()) / inertia
+            let alpha = (torque - viscous * v[0]).abs().max((torque - viscous * omega1).abs()) / inertia;
+            (alpha, viscous / inertia * alpha)
         }
     };
-    (speed + omega * centre, g + 2.0 * omega * speed + (alpha + omega * omega) * centre)
+    RelativeBounds {
+        speed: speed + omega * centre,
+        accel: g + 2.0 * omega * speed + (alpha + omega * omega) * centre,
+        jerk: 3.0 * omega * g
+            + 3.0 * (alpha + omega * omega) * speed
+            + (alpha_rate + 3.0 * omega * alpha + omega * omega * omega) * centre,
+    }
 }
 
 /// State after flying for `t` [s] from `(q, v)` under gravity `g` [m/s^2].
@@ -116,27 +135,33 @@ mod tests {
     #[test]
     fn relative_bounds_hold_along_a_flight_with_a_turning_frame() {
         let (q, v) = (Coords::new(0.4, 0.12, 0.9, 1.0), Coords::new(-3.0, 1.5, 4.0, -3.0));
-        let law = FrameLaw::Free { torque: 0.05, viscous: 1e-3, inertia: 1.5e-3 };
-        let h = 0.05;
-        let (speed, accel) = relative_bounds(&q, &v, h, 9.81, law);
-        // the centre in the plate frame, by finite differences of the exact flight
-        let centre = |t: f64| {
-            let (q, _) = propagate(&q, &v, t, 9.81, law);
-            [q[1] * q[2].sin(), q[1] * q[2].cos()]
-        };
-        let dt = 1e-5;
-        let (mut top_speed, mut top_accel) = (0.0f64, 0.0f64);
-        for i in 1..500 {
-            let t = h * i as f64 / 500.0;
-            let (a, b, c) = (centre(t - dt), centre(t), centre(t + dt));
-            let vel = [(c[0] - a[0]) / (2.0 * dt), (c[1] - a[1]) / (2.0 * dt)];
-            let acc = [(c[0] - 2.0 * b[0] + a[0]) / (dt * dt), (c[1] - 2.0 * b[1] + a[1]) / (dt * dt)];
-            top_speed = top_speed.max(vel[0].hypot(vel[1]));
-            top_accel = top_accel.max(acc[0].hypot(acc[1]));
+        for law in [FrameLaw::Free { torque: 0.05, viscous: 1e-1, inertia: 1.5e-3 }, FrameLaw::Accel(-40.0)] {
+            let h = 0.05;
+            let b = relative_bounds(&q, &v, h, 9.81, law);
+            // the centre in the plate frame, by finite differences of the exact flight
+            let centre = |t: f64| {
+                let (q, _) = propagate(&q, &v, t, 9.81, law);
+                [q[1] * q[2].sin(), q[1] * q[2].cos()]
+            };
+            let dt = 1e-4;
+            let (mut top_speed, mut top_accel, mut top_jerk) = (0.0f64, 0.0f64, 0.0f64);
+            for i in 1..500 {
+                let t = h * i as f64 / 500.0;
+                let p: Vec<_> = (-2..=2).map(|k| centre(t + k as f64 * dt)).collect();
+                let norm = |f: &dyn Fn(usize) -> f64| f(0).hypot(f(1));
+                top_speed = top_speed.max(norm(&|j| (p[3][j] - p[1][j]) / (2.0 * dt)));
+                top_accel = top_accel.max(norm(&|j| (p[3][j] - 2.0 * p[2][j] + p[1][j]) / (dt * dt)));
+                top_jerk =
+                    top_jerk.max(norm(&|j| (p[4][j] - 2.0 * p[3][j] + 2.0 * p[1][j] - p[0][j]) / (2.0 * dt * dt * dt)));
+            }
+            let (s, a, j) = (b.speed, b.accel, b.jerk);
+            assert!(top_speed <= s && top_accel <= a && top_jerk <= j, "{top_speed} {top_accel} {top_jerk} {b:?}");
+            // and they are bounds, not guesses: within a few times the largest values
+            assert!(
+                s < 3.0 * top_speed && a < 4.0 * top_accel && j < 8.0 * top_jerk,
+                "{top_speed} {top_accel} {top_jerk} {b:?}"
+            );
         }
-        assert!(top_speed <= speed && top_accel <= accel, "{top_speed} <= {speed}, {top_accel} <= {accel}");
-        // and they are bounds, not guesses: within a factor of three of the largest values
-        assert!(speed < 3.0 * top_speed && accel < 3.0 * top_accel, "{speed} vs {top_speed}, {accel} vs {top_accel}");
     }
 
     #[test]

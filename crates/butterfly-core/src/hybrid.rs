@@ -143,6 +143,18 @@ pub fn first_event(events: &Events, among: impl Fn(EventSlot) -> bool) -> Option
     EventSlot::ALL.into_iter().filter(|&s| among(s)).min_by(|&a, &b| events[a as usize].total_cmp(&events[b as usize]))
 }
 
+/// The flight event function at the contact kinematics `k`: the gap [m], negative once the
+/// ball touches the plate while closing on it (a separating ball's round-off depth is no touch).
+#[inline(always)]
+pub fn touch_event(k: &Kinematics) -> f64 {
+    let separating = k.gap_rate >= -LIFT_OFF_SPEED && k.gap >= -LIFT_OFF_DEPTH;
+    if separating {
+        k.gap.abs()
+    } else {
+        k.gap
+    }
+}
+
 /// The robot: parameters, outline and derived constants.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Model {
@@ -306,8 +318,7 @@ impl Model {
         match modes.contact {
             ContactMode::Flight => {
                 if let Some(k) = flight {
-                    let separating = k.gap_rate >= -LIFT_OFF_SPEED && k.gap >= -LIFT_OFF_DEPTH;
-                    e[Normal as usize] = if separating { k.gap.abs() } else { k.gap };
+                    e[Normal as usize] = touch_event(k);
                 }
             }
             ContactMode::Stick => {

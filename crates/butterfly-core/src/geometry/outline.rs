@@ -15,6 +15,9 @@ pub const MIN_RADIUS: f64 = 1e-3;
 /// Largest polar radius an outline may have anywhere [m].
 pub const MAX_RADIUS: f64 = 1e4;
 
+/// Factor on the sampled bound of the curvature's rate ([`Outline::curvature_rate`]).
+pub const CURVATURE_RATE_MARGIN: f64 = 1.25;
+
 /// Number of outline samples used to validate an outline and to seed global searches.
 pub(crate) const SAMPLES: usize = 1024;
 
@@ -94,6 +97,8 @@ pub struct Outline {
     max_radius: f64,
     min_curvature: f64,
     max_curvature: f64,
+    /// Bound of the curvature's rate along the outline `|d kappa / d s_p|` [1/m^2].
+    curvature_rate: f64,
     /// Computed at its first use (only flight near the plate needs it).
     outer_reach: OnceLock<f64>,
     /// `(x, y)` [m] of the samples where the curvature is negative, and of their neighbours.
@@ -172,6 +177,7 @@ impl Outline {
             max_radius: f64::NEG_INFINITY,
             min_curvature: f64::INFINITY,
             max_curvature: f64::NEG_INFINITY,
+            curvature_rate: 0.0,
             outer_reach: OnceLock::new(),
             concave_samples: Vec::new(),
             sample_spacing: 0.0,
@@ -205,6 +211,7 @@ impl Outline {
         outline.min_curvature = lo;
         outline.max_curvature = hi;
         let samples = &outline.samples;
+        let mut rate = 0.0f64;
         for i in 0..SAMPLES {
             let (before, next) = ((i + SAMPLES - 1) % SAMPLES, (i + 1) % SAMPLES);
             if kappa[before].min(kappa[i]).min(kappa[next]) < 0.0 {
@@ -212,7 +219,9 @@ impl Outline {
             }
             let chord = (samples[next][1] - samples[i][1]).hypot(samples[next][2] - samples[i][2]);
             outline.sample_spacing = outline.sample_spacing.max(0.5 * chord);
+            rate = rate.max((kappa[next] - kappa[i]).abs() / chord);
         }
+        outline.curvature_rate = CURVATURE_RATE_MARGIN * rate;
         Ok(outline)
     }
 
@@ -229,6 +238,15 @@ impl Outline {
     /// Most negative (most concave) and largest curvature over the outline [1/m].
     pub fn curvature_range(&self) -> (f64, f64) {
         (self.min_curvature, self.max_curvature)
+    }
+
+    /// Bound of `|d kappa / d s_p|` [1/m^2], the curvature's rate along the outline's arc length:
+    /// the largest difference quotient between neighbouring samples (each the rate somewhere
+    /// between them, the chord being shorter than the arc) with a margin of
+    /// [`CURVATURE_RATE_MARGIN`] for the peaks between samples (the 1024 samples resolve
+    /// outlines of tens of harmonics, as for [`Outline::curvature_range`]).
+    pub fn curvature_rate(&self) -> f64 {
+        self.curvature_rate
     }
 
     /// Outer reach [m]: within this distance outside the outline every point has one closest
@@ -483,6 +501,33 @@ mod tests {
         let o = Outline::robot();
         let waist = -1.0 / o.curvature_range().0;
         assert!((o.sampled_outer_reach() / waist - 1.0).abs() < 0.01, "{} vs {waist}", o.sampled_outer_reach());
+    }
+
+    #[test]
+    fn curvature_rate_bounds_the_rate_along_the_outline_closely() {
+        let shapes = [
+            Outline::robot(),
+            Outline::ellipse(0.12, 0.07).unwrap(),
+            Outline::fourier(vec![0.1, 0.004, 0.012, -0.003, 0.002], vec![0.0, 0.003, -0.006, 0.001, 0.0015]).unwrap(),
+            Outline::circle(0.1).unwrap(),
+        ];
+        for o in shapes {
+            // kappa' along the arc by central differences on a grid 64 times finer than the samples
+            let n = 64 * SAMPLES;
+            let h = 2.0 * PI / n as f64;
+            let rate = (0..n)
+                .map(|i| {
+                    let phi = i as f64 * h;
+                    (o.curvature(phi + h) - o.curvature(phi - h)) / (2.0 * h * o.frame(phi).speed)
+                })
+                .fold(0.0f64, |m, r| m.max(r.abs()));
+            let bound = o.curvature_rate();
+            assert!(
+                rate <= bound && bound <= CURVATURE_RATE_MARGIN * rate + 1e-9,
+                "{:?}: {rate} vs {bound}",
+                o.shape()
+            );
+        }
     }
 
     #[test]
