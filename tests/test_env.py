@@ -335,6 +335,28 @@ def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
     assert "ButterflyRoll-v0 make_vec N=256 (1 thread)" in results["vector"]
 
 
+def test_bench_step_section_times_the_three_regimes_and_checks_its_arguments(tmp_path, capsys):
+    from butterfly_gym._native import control_step_seconds
+    from butterfly_gym.bench import step
+    from butterfly_gym.bench.__main__ import main
+
+    results = main(["--sections", "step", "--json", str(tmp_path / "b.json")])
+    assert set(results["step"]) == {"rolling in the waist", "replay of recorded policy torques",
+                                    "uniform random torques with restarts"}
+    # microseconds per 10 ms step, in Rust: above a nanosecond, below a millisecond
+    assert all(1e-3 < us < 1e3 for us in results["step"].values())
+    assert "| physics step <= 1.5 us: rolling in the waist |" in capsys.readouterr().out
+    runs = step.recorded_runs()
+    assert [len(torques) for _, _, torques in runs] == [150, 150, 150] and all(len(q) == len(qd) == 4 for q, qd, _ in runs)
+    bad = [(("rolling", 0), "steps = 0"), (("walking", 10), "regime"), (("replay", 10), "without runs"),
+           (("random", 10, runs), "with runs"), (("replay", 10, [([0.0] * 3, [0.0] * 4, [0.0])]), "q must have shape"),
+           (("replay", 10, [(runs[0][0], runs[0][1], [])]), "at least one torque"),
+           (("replay", 10, [([0.0] * 4, [0.0] * 4, [0.0])]), "R_c"), (("rolling", 10, None, 1.0), "tolerance")]
+    for args, message in bad:
+        with pytest.raises(ValueError, match=message):
+            control_step_seconds(*args)
+
+
 def test_bench_physics_ours_is_exact_and_mujoco_is_soft():
     from butterfly_gym.bench import physics
     from butterfly_gym.bench.mujoco_peer import BUILDS

@@ -20,6 +20,7 @@ pub mod randomization;
 pub mod simulator;
 pub mod snapshot;
 pub mod task;
+pub mod workload;
 
 pub use error::Error;
 pub use geometry::Outline;

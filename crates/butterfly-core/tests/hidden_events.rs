@@ -9,11 +9,11 @@ use proptest::prelude::*;
 
 /// States after each of the first `steps` torques and the events seen, at `params`.
 fn replay(params: Params, name: &str, steps: usize) -> (Vec<[f64; 8]>, Vec<EventKind>) {
-    let (q, v, torques) = recorded(name);
+    let run = recorded(name);
     let mut sim = sim(params);
-    sim.set_state(q, v).unwrap();
+    sim.set_state(run.q, run.v).unwrap();
     let (mut states, mut kinds) = (Vec::new(), Vec::new());
-    for &u in torques.iter().take(steps) {
+    for &u in run.torques.iter().take(steps) {
         sim.step(u, 0.01).unwrap();
         let (q, v) = sim.state();
         states.push(std::array::from_fn(|i| if i < 4 { q[i] } else { v[i - 4] }));

@@ -11,12 +11,21 @@ from typing import Any
 
 from butterfly_gym.bench import envs
 
-SECTIONS = ("single", "vector", "physics", "ppo")
+SECTIONS = ("step", "single", "vector", "physics", "ppo")
 
 
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, {platform.system()}"
+
+
+def step_section() -> tuple[dict[str, Any], list[str]]:
+    from butterfly_gym.bench import step
+
+    r = step.table()
+    lines = ["| regime (10 ms control step, robot plate, defaults) | us per step |", "|---|---|"]
+    lines += [f"| {name} | {us:.2f} |" for name, us in r.items()]
+    return r, lines
 
 
 def single_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
@@ -100,25 +109,28 @@ def ppo_section() -> tuple[dict[str, Any], list[str]]:
 
 
 def goals(results: dict[str, Any]) -> list[str]:
-    """The goals of the benchmark issue, each with the measured ratio."""
-    checks = []
+    """The goals of the benchmark issue, each with what was measured (microseconds per step for
+    the physics, ratios for the rest) and whether it is met."""
+    checks = [(f"physics step <= 1.5 us: {name}", us, us <= 1.5) for name, us in results.get("step", {}).items()]
+    ratios = []
     single = results.get("single", {})
     if "CartPole-v1" in single:
-        checks.append(("single env >= CartPole-v1", single["ButterflyRoll-v0"] / single["CartPole-v1"], 1.0))
+        ratios.append(("single env >= CartPole-v1", single["ButterflyRoll-v0"] / single["CartPole-v1"], 1.0))
     if "InvertedPendulum-v5" in single:
-        checks.append(("single env >= 5x InvertedPendulum-v5", single["ButterflyRoll-v0"] / single["InvertedPendulum-v5"], 5.0))
+        ratios.append(("single env >= 5x InvertedPendulum-v5", single["ButterflyRoll-v0"] / single["InvertedPendulum-v5"], 5.0))
     if "vector" in results:
-        checks.append(("make_vec N=256 >= 1e6 steps/s", results["vector"]["ButterflyRoll-v0 make_vec N=256"] / 1e6, 1.0))
-        checks.append(("make_vec N=256 >= 5e5 steps/s on 1 thread",
+        ratios.append(("make_vec N=256 >= 1e6 steps/s", results["vector"]["ButterflyRoll-v0 make_vec N=256"] / 1e6, 1.0))
+        ratios.append(("make_vec N=256 >= 5e5 steps/s on 1 thread",
                        results["vector"]["ButterflyRoll-v0 make_vec N=256 (1 thread)"] / 5e5, 1.0))
     if "physics" in results:
         speed = results["physics"]["speed"]
-        checks.append(("physics >= 20x MuJoCo 1 ms (rolling)", speed["ours"] / speed["MuJoCo 1 ms"], 20.0))
+        ratios.append(("physics >= 20x MuJoCo 1 ms (rolling)", speed["ours"] / speed["MuJoCo 1 ms"], 20.0))
     if "ppo" in results:
         r = results["ppo"]
-        checks.append(("PPO within 5% of zero-cost", r["ButterflyVecEnv"] / r["zero-cost VecEnv"], 0.95))
+        ratios.append(("PPO within 5% of zero-cost", r["ButterflyVecEnv"] / r["zero-cost VecEnv"], 0.95))
+    checks += [(name, value, value >= target) for name, value, target in ratios]
     lines = ["| goal | measured | met |", "|---|---|---|"]
-    lines += [f"| {name} | {value:.2f} | {'yes' if value >= target else 'no'} |" for name, value, target in checks]
+    lines += [f"| {name} | {value:.2f} | {'yes' if met else 'no'} |" for name, value, met in checks]
     return lines
 
 
@@ -139,6 +151,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     results: dict[str, Any] = {"machine": machine()}
     print(f"machine: {results['machine']}\n")
     runners = {
+        "step": step_section,
         "single": lambda: single_section(args.seconds),
         "vector": lambda: vector_section(args.seconds),
         "physics": physics_section,

@@ -1,6 +1,7 @@
 //! Shared helpers of the integration tests, and of the benches and examples that replay the
 //! recorded policy runs (they include this file by path).
 
+use butterfly_core::workload::Recorded;
 use butterfly_core::{FrameDrive, Outline, Params, Simulator};
 use nalgebra::Vector4;
 
@@ -40,17 +41,17 @@ pub fn reference(name: &str) -> Vec<(f64, Vector4<f64>, Vector4<f64>)> {
 #[allow(dead_code)] // each test crate uses a different subset
 pub const POLICY_RUNS: [&str; 3] = ["policy_seed9.csv", "policy_seed3.csv", "policy_seed17.csv"];
 
-/// The start state `(q, qd)` and motor torques [N m] of the recorded policy run `name`.
+/// The start state and motor torques [N m] of the recorded policy run `name`.
 #[allow(dead_code)] // each test crate uses a different subset
-pub fn recorded(name: &str) -> (Vector4<f64>, Vector4<f64>, Vec<f64>) {
+pub fn recorded(name: &str) -> Recorded {
     let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     let mut rows = text.lines().filter(|l| !l.starts_with('#'));
     let start: Vec<f64> = rows.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
     let torques = rows.map(|l| l.parse().unwrap()).collect();
-    (
-        Vector4::new(start[0], start[1], start[2], start[3]),
-        Vector4::new(start[4], start[5], start[6], start[7]),
+    Recorded {
+        q: Vector4::new(start[0], start[1], start[2], start[3]),
+        v: Vector4::new(start[4], start[5], start[6], start[7]),
         torques,
-    )
+    }
 }
