@@ -76,6 +76,13 @@ pub struct Drive {
     pub alpha: f64,
 }
 
+impl Drive {
+    /// Whether `other` is this drive bit for bit.
+    pub fn same_as(&self, other: &Drive) -> bool {
+        self.torque.to_bits() == other.torque.to_bits() && self.alpha.to_bits() == other.alpha.to_bits()
+    }
+}
+
 /// Accelerations and forces at one state in given modes.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 pub struct Eval {

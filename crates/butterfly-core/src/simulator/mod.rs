@@ -268,16 +268,20 @@ impl Simulator {
         if !(duration > 0.0 && duration <= MAX_DURATION) {
             return Err(Error::parameter("duration", duration, &format!("> 0 s and <= {MAX_DURATION} s")));
         }
-        self.drive = if velocity_drive {
+        let drive = if velocity_drive {
             Drive { torque: 0.0, alpha: (command - self.point.v[0]) / duration }
         } else {
             Drive { torque: command, alpha: 0.0 }
         };
+        // the current point was evaluated under the last drive: again only under a new one
+        if !drive.same_as(&self.drive) {
+            self.drive = drive;
+            self.reevaluate();
+        }
         self.events.clear();
         let t0 = self.time;
         let h_max = self.model.params.time_step;
         let mut elapsed = 0.0;
-        self.reevaluate();
         let max_substeps = EXTRA_SUBSTEPS_PER_STEP + (100.0 * (duration / h_max).ceil()) as u64;
         let mut substeps = 0u64;
         while elapsed < duration {
@@ -600,4 +604,35 @@ fn step_factor(error: f64) -> f64 {
         return 5.0;
     }
     (0.9 * error.powf(-0.2)).clamp(0.2, 5.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A call under the drive of the call before keeps the point's evaluation: the same step as
+    /// one that evaluates the point again, bit for bit (rolling, slipping, flying, both drives).
+    #[test]
+    fn a_repeated_drive_steps_as_a_new_one() {
+        for drive in [FrameDrive::Torque, FrameDrive::Velocity] {
+            let params =
+                Params { frame_drive: drive, friction_static: 0.2, friction_kinetic: 0.15, ..Params::default() };
+            let mut sim = Simulator::new(params, Outline::robot()).unwrap();
+            let (q, v) = sim.rolling_state(0.4, 0.0, 3.0, 0.5);
+            sim.set_state(q, v).unwrap();
+            let command = if drive == FrameDrive::Torque { 0.08 } else { 4.0 };
+            let mut modes = Vec::new();
+            for _ in 0..150 {
+                sim.step(command, 0.01).unwrap();
+                let mut fresh = sim.clone();
+                fresh.drive = Drive { torque: f64::NAN, alpha: f64::NAN };
+                sim.step(command, 0.01).unwrap();
+                fresh.step(command, 0.01).unwrap();
+                assert_eq!(sim.state(), fresh.state());
+                assert_eq!(sim.accelerations(), fresh.accelerations());
+                modes.push(sim.modes().contact);
+            }
+            assert!(modes.contains(&ContactMode::Slip(1.0)) || modes.contains(&ContactMode::Slip(-1.0)), "{modes:?}");
+        }
+    }
 }
