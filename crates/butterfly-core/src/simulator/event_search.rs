@@ -37,9 +37,10 @@ impl Simulator {
     fn first_touch(&self, start: &Point, end: &Point, h: f64) -> Option<Bracket> {
         let law = self.model.flight_law(self.modes.frame, &self.drive);
         let bounds = self.gap_bounds(start, h, law);
-        // the search solves the flight and its gap only; the points of the bracket it returns
+        // the search solves the flight and its gap only (the closest point searched from the
+        // start's contact angle, as for a sub-step's end); the points of the bracket it returns
         // are solved whole, as the sub-step's ends are
-        let gap_at = |t: f64, hint: f64| self.flight_gap(start, law, t, hint);
+        let gap_at = |t: f64| self.flight_gap(start, law, t, start.hint);
         let ends = [start, end].map(|p| p.flight.map(|k| FlightGap::new(k, &p.eval.accel)));
         let (lo, hi) = self.touch_between(&gap_at, (0.0, ends[0]?), (h, ends[1]?), &bounds, 0)?;
         let at = |t: f64| if t == h { *end } else { self.trial(start, t).0 };
@@ -89,7 +90,7 @@ impl Simulator {
     /// gaps `a`, `b` there: the first bracket `(lo, hi)` [s] of a touch.
     fn touch_between(
         &self,
-        gap_at: &impl Fn(f64, f64) -> FlightGap,
+        gap_at: &impl Fn(f64) -> FlightGap,
         (ta, a): (f64, FlightGap),
         (tb, b): (f64, FlightGap),
         bounds: &GapBounds,
@@ -108,7 +109,7 @@ impl Simulator {
             return None;
         }
         let tm = 0.5 * (ta + tb);
-        let mid = gap_at(tm, a.kin.closest.phi);
+        let mid = gap_at(tm);
         self.touch_between(gap_at, (ta, a), (tm, mid), bounds, depth + 1)
             .or_else(|| self.touch_between(gap_at, (tm, mid), (tb, b), bounds, depth + 1))
     }
@@ -200,9 +201,12 @@ impl GapBounds {
     /// `g >= g_a - speed t` and `g >= g_b - speed (w - t)`. Inside the band the parabolas
     /// `g_a + g_a' t - G t^2 / 2` and `g_b - g_b' (w - t) - G (w - t)^2 / 2` are lower bounds
     /// too, and the lowest point of the larger of two such parabolas is at an end or where they
-    /// cross (their difference is linear in t); so are the cubics from the ends' Taylor terms
-    /// to second order less `jerk |t|^3 / 6`, which certify the start of a flight that lifted
-    /// off with `g = g' = g'' = 0`, where the parabolas would need intervals of microseconds.
+    /// cross (their difference is linear in t). So are the cubics from the ends' Taylor terms
+    /// to second order less `jerk |t|^3 / 6`, which certify the early part of a flight that
+    /// lifted off with `g = g' = g'' = 0`, where the parabolas would need intervals of
+    /// microseconds; they certify only where they keep the gap above `+FLIGHT_DEPTH`, where no
+    /// solved point inside could show a touch, so that the search returns the bracket it would
+    /// return without them (the same trajectories bit for bit).
     fn certify(&self, w: f64, a: &FlightGap, b: &FlightGap) -> bool {
         let (ga, ra, gb, rb) = (a.kin.gap, a.kin.gap_rate, b.kin.gap, b.kin.gap_rate);
         let mut lower = 0.5 * (ga + gb - self.speed * w);
@@ -215,7 +219,9 @@ impl GapBounds {
                 lower = lower.max(ga.min(gb).min(at_cross));
             }
             let cubic = |g0: f64, r0: f64, a0: f64| cubic_min(g0, r0, 0.5 * a0, self.jerk / 6.0, w);
-            lower = lower.max(cubic(ga, ra, a.accel)).max(cubic(gb, -rb, b.accel));
+            if cubic(ga, ra, a.accel).max(cubic(gb, -rb, b.accel)) > FLIGHT_DEPTH {
+                return true;
+            }
         }
         lower > -FLIGHT_DEPTH
     }

@@ -273,9 +273,12 @@ impl Simulator {
         } else {
             Drive { torque: command, alpha: 0.0 }
         };
-        // the current point was evaluated under the last drive: again only under a new one
-        if !drive.same_as(&self.drive) {
-            self.drive = drive;
+        // a point in contact was evaluated under the last drive at its closest point, so under
+        // the same drive again it would be the same; a point in flight is evaluated again, its
+        // closest point searched from its own contact angle (which can move it by round-off)
+        let same = drive.same_as(&self.drive) && self.point.eval.kin.is_some();
+        self.drive = drive;
+        if !same {
             self.reevaluate();
         }
         self.events.clear();
@@ -610,29 +613,35 @@ fn step_factor(error: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// A call under the drive of the call before keeps the point's evaluation: the same step as
-    /// one that evaluates the point again, bit for bit (rolling, slipping, flying, both drives).
+    /// A call under the drive of the call before keeps the evaluation of a point in contact: the
+    /// same step as one that evaluates the point again, bit for bit, along runs that roll, slip
+    /// and fly, in both drives.
     #[test]
     fn a_repeated_drive_steps_as_a_new_one() {
         for drive in [FrameDrive::Torque, FrameDrive::Velocity] {
             let params =
                 Params { frame_drive: drive, friction_static: 0.2, friction_kinetic: 0.15, ..Params::default() };
             let mut sim = Simulator::new(params, Outline::robot()).unwrap();
-            let (q, v) = sim.rolling_state(0.4, 0.0, 3.0, 0.5);
-            sim.set_state(q, v).unwrap();
-            let command = if drive == FrameDrive::Torque { 0.08 } else { 4.0 };
             let mut modes = Vec::new();
-            for _ in 0..150 {
-                sim.step(command, 0.01).unwrap();
-                let mut fresh = sim.clone();
-                fresh.drive = Drive { torque: f64::NAN, alpha: f64::NAN };
-                sim.step(command, 0.01).unwrap();
-                fresh.step(command, 0.01).unwrap();
-                assert_eq!(sim.state(), fresh.state());
-                assert_eq!(sim.accelerations(), fresh.accelerations());
-                modes.push(sim.modes().contact);
+            for run in 0..6 {
+                let (q, v) = sim.rolling_state(0.4 * run as f64, 0.0, 3.0 + run as f64, 0.5);
+                sim.set_state(q, v).unwrap();
+                let command = if drive == FrameDrive::Torque { 0.03 * run as f64 } else { 4.0 * run as f64 };
+                for _ in 0..100 {
+                    sim.step(command, 0.01).unwrap();
+                    let mut fresh = sim.clone();
+                    fresh.drive = Drive { torque: f64::NAN, alpha: f64::NAN };
+                    sim.step(command, 0.01).unwrap();
+                    fresh.step(command, 0.01).unwrap();
+                    assert_eq!(sim.state(), fresh.state());
+                    assert_eq!(sim.accelerations(), fresh.accelerations());
+                    modes.push(sim.modes().contact);
+                }
             }
-            assert!(modes.contains(&ContactMode::Slip(1.0)) || modes.contains(&ContactMode::Slip(-1.0)), "{modes:?}");
+            for mode in [ContactMode::Stick, ContactMode::Flight] {
+                assert!(modes.contains(&mode), "{drive:?}: no {mode:?} in {modes:?}");
+            }
+            assert!(modes.iter().any(|m| matches!(m, ContactMode::Slip(_))), "{drive:?}: no slip");
         }
     }
 }
