@@ -135,7 +135,14 @@ mod tests {
     #[test]
     fn relative_bounds_hold_along_a_flight_with_a_turning_frame() {
         let (q, v) = (Coords::new(0.4, 0.12, 0.9, 1.0), Coords::new(-3.0, 1.5, 4.0, -3.0));
-        for law in [FrameLaw::Free { torque: 0.05, viscous: 1e-1, inertia: 1.5e-3 }, FrameLaw::Accel(-40.0)] {
+        // the acceleration bound within 3 times the largest acceleration under slight bearing
+        // friction, within 4 where the frame's acceleration changes fast or is prescribed
+        let laws = [
+            (FrameLaw::Free { torque: 0.05, viscous: 1e-3, inertia: 1.5e-3 }, 3.0),
+            (FrameLaw::Free { torque: 0.05, viscous: 1e-1, inertia: 1.5e-3 }, 4.0),
+            (FrameLaw::Accel(-40.0), 4.0),
+        ];
+        for (law, accel_factor) in laws {
             let h = 0.05;
             let b = relative_bounds(&q, &v, h, 9.81, law);
             // the centre in the plate frame, by finite differences of the exact flight
@@ -158,7 +165,7 @@ mod tests {
             assert!(top_speed <= s && top_accel <= a && top_jerk <= j, "{top_speed} {top_accel} {top_jerk} {b:?}");
             // and they are bounds, not guesses: within a few times the largest values
             assert!(
-                s < 3.0 * top_speed && a < 4.0 * top_accel && j < 8.0 * top_jerk,
+                s < 3.0 * top_speed && a < accel_factor * top_accel && j < 8.0 * top_jerk,
                 "{top_speed} {top_accel} {top_jerk} {b:?}"
             );
         }

@@ -112,23 +112,24 @@ def goals(results: dict[str, Any]) -> list[str]:
     """The goals of the benchmark issue, each with what was measured (microseconds per step for
     the physics, ratios for the rest) and whether it is met."""
     checks = [(f"physics step <= 1.5 us: {name}", us, us <= 1.5) for name, us in results.get("step", {}).items()]
-    ratios = []
+
+    def ratio(name: str, value: float, target: float) -> None:
+        checks.append((name, value, value >= target))
+
     single = results.get("single", {})
     if "CartPole-v1" in single:
-        ratios.append(("single env >= CartPole-v1", single["ButterflyRoll-v0"] / single["CartPole-v1"], 1.0))
+        ratio("single env >= CartPole-v1", single["ButterflyRoll-v0"] / single["CartPole-v1"], 1.0)
     if "InvertedPendulum-v5" in single:
-        ratios.append(("single env >= 5x InvertedPendulum-v5", single["ButterflyRoll-v0"] / single["InvertedPendulum-v5"], 5.0))
+        ratio("single env >= 5x InvertedPendulum-v5", single["ButterflyRoll-v0"] / single["InvertedPendulum-v5"], 5.0)
     if "vector" in results:
-        ratios.append(("make_vec N=256 >= 1e6 steps/s", results["vector"]["ButterflyRoll-v0 make_vec N=256"] / 1e6, 1.0))
-        ratios.append(("make_vec N=256 >= 5e5 steps/s on 1 thread",
-                       results["vector"]["ButterflyRoll-v0 make_vec N=256 (1 thread)"] / 5e5, 1.0))
+        ratio("make_vec N=256 >= 1e6 steps/s", results["vector"]["ButterflyRoll-v0 make_vec N=256"] / 1e6, 1.0)
+        ratio("make_vec N=256 >= 5e5 steps/s on 1 thread", results["vector"]["ButterflyRoll-v0 make_vec N=256 (1 thread)"] / 5e5, 1.0)
     if "physics" in results:
         speed = results["physics"]["speed"]
-        ratios.append(("physics >= 20x MuJoCo 1 ms (rolling)", speed["ours"] / speed["MuJoCo 1 ms"], 20.0))
+        ratio("physics >= 20x MuJoCo 1 ms (rolling)", speed["ours"] / speed["MuJoCo 1 ms"], 20.0)
     if "ppo" in results:
         r = results["ppo"]
-        ratios.append(("PPO within 5% of zero-cost", r["ButterflyVecEnv"] / r["zero-cost VecEnv"], 0.95))
-    checks += [(name, value, value >= target) for name, value, target in ratios]
+        ratio("PPO within 5% of zero-cost", r["ButterflyVecEnv"] / r["zero-cost VecEnv"], 0.95)
     lines = ["| goal | measured | met |", "|---|---|---|"]
     lines += [f"| {name} | {value:.2f} | {'yes' if met else 'no'} |" for name, value, met in checks]
     return lines

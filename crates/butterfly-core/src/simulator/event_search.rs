@@ -40,7 +40,7 @@ impl Simulator {
         // the search solves the flight and its gap only (the closest point searched from the
         // start's contact angle, as for a sub-step's end); the points of the bracket it returns
         // are solved whole, as the sub-step's ends are
-        let gap_at = |t: f64| self.flight_gap(start, law, t, start.hint);
+        let gap_at = |t: f64| self.flight_gap(start, law, t);
         let ends = [start, end].map(|p| p.flight.map(|k| FlightGap::new(k, &p.eval.accel)));
         let (lo, hi) = self.touch_between(&gap_at, (0.0, ends[0]?), (h, ends[1]?), &bounds, 0)?;
         let at = |t: f64| if t == h { *end } else { self.trial(start, t).0 };
@@ -48,12 +48,12 @@ impl Simulator {
     }
 
     /// The gap `t` [s] into a flight from `start` under `law`, its closest point searched from
-    /// the contact angle `hint` [rad].
-    fn flight_gap(&self, start: &Point, law: FrameLaw, t: f64, hint: f64) -> FlightGap {
+    /// the start's contact angle.
+    fn flight_gap(&self, start: &Point, law: FrameLaw, t: f64) -> FlightGap {
         let m = &self.model;
         let (q, v) = flight::propagate(&start.q, &start.v, t, m.params.gravity, law);
-        let accel = m.evaluate(&q, &v, self.modes, &self.drive, hint).accel;
-        FlightGap::new(m.flight_kinematics(&q, &v, hint), &accel)
+        let accel = m.evaluate(&q, &v, self.modes, &self.drive, start.hint).accel;
+        FlightGap::new(m.flight_kinematics(&q, &v, start.hint), &accel)
     }
 
     /// Bounds of the gap's motion over a flight sub-step of `h` [s] from `start` under `law`.
@@ -209,21 +209,24 @@ impl GapBounds {
     /// return without them (the same trajectories bit for bit).
     fn certify(&self, w: f64, a: &FlightGap, b: &FlightGap) -> bool {
         let (ga, ra, gb, rb) = (a.kin.gap, a.kin.gap_rate, b.kin.gap, b.kin.gap_rate);
-        let mut lower = 0.5 * (ga + gb - self.speed * w);
-        if 0.5 * (ga + gb + self.speed * w) <= self.band {
-            let g = self.curvature_below;
-            let slope = rb - ra + g * w;
-            if slope > 0.0 {
-                let cross = (ga - gb + rb * w + 0.5 * g * w * w) / slope;
-                let at_cross = if cross > 0.0 && cross < w { ga + ra * cross - 0.5 * g * cross * cross } else { ga };
-                lower = lower.max(ga.min(gb).min(at_cross));
-            }
-            let cubic = |g0: f64, r0: f64, a0: f64| cubic_min(g0, r0, 0.5 * a0, self.jerk / 6.0, w);
-            if cubic(ga, ra, a.accel).max(cubic(gb, -rb, b.accel)) > FLIGHT_DEPTH {
+        let lower = 0.5 * (ga + gb - self.speed * w);
+        if lower > -FLIGHT_DEPTH {
+            return true;
+        }
+        if 0.5 * (ga + gb + self.speed * w) > self.band {
+            return false;
+        }
+        let g = self.curvature_below;
+        let slope = rb - ra + g * w;
+        if slope > 0.0 {
+            let cross = (ga - gb + rb * w + 0.5 * g * w * w) / slope;
+            let at_cross = if cross > 0.0 && cross < w { ga + ra * cross - 0.5 * g * cross * cross } else { ga };
+            if ga.min(gb).min(at_cross) > -FLIGHT_DEPTH {
                 return true;
             }
         }
-        lower > -FLIGHT_DEPTH
+        let cubic = |g0: f64, r0: f64, a0: f64| cubic_min(g0, r0, 0.5 * a0, self.jerk / 6.0, w);
+        cubic(ga, ra, a.accel).max(cubic(gb, -rb, b.accel)) > FLIGHT_DEPTH
     }
 
     /// Whether the gap provably decreases over an interval of `w` [s] starting at `a`.
@@ -323,7 +326,7 @@ mod tests {
             let law = sim.model.flight_law(sim.modes.frame, &sim.drive);
             let start = sim.point;
             let bounds = sim.gap_bounds(&start, h, law);
-            let gap = |t: f64| sim.flight_gap(&start, law, t, start.hint);
+            let gap = |t: f64| sim.flight_gap(&start, law, t);
             let dt = 2e-5;
             for i in 2..498 {
                 let t = h * i as f64 / 500.0;

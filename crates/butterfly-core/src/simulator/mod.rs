@@ -268,19 +268,11 @@ impl Simulator {
         if !(duration > 0.0 && duration <= MAX_DURATION) {
             return Err(Error::parameter("duration", duration, &format!("> 0 s and <= {MAX_DURATION} s")));
         }
-        let drive = if velocity_drive {
+        self.set_drive(if velocity_drive {
             Drive { torque: 0.0, alpha: (command - self.point.v[0]) / duration }
         } else {
             Drive { torque: command, alpha: 0.0 }
-        };
-        // a point in contact was evaluated under the last drive at its closest point, so under
-        // the same drive again it would be the same; a point in flight is evaluated again, its
-        // closest point searched from its own contact angle (which can move it by round-off)
-        let same = drive.same_as(&self.drive) && self.point.eval.kin.is_some();
-        self.drive = drive;
-        if !same {
-            self.reevaluate();
-        }
+        });
         self.events.clear();
         let t0 = self.time;
         let h_max = self.model.params.time_step;
@@ -439,6 +431,18 @@ impl Simulator {
         let frame_torque = m.frame_torque(&q, &v, self.modes.frame, &self.drive, &eval.accel);
         let events = m.events(&v, self.modes, &eval, frame_torque, flight.as_ref());
         Point { q, v, eval, frame_torque, flight, events, hint }
+    }
+
+    /// Sets the drive of a call and evaluates the current point under it. A point in contact was
+    /// evaluated under the last drive at its closest point, so under the same drive it is kept;
+    /// a point in flight is evaluated again, its closest point searched from its own contact
+    /// angle (which can move it by round-off).
+    fn set_drive(&mut self, drive: Drive) {
+        let same = drive.same_as(&self.drive) && self.point.eval.kin.is_some();
+        self.drive = drive;
+        if !same {
+            self.reevaluate();
+        }
     }
 
     /// Evaluates the current point again under the current drive (its closest point stays).
