@@ -221,10 +221,8 @@ impl RobotRanges {
                 c[i + 1] += scale * a;
                 s[i + 1] += scale * b;
             }
-            if let Ok(o) = Outline::fourier(c, s) {
-                if o.check_ball_fits(radius).is_ok() {
-                    return Arc::new(o);
-                }
+            if let Some(o) = Outline::fourier_for_ball(c, s, radius) {
+                return Arc::new(o);
             }
             scale *= 0.5;
         }

@@ -163,6 +163,11 @@ impl Outline {
         if self.fitting_radius.get() == Some(&radius) {
             return Ok(());
         }
+        self.check_fit(radius, sample_angles().iter().map(|&[phi, sin, cos]| (phi, self.frame_sin_cos(sin, cos))))
+    }
+
+    /// [`Outline::check_ball_fits`] given the frames at the sample angles, with their angles.
+    pub(crate) fn check_fit(&self, radius: f64, frames: impl Iterator<Item = (f64, Frame)>) -> Result<(), String> {
         let (kmin, _) = self.curvature_range();
         if radius * (-kmin) >= 1.0 {
             return Err(format!(
@@ -171,8 +176,8 @@ impl Outline {
                 -1.0 / kmin
             ));
         }
-        for &[phi, sin, cos] in sample_angles() {
-            let rate = self.center_angle_rate(&self.frame_sin_cos(sin, cos), radius);
+        for (phi, frame) in frames {
+            let rate = self.center_angle_rate(&frame, radius);
             if rate.is_nan() || rate <= 0.0 {
                 return Err(format!(
                     "the ball-centre curve of a ball with effective radius R = {radius:.6e} m is not star-shaped \

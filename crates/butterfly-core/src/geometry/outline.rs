@@ -20,6 +20,8 @@ pub const CURVATURE_RATE_MARGIN: f64 = 1.25;
 
 /// Number of outline samples used to validate an outline and to seed global searches.
 pub(crate) const SAMPLES: usize = 1024;
+/// Number of those samples (every fourth) whose normal rays give the sampled outer reach.
+const REACH_SAMPLES: usize = 256;
 
 /// A closed plate outline given by its polar radius `delta(phi_p)` [m].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -56,6 +58,22 @@ impl Radius {
     #[inline]
     pub fn curvature(&self) -> f64 {
         self.curvature_with(1.0 / (self.r * self.r + self.dr * self.dr).sqrt())
+    }
+
+    /// The outline's frame at the angle whose `(sin phi_p, cos phi_p)` are `(s, c)` and whose
+    /// radius this is.
+    #[inline(always)]
+    pub(crate) fn frame(self, s: f64, c: f64) -> Frame {
+        let Radius { r, dr, ddr } = self;
+        let point = [r * s, r * c];
+        let dpoint = [dr * s + r * c, dr * c - r * s];
+        let ddpoint = [(ddr - r) * s + 2.0 * dr * c, (ddr - r) * c - 2.0 * dr * s];
+        let speed = (r * r + dr * dr).sqrt();
+        let inv = 1.0 / speed;
+        let tangent = [dpoint[0] * inv, dpoint[1] * inv];
+        let normal = [-tangent[1], tangent[0]];
+        let curvature = self.curvature_with(inv);
+        Frame { point, dpoint, ddpoint, tangent, normal, curvature, speed }
     }
 
     /// [`Radius::curvature`] given `1 / |P'|`.
@@ -149,6 +167,25 @@ impl Outline {
 
     /// A Fourier-series outline `delta = sum_k cos[k] cos(k phi) + sin[k] sin(k phi)` [m].
     pub fn fourier(cos: Vec<f64>, sin: Vec<f64>) -> Result<Self, Error> {
+        Self::new(Self::fourier_shape(cos, sin)?)
+    }
+
+    /// [`Outline::fourier`] for a ball of effective radius `radius` [m]: `None` unless the
+    /// outline is valid and the ball fits it ([`Outline::check_ball_fits`]). The fit and the
+    /// outer reach, which a drawn plate always needs, are worked out from the radii the samples
+    /// were made of: one evaluation of the series per sample instead of two, and a quarter.
+    pub(crate) fn fourier_for_ball(cos: Vec<f64>, sin: Vec<f64>, radius: f64) -> Option<Self> {
+        let (outline, radii) = Self::sampled(Self::fourier_shape(cos, sin).ok()?).ok()?;
+        let angles = sample_angles();
+        let frame = |i: usize| radii[i].frame(angles[i][1], angles[i][2]);
+        outline.check_fit(radius, (0..SAMPLES).map(|i| (angles[i][0], frame(i)))).ok()?;
+        let reach = outline.reach_of((0..SAMPLES).step_by(SAMPLES / REACH_SAMPLES).map(frame));
+        let _ = outline.outer_reach.set(reach);
+        Some(outline)
+    }
+
+    /// The validated shape of [`Outline::fourier`].
+    fn fourier_shape(cos: Vec<f64>, sin: Vec<f64>) -> Result<Shape, Error> {
         if cos.is_empty() {
             return Err(Error::parameter_msg("cos", "needs at least the constant term cos[0]"));
         }
@@ -166,10 +203,15 @@ impl Outline {
         cos.resize(n, 0.0);
         sin.resize(n, 0.0);
         sin[0] = 0.0;
-        Self::new(Shape::Fourier { cos, sin })
+        Ok(Shape::Fourier { cos, sin })
     }
 
     fn new(shape: Shape) -> Result<Self, Error> {
+        Self::sampled(shape).map(|(outline, _)| outline)
+    }
+
+    /// The outline of `shape` and its radius at each sample angle.
+    fn sampled(shape: Shape) -> Result<(Self, Vec<Radius>), Error> {
         let mut outline = Outline {
             shape,
             samples: Vec::with_capacity(SAMPLES),
@@ -185,8 +227,8 @@ impl Outline {
         };
         // one evaluation per sample serves the samples, the radius range and the curvature's
         let mut kappa = Vec::with_capacity(SAMPLES);
-        for &[phi, sin, cos] in sample_angles() {
-            let rad = outline.radius_sin_cos(sin, cos);
+        let radii = outline.sample_radii();
+        for (&[phi, sin, cos], &rad) in sample_angles().iter().zip(&radii) {
             if rad.r.is_nan() || rad.r <= 0.0 {
                 return Err(Error::parameter_msg(
                     "plate",
@@ -222,7 +264,7 @@ impl Outline {
             rate = rate.max((kappa[next] - kappa[i]).abs() / chord);
         }
         outline.curvature_rate = CURVATURE_RATE_MARGIN * rate;
-        Ok(outline)
+        Ok((outline, radii))
     }
 
     /// The outline's shape description.
@@ -255,28 +297,15 @@ impl Outline {
     /// sample's outward normal ray up to where another sample becomes as close).
     pub fn outer_reach(&self) -> f64 {
         *self.outer_reach.get_or_init(|| {
-            let kmin = self.min_curvature;
-            self.sampled_outer_reach().min(if kmin < 0.0 { -1.0 / kmin } else { f64::INFINITY })
+            let frames = sample_angles().iter().step_by(SAMPLES / REACH_SAMPLES);
+            self.reach_of(frames.map(|&[_, s, c]| self.frame_sin_cos(s, c)))
         })
     }
 
-    fn sampled_outer_reach(&self) -> f64 {
-        const N: usize = 256;
-        // every fourth of the outline samples' angles
-        let frames: Vec<Frame> =
-            sample_angles().iter().step_by(SAMPLES / N).map(|&[_, s, c]| self.frame_sin_cos(s, c)).collect();
-        let mut reach = f64::INFINITY;
-        for (i, a) in frames.iter().enumerate() {
-            for (j, b) in frames.iter().enumerate() {
-                let d = [b.point[0] - a.point[0], b.point[1] - a.point[1]];
-                let towards = d[0] * a.normal[0] + d[1] * a.normal[1];
-                if i != j && towards > 0.0 {
-                    // c = P_a + s n_a is as close to P_b as to P_a at s = |d|^2 / (2 d . n_a)
-                    reach = reach.min((d[0] * d[0] + d[1] * d[1]) / (2.0 * towards));
-                }
-            }
-        }
-        reach
+    /// [`Outline::outer_reach`] from the frames at the reach's samples.
+    fn reach_of(&self, frames: impl Iterator<Item = Frame>) -> f64 {
+        let kmin = self.min_curvature;
+        sampled_reach(frames, if kmin < 0.0 { -1.0 / kmin } else { f64::INFINITY })
     }
 
     /// Whether a concave part of the outline may lie within `distance` [m] of the point
@@ -291,6 +320,31 @@ impl Outline {
 
     pub(crate) fn samples(&self) -> &[[f64; 3]] {
         &self.samples
+    }
+
+    /// The radius at each sample angle: [`Outline::radius`] there, bit for bit. A Fourier
+    /// series is summed harmonic by harmonic over all samples at once (the same operations
+    /// per sample, in the same order, but in loops the compiler vectorizes).
+    fn sample_radii(&self) -> Vec<Radius> {
+        let angles = sample_angles();
+        let Shape::Fourier { cos, sin } = &self.shape else {
+            return angles.iter().map(|&[_, s, c]| self.radius_sin_cos(s, c)).collect();
+        };
+        let (mut ck, mut sk) = ([1.0; SAMPLES], [0.0; SAMPLES]);
+        let (mut r, mut dr, mut ddr) = ([0.0; SAMPLES], [0.0; SAMPLES], [0.0; SAMPLES]);
+        for (k, (&a, &b)) in cos.iter().zip(sin.iter()).enumerate() {
+            let kf = k as f64;
+            for i in 0..SAMPLES {
+                let [_, s1, c1] = angles[i];
+                r[i] += a * ck[i] + b * sk[i];
+                dr[i] += kf * (b * ck[i] - a * sk[i]);
+                ddr[i] -= kf * kf * (a * ck[i] + b * sk[i]);
+                let next_c = ck[i] * c1 - sk[i] * s1;
+                sk[i] = sk[i] * c1 + ck[i] * s1;
+                ck[i] = next_c;
+            }
+        }
+        (0..SAMPLES).map(|i| Radius { r: r[i], dr: dr[i], ddr: ddr[i] }).collect()
     }
 
     /// `delta(phi_p)` and its first two derivatives.
@@ -318,16 +372,7 @@ impl Outline {
     /// [`Outline::frame`] given `(sin phi_p, cos phi_p)`.
     #[inline(always)]
     pub(crate) fn frame_sin_cos(&self, s: f64, c: f64) -> Frame {
-        let Radius { r, dr, ddr } = self.radius_sin_cos(s, c);
-        let point = [r * s, r * c];
-        let dpoint = [dr * s + r * c, dr * c - r * s];
-        let ddpoint = [(ddr - r) * s + 2.0 * dr * c, (ddr - r) * c - 2.0 * dr * s];
-        let speed = (r * r + dr * dr).sqrt();
-        let inv = 1.0 / speed;
-        let tangent = [dpoint[0] * inv, dpoint[1] * inv];
-        let normal = [-tangent[1], tangent[0]];
-        let curvature = Radius { r, dr, ddr }.curvature_with(inv);
-        Frame { point, dpoint, ddpoint, tangent, normal, curvature, speed }
+        self.radius_sin_cos(s, c).frame(s, c)
     }
 
     /// Signed curvature at `phi_p` [1/m], positive where convex seen from outside.
@@ -392,6 +437,44 @@ fn check_finite(name: &'static str, v: f64) -> Result<(), Error> {
     } else {
         Err(Error::parameter(name, v, "a finite number"))
     }
+}
+
+/// The smaller of `bound` [m] and the reach of the samples whose frames these are: the least
+/// `|d|^2 / (2 d . n_a)` over the pairs `a`, `b` with `d = P_b - P_a` and `d . n_a > 0`, the
+/// distance along `a`'s outward normal at which `b` becomes as close as `a`. A pair can lower
+/// the reach only where `|d|^2 < 2 reach (d . n_a)` (never with itself, where both are 0); this
+/// test runs over each sample's pairs first, branch-free, and only a sample that passes it has
+/// its pairs' quotients taken (the test's margin of 1e-12 covers its round-off, so the result
+/// is the least quotient itself).
+fn sampled_reach(frames: impl Iterator<Item = Frame>, bound: f64) -> f64 {
+    let mut columns = [[0.0; REACH_SAMPLES]; 4];
+    for (i, f) in frames.take(REACH_SAMPLES).enumerate() {
+        [columns[0][i], columns[1][i], columns[2][i], columns[3][i]] =
+            [f.point[0], f.point[1], f.normal[0], f.normal[1]];
+    }
+    let [x, y, nx, ny] = &columns;
+    let mut reach = bound;
+    for a in 0..REACH_SAMPLES {
+        // a pair with `a` itself has d = 0, d . n_a = 0: never counted
+        let towards = |b: usize| {
+            let d = [x[b] - x[a], y[b] - y[a]];
+            (d[0] * nx[a] + d[1] * ny[a], d[0] * d[0] + d[1] * d[1])
+        };
+        let limit = 2.0 * reach * (1.0 + 1e-12);
+        let lowers = (0..REACH_SAMPLES).fold(false, |any, b| {
+            let (t, dd) = towards(b);
+            any | (dd < limit * t)
+        });
+        if lowers {
+            for b in 0..REACH_SAMPLES {
+                let (t, dd) = towards(b);
+                if t > 0.0 {
+                    reach = reach.min(dd / (2.0 * t));
+                }
+            }
+        }
+    }
+    reach
 }
 
 /// Minimum of `f` on `[x - h, x + h]` by golden-section search (60 iterations, to round-off).
@@ -493,6 +576,26 @@ mod tests {
         assert!(!Outline::circle(0.1).unwrap().concave_within(0.0, 0.0, 1.0), "a circle has no concave part");
     }
 
+    /// The frames at the outer reach's samples.
+    fn reach_frames(o: &Outline) -> Vec<Frame> {
+        sample_angles().iter().step_by(SAMPLES / REACH_SAMPLES).map(|&[_, s, c]| o.frame_sin_cos(s, c)).collect()
+    }
+
+    /// The samples' reach by its definition: every pair's quotient.
+    fn reach_of_every_pair(frames: &[Frame]) -> f64 {
+        let mut reach = f64::INFINITY;
+        for (i, a) in frames.iter().enumerate() {
+            for (j, b) in frames.iter().enumerate() {
+                let d = [b.point[0] - a.point[0], b.point[1] - a.point[1]];
+                let towards = d[0] * a.normal[0] + d[1] * a.normal[1];
+                if i != j && towards > 0.0 {
+                    reach = reach.min((d[0] * d[0] + d[1] * d[1]) / (2.0 * towards));
+                }
+            }
+        }
+        reach
+    }
+
     #[test]
     fn outer_reach_of_convex_and_pinched_outlines() {
         assert_eq!(Outline::circle(0.1).unwrap().outer_reach(), f64::INFINITY);
@@ -500,7 +603,52 @@ mod tests {
         // the samples alone find the waist's circle of curvature, to their spacing
         let o = Outline::robot();
         let waist = -1.0 / o.curvature_range().0;
-        assert!((o.sampled_outer_reach() / waist - 1.0).abs() < 0.01, "{} vs {waist}", o.sampled_outer_reach());
+        let sampled = sampled_reach(reach_frames(&o).into_iter(), f64::INFINITY);
+        assert!((sampled / waist - 1.0).abs() < 0.01, "{sampled} vs {waist}");
+    }
+
+    /// Random Fourier outlines, convex and pinched: the pruned search gives the least quotient
+    /// over every pair or the bound, whichever is smaller, bit for bit, with bounds on either
+    /// side of it; and a plate made for a ball gives what the plate, its fit check and its reach
+    /// give.
+    #[test]
+    fn outer_reach_is_the_least_quotient_over_every_pair() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let (mut concave, mut fitted) = (0, 0);
+        for _ in 0..300 {
+            let a = rng.random_range(0.05..0.15);
+            let cos: Vec<f64> =
+                (0..7).map(|k| if k == 0 { a } else { rng.random_range(-0.4..0.4) * a / k as f64 }).collect();
+            let sin: Vec<f64> =
+                (0..7).map(|k| if k == 0 { 0.0 } else { rng.random_range(-0.4..0.4) * a / k as f64 }).collect();
+            let Ok(o) = Outline::fourier(cos.clone(), sin.clone()) else { continue };
+            let frames = reach_frames(&o);
+            let every = reach_of_every_pair(&frames);
+            for bound in [f64::INFINITY, 2.0 * every, 1.001 * every, every, 0.999 * every, 0.5 * every] {
+                let pruned = sampled_reach(frames.iter().copied(), bound);
+                assert_eq!(pruned.to_bits(), every.min(bound).to_bits(), "bound {bound}: {cos:?} {sin:?}");
+            }
+            let kmin = o.curvature_range().0;
+            let bound = if kmin < 0.0 { -1.0 / kmin } else { f64::INFINITY };
+            assert_eq!(o.outer_reach().to_bits(), every.min(bound).to_bits(), "{cos:?} {sin:?}");
+            concave += every.is_finite() as usize;
+            let radius = rng.random_range(0.002..0.03);
+            let made = Outline::fourier_for_ball(cos.clone(), sin.clone(), radius);
+            assert_eq!(made.is_some(), o.check_ball_fits(radius).is_ok());
+            for (&[phi, _, _], rad) in sample_angles().iter().zip(o.sample_radii()) {
+                let bits = |r: Radius| [r.r, r.dr, r.ddr].map(f64::to_bits);
+                assert_eq!(bits(rad), bits(o.radius(phi)), "the samples' radii at {phi}");
+            }
+            if let Some(m) = made {
+                let fresh = Outline::fourier(cos, sin).unwrap();
+                assert_eq!(m.outer_reach().to_bits(), fresh.outer_reach().to_bits());
+                assert_eq!(m.samples(), fresh.samples());
+                assert_eq!(m.fitting_radius.get(), Some(&radius));
+                fitted += 1;
+            }
+        }
+        assert!(concave > 20 && fitted > 20, "{concave} outlines with a finite sampled reach, {fitted} fitting balls");
     }
 
     #[test]
