@@ -22,6 +22,8 @@ pub const CURVATURE_RATE_MARGIN: f64 = 1.25;
 pub(crate) const SAMPLES: usize = 1024;
 /// Number of those samples (every fourth) whose normal rays give the sampled outer reach.
 const REACH_SAMPLES: usize = 256;
+/// Neighbouring samples of the reach searched as one block.
+const REACH_BLOCK: usize = 16;
 
 /// A closed plate outline given by its polar radius `delta(phi_p)` [m].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -442,10 +444,12 @@ fn check_finite(name: &'static str, v: f64) -> Result<(), Error> {
 /// The smaller of `bound` [m] and the reach of the samples whose frames these are: the least
 /// `|d|^2 / (2 d . n_a)` over the pairs `a`, `b` with `d = P_b - P_a` and `d . n_a > 0`, the
 /// distance along `a`'s outward normal at which `b` becomes as close as `a`. A pair can lower
-/// the reach only where `|d|^2 < 2 reach (d . n_a)` (never with itself, where both are 0); this
-/// test runs over each sample's pairs first, branch-free, and only a sample that passes it has
-/// its pairs' quotients taken (the test's margin of 1e-12 covers its round-off, so the result
-/// is the least quotient itself).
+/// the reach only where `|d|^2 < 2 reach (d . n_a)` (never with itself, where both are 0), so
+/// only where `|d| < 2 reach`: the samples come in blocks of `REACH_BLOCK` neighbours, a block
+/// whose bounding box lies that far from `a` is passed over, the test runs over the pairs of
+/// the others branch-free, and only a block that passes it has its quotients taken. The
+/// margins of 1e-12 and 1e-6 cover the round-off of the test and of the box's distance, so
+/// the result is the least quotient itself.
 fn sampled_reach(frames: impl Iterator<Item = Frame>, bound: f64) -> f64 {
     let mut columns = [[0.0; REACH_SAMPLES]; 4];
     for (i, f) in frames.take(REACH_SAMPLES).enumerate() {
@@ -453,23 +457,35 @@ fn sampled_reach(frames: impl Iterator<Item = Frame>, bound: f64) -> f64 {
             [f.point[0], f.point[1], f.normal[0], f.normal[1]];
     }
     let [x, y, nx, ny] = &columns;
+    let boxes: [[f64; 4]; REACH_SAMPLES / REACH_BLOCK] = std::array::from_fn(|k| {
+        let block = k * REACH_BLOCK..(k + 1) * REACH_BLOCK;
+        block.fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |[x0, x1, y0, y1], b| {
+            [x0.min(x[b]), x1.max(x[b]), y0.min(y[b]), y1.max(y[b])]
+        })
+    });
     let mut reach = bound;
     for a in 0..REACH_SAMPLES {
-        // a pair with `a` itself has d = 0, d . n_a = 0: never counted
         let towards = |b: usize| {
             let d = [x[b] - x[a], y[b] - y[a]];
             (d[0] * nx[a] + d[1] * ny[a], d[0] * d[0] + d[1] * d[1])
         };
-        let limit = 2.0 * reach * (1.0 + 1e-12);
-        let lowers = (0..REACH_SAMPLES).fold(false, |any, b| {
-            let (t, dd) = towards(b);
-            any | (dd < limit * t)
-        });
-        if lowers {
-            for b in 0..REACH_SAMPLES {
+        for (k, [x0, x1, y0, y1]) in boxes.iter().enumerate() {
+            let limit = 2.0 * reach * (1.0 + 1e-12);
+            let (dx, dy) = ((x0 - x[a]).max(x[a] - x1).max(0.0), (y0 - y[a]).max(y[a] - y1).max(0.0));
+            if dx * dx + dy * dy >= limit * limit * (1.0 + 1e-6) {
+                continue;
+            }
+            let block = k * REACH_BLOCK..(k + 1) * REACH_BLOCK;
+            let lowers = block.clone().fold(false, |any, b| {
                 let (t, dd) = towards(b);
-                if t > 0.0 {
-                    reach = reach.min(dd / (2.0 * t));
+                any | (dd < limit * t)
+            });
+            if lowers {
+                for b in block {
+                    let (t, dd) = towards(b);
+                    if t > 0.0 {
+                        reach = reach.min(dd / (2.0 * t));
+                    }
                 }
             }
         }
