@@ -389,6 +389,18 @@ def test_bench_ppo_section_trains_on_both_envs():
     assert set(rates) == {"ButterflyVecEnv", "zero-cost VecEnv"} and all(r > 0 for r in rates.values())
 
 
+def test_bench_ppo_time_split_adds_up_and_busy_envs_take_their_time():
+    from butterfly_gym.bench import ppo
+
+    settings = {"n_steps": 16, "batch_size": 16, "n_epochs": 1}
+    spinning = ppo.time_split(ppo.busy_env(2, ppo.spin(500.0)), 64, settings, 0.99)
+    assert set(spinning) == {"total", "step_wait", "wrappers", "forward", "train"}
+    assert all(t >= 0 for t in spinning.values()) and sum(spinning.values()) - spinning["total"] < spinning["total"]
+    assert 500 <= spinning["step_wait"] < spinning["total"]
+    sorting = ppo.time_split(ppo.busy_env(2, ppo.sweep_memory(64)), 64, settings, 0.99)
+    assert sorting["step_wait"] > 0 and sorting["forward"] > 0 and sorting["train"] > 0
+
+
 def test_sim_error_is_reported_by_every_env():
     env = make()
     _, info = env.reset(seed=0)

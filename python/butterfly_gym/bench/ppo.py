@@ -10,6 +10,7 @@ steps per second shows how much of training time the environment takes.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +76,92 @@ def zero_cost_env(num_envs: int):
     return ZeroCostVecEnv()
 
 
+def busy_env(num_envs: int, work: Callable[[], object]):
+    """The zero-cost VecEnv doing ``work`` in each ``step_wait``: what an env's own cost does to
+    the rest of training, apart from its time."""
+    env = zero_cost_env(num_envs)
+    step_wait = env.step_wait
+
+    def working_step_wait():
+        work()
+        return step_wait()
+
+    env.step_wait = working_step_wait
+    return env
+
+
+def spin(microseconds: float) -> Callable[[], None]:
+    """Work that takes ``microseconds`` and touches no memory."""
+    def work() -> None:
+        start = time.perf_counter()
+        while time.perf_counter() - start < 1e-6 * microseconds:
+            pass
+    return work
+
+
+def sweep_memory(kilobytes: int) -> Callable[[], object]:
+    """Work that reads and writes ``kilobytes`` of memory (a sort of that many random floats)."""
+    values = np.random.default_rng(0).normal(size=kilobytes * 1024 // 8)
+    return lambda: np.sort(values)
+
+
+def time_split(env, total_steps: int, ppo: dict[str, Any], gamma: float) -> dict[str, float]:
+    """Microseconds per vector step of PPO learning ``total_steps`` on ``env`` (normalized as in
+    training): in all, in the env's ``step_wait``, in the monitor and normalization wrappers
+    around it, in the policy's forward passes while collecting rollouts, and in SB3's ``train``."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    spent = {"step_wait": 0.0, "wrappers": 0.0, "forward": 0.0, "train": 0.0}
+
+    def timed(function: Callable, part: str) -> Callable:
+        def run(*args, **kwargs):
+            start = time.perf_counter()
+            result = function(*args, **kwargs)
+            spent[part] += time.perf_counter() - start
+            return result
+        return run
+
+    env.step_wait = timed(env.step_wait, "step_wait")
+    wrapped = VecNormalize(VecMonitor(env), gamma=gamma)
+    wrapped.step_wait = timed(wrapped.step_wait, "wrappers")
+    model = PPO("MlpPolicy", wrapped, seed=0, device="cpu", verbose=0, **ppo)
+    model.policy.forward = timed(model.policy.forward, "forward")
+    model.train = timed(model.train, "train")
+    start = time.perf_counter()
+    model.learn(total_timesteps=total_steps)
+    total = time.perf_counter() - start
+    spent["wrappers"] -= spent["step_wait"]
+    vector_steps = model.num_timesteps / env.num_envs
+    return {"total": 1e6 * total / vector_steps, **{part: 1e6 * t / vector_steps for part, t in spent.items()}}
+
+
+def profile(rollouts: int = 4, config: Path = DEFAULT_CONFIG) -> dict[str, dict[str, float]]:
+    """:func:`time_split` of ``rollouts`` rollouts on our env (with and without the training's
+    env arguments), the zero-cost env, and the zero-cost env spinning 80 us or sorting 320 KB in
+    each step, with the training configuration's settings."""
+    import torch
+
+    from butterfly_gym.sb3 import ButterflyVecEnv
+
+    num_envs, ppo, gamma, kwargs, torch_threads = training_settings(config)
+    previous_threads = torch.get_num_threads()
+    if torch_threads is not None:
+        torch.set_num_threads(torch_threads)
+    cases = {
+        "ButterflyVecEnv": lambda: ButterflyVecEnv(num_envs, **kwargs),
+        "ButterflyVecEnv, nominal robot": lambda: ButterflyVecEnv(num_envs),
+        "zero-cost VecEnv": lambda: zero_cost_env(num_envs),
+        "zero-cost, spinning 80 us": lambda: busy_env(num_envs, spin(80.0)),
+        "zero-cost, sorting 320 KB": lambda: busy_env(num_envs, sweep_memory(320)),
+    }
+    try:
+        time_split(zero_cost_env(num_envs), num_envs * ppo["n_steps"], ppo, gamma)
+        return {name: time_split(make(), rollouts * num_envs * ppo["n_steps"], ppo, gamma) for name, make in cases.items()}
+    finally:
+        torch.set_num_threads(previous_threads)
+
+
 def steps_per_second(env, total_steps: int, ppo: dict[str, Any], gamma: float) -> float:
     """PPO's steps per second learning ``total_steps`` on ``env`` (normalized as in training)."""
     from stable_baselines3 import PPO
@@ -113,3 +200,10 @@ def table(rollouts: int = 4, repeats: int = 5, config: Path = DEFAULT_CONFIG) ->
     finally:
         torch.set_num_threads(previous_threads)
     return best
+
+
+if __name__ == "__main__":
+    print("| env (16 envs, default PPO config) | us per vector step | step_wait | wrappers | forward | train |")
+    print("|---|---|---|---|---|---|")
+    for name, t in profile().items():
+        print(f"| {name} | {t['total']:.0f} | {t['step_wait']:.0f} | {t['wrappers']:.0f} | {t['forward']:.0f} | {t['train']:.0f} |")
