@@ -5,7 +5,7 @@
 //! and every flight point and must be allocation-free, warm-started and safeguarded (step
 //! clamped, global fallback), which no general root-finding crate offers at this cost.
 
-use super::outline::{sample_angles, Frame, Outline};
+use super::outline::{sample_angles, Frame, Outline, SAMPLE_BLOCK};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -46,6 +46,35 @@ pub fn rotate(s: f64, c: f64, step: f64) -> (f64, f64) {
         step.sin_cos()
     };
     (s * dc + c * ds, c * dc - s * ds)
+}
+
+/// Index of the sample nearest to `(x, y)` in squared distance, the lowest index among equals
+/// (0 when none compares, as for a NaN point). The blocks are searched from the one at the
+/// point's polar angle outwards; a block whose bounding box lies farther than the nearest
+/// sample so far is passed over. The box's squared distance, rounded as the samples' are, is
+/// never above a sample's inside it (rounding is monotone), so a block passed over holds no
+/// sample as near or nearer: the result is that of the scan over every sample, bit for bit.
+fn nearest_sample(samples: &[[f64; 3]], boxes: &[[f64; 4]], x: f64, y: f64) -> usize {
+    let mut best = (f64::INFINITY, 0usize);
+    let blocks = boxes.len();
+    let around = x.atan2(y).rem_euclid(2.0 * PI) / (2.0 * PI) * blocks as f64;
+    let first = if around.is_finite() { (around as usize).min(blocks - 1) } else { 0 };
+    for k in 0..blocks {
+        let block = (first + k) % blocks;
+        let [x0, x1, y0, y1] = boxes[block];
+        let (dx, dy) = ((x0 - x).max(x - x1).max(0.0), (y0 - y).max(y - y1).max(0.0));
+        if dx.powi(2) + dy.powi(2) > best.0 {
+            continue;
+        }
+        let start = block * SAMPLE_BLOCK;
+        for (i, s) in samples[start..start + SAMPLE_BLOCK].iter().enumerate() {
+            let d2 = (x - s[1]).powi(2) + (y - s[2]).powi(2);
+            if d2 < best.0 || (d2 == best.0 && start + i < best.1) {
+                best = (d2, start + i);
+            }
+        }
+    }
+    best.1
 }
 
 /// Root of an increasing function on `[lo, hi]` (`f` returns value and slope) by Newton's
@@ -101,19 +130,13 @@ impl Outline {
         global
     }
 
-    /// Global closest outline point: the nearest of 1024 samples, refined by safeguarded
-    /// Newton inside the bracket of its two neighbours.
+    /// Global closest outline point: the nearest of 1024 samples (the first of equals), refined
+    /// by safeguarded Newton inside the bracket of its two neighbours.
     pub fn closest_point_global(&self, x: f64, y: f64) -> ClosestPoint {
         let samples = self.samples();
-        let mut best = (f64::INFINITY, 0usize);
-        for (i, s) in samples.iter().enumerate() {
-            let d2 = (x - s[1]).powi(2) + (y - s[2]).powi(2);
-            if d2 < best.0 {
-                best = (d2, i);
-            }
-        }
+        let best = nearest_sample(samples, self.sample_boxes(), x, y);
         let h = 2.0 * PI / samples.len() as f64;
-        let (lo, hi) = (samples[best.1][0] - h, samples[best.1][0] + h);
+        let (lo, hi) = (samples[best][0] - h, samples[best][0] + h);
         let grad = |phi: f64| {
             let f = self.frame(phi);
             let d = [x - f.point[0], y - f.point[1]];
@@ -121,7 +144,7 @@ impl Outline {
             let hess = f.speed * f.speed - (d[0] * f.ddpoint[0] + d[1] * f.ddpoint[1]);
             (g, hess)
         };
-        let phi = bracketed_newton(grad, lo, hi, samples[best.1][0], 1e-14);
+        let phi = bracketed_newton(grad, lo, hi, samples[best][0], 1e-14);
         let f = self.frame(phi);
         let distance = (x - f.point[0]) * f.normal[0] + (y - f.point[1]) * f.normal[1];
         ClosestPoint { phi, frame: f, distance }
@@ -223,6 +246,45 @@ mod tests {
         let cp = o.closest_point_global(0.3, -0.4);
         assert_relative_eq!(cp.distance, 0.4, max_relative = 1e-14);
         assert_relative_eq!(wrap_angle(cp.phi - 0.3f64.atan2(-0.4)), 0.0, epsilon = 1e-13);
+    }
+
+    /// The block search finds the sample the scan over every sample finds (the first of the
+    /// nearest), for points near and far from random outlines, on their axes, at the origin and
+    /// not finite.
+    #[test]
+    fn nearest_sample_is_the_first_nearest_of_every_sample() {
+        use rand::{RngExt, SeedableRng};
+        let every = |o: &Outline, x: f64, y: f64| {
+            let mut best = (f64::INFINITY, 0usize);
+            for (i, s) in o.samples().iter().enumerate() {
+                let d2 = (x - s[1]).powi(2) + (y - s[2]).powi(2);
+                if d2 < best.0 {
+                    best = (d2, i);
+                }
+            }
+            best.1
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let mut outlines = vec![butterfly(), Outline::circle(0.1).unwrap(), Outline::ellipse(0.12, 0.07).unwrap()];
+        while outlines.len() < 60 {
+            let a = rng.random_range(0.05..0.15);
+            let coefficient = |k: usize, rng: &mut rand_chacha::ChaCha8Rng| rng.random_range(-0.4..0.4) * a / k as f64;
+            let cos = (0..7).map(|k| if k == 0 { a } else { coefficient(k, &mut rng) }).collect();
+            let sin = (0..7).map(|k| if k == 0 { 0.0 } else { coefficient(k, &mut rng) }).collect();
+            outlines.extend(Outline::fourier(cos, sin).ok());
+        }
+        let special =
+            [(0.0, 0.0), (0.0, 0.1), (0.1, 0.0), (-0.2, 0.0), (0.0, -1e-300), (f64::NAN, 0.1), (f64::INFINITY, 0.0)];
+        for o in &outlines {
+            let (_, r_max) = o.radius_range();
+            let points = (0..400).map(|_| {
+                let (phi, r) = (rng.random_range(-PI..PI), r_max * rng.random_range(0.0f64..3.0).powi(2));
+                (r * phi.sin(), r * phi.cos())
+            });
+            for (x, y) in points.chain(special).chain(o.samples().iter().step_by(37).map(|s| (s[1], s[2]))) {
+                assert_eq!(nearest_sample(o.samples(), o.sample_boxes(), x, y), every(o, x, y), "({x}, {y})");
+            }
+        }
     }
 
     #[test]

@@ -24,6 +24,8 @@ pub(crate) const SAMPLES: usize = 1024;
 const REACH_SAMPLES: usize = 256;
 /// Neighbouring samples of the reach searched as one block.
 const REACH_BLOCK: usize = 16;
+/// Neighbouring samples of the global closest-point search passed over as one block.
+pub(crate) const SAMPLE_BLOCK: usize = 16;
 
 /// A closed plate outline given by its polar radius `delta(phi_p)` [m].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -113,6 +115,8 @@ pub struct Outline {
     shape: Shape,
     /// `(phi_p, x, y)` at `SAMPLES` equally spaced angles on `[0, 2 pi)`.
     samples: Vec<[f64; 3]>,
+    /// Bounding box `[x_min, x_max, y_min, y_max]` [m] of each `SAMPLE_BLOCK` neighbouring samples.
+    sample_boxes: Vec<[f64; 4]>,
     min_radius: f64,
     max_radius: f64,
     min_curvature: f64,
@@ -217,6 +221,7 @@ impl Outline {
         let mut outline = Outline {
             shape,
             samples: Vec::with_capacity(SAMPLES),
+            sample_boxes: Vec::with_capacity(SAMPLES / SAMPLE_BLOCK),
             min_radius: f64::INFINITY,
             max_radius: f64::NEG_INFINITY,
             min_curvature: f64::INFINITY,
@@ -266,6 +271,15 @@ impl Outline {
             rate = rate.max((kappa[next] - kappa[i]).abs() / chord);
         }
         outline.curvature_rate = CURVATURE_RATE_MARGIN * rate;
+        outline.sample_boxes = outline
+            .samples
+            .chunks(SAMPLE_BLOCK)
+            .map(|block| {
+                block.iter().fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |b, s| {
+                    [b[0].min(s[1]), b[1].max(s[1]), b[2].min(s[2]), b[3].max(s[2])]
+                })
+            })
+            .collect();
         Ok((outline, radii))
     }
 
@@ -322,6 +336,11 @@ impl Outline {
 
     pub(crate) fn samples(&self) -> &[[f64; 3]] {
         &self.samples
+    }
+
+    /// The bounding boxes of the samples in blocks of `SAMPLE_BLOCK`, in their order.
+    pub(crate) fn sample_boxes(&self) -> &[[f64; 4]] {
+        &self.sample_boxes
     }
 
     /// The radius at each sample angle: [`Outline::radius`] there, bit for bit. A Fourier
