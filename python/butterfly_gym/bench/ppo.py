@@ -10,7 +10,8 @@ steps per second shows how much of training time the environment takes.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,20 @@ def training_settings(path: Path = DEFAULT_CONFIG) -> tuple[int, dict[str, Any],
     ppo["learning_rate"] = float(ppo["learning_rate"])
     env = config["env"]
     return int(env["num_envs"]), ppo, float(config["normalize"]["gamma"]), dict(env.get("kwargs", {})), config.get("torch_threads")
+
+
+@contextmanager
+def torch_threads(count: int | None) -> Iterator[None]:
+    """Torch on ``count`` threads (None: as it is) inside the block, restored afterwards."""
+    import torch
+
+    previous = torch.get_num_threads()
+    if count is not None:
+        torch.set_num_threads(count)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(previous)
 
 
 def zero_cost_env(num_envs: int):
@@ -140,14 +155,9 @@ def profile(rollouts: int = 4, config: Path = DEFAULT_CONFIG) -> dict[str, dict[
     """:func:`time_split` of ``rollouts`` rollouts on our env (with and without the training's
     env arguments), the zero-cost env, and the zero-cost env spinning 80 us or sorting 320 KB in
     each step, with the training configuration's settings."""
-    import torch
-
     from butterfly_gym.sb3 import ButterflyVecEnv
 
-    num_envs, ppo, gamma, kwargs, torch_threads = training_settings(config)
-    previous_threads = torch.get_num_threads()
-    if torch_threads is not None:
-        torch.set_num_threads(torch_threads)
+    num_envs, ppo, gamma, kwargs, threads = training_settings(config)
     cases = {
         "ButterflyVecEnv": lambda: ButterflyVecEnv(num_envs, **kwargs),
         "ButterflyVecEnv, nominal robot": lambda: ButterflyVecEnv(num_envs),
@@ -155,11 +165,9 @@ def profile(rollouts: int = 4, config: Path = DEFAULT_CONFIG) -> dict[str, dict[
         "zero-cost, spinning 80 us": lambda: busy_env(num_envs, spin(80.0)),
         "zero-cost, sorting 320 KB": lambda: busy_env(num_envs, sweep_memory(320)),
     }
-    try:
+    with torch_threads(threads):
         time_split(zero_cost_env(num_envs), num_envs * ppo["n_steps"], ppo, gamma)
         return {name: time_split(make(), rollouts * num_envs * ppo["n_steps"], ppo, gamma) for name, make in cases.items()}
-    finally:
-        torch.set_num_threads(previous_threads)
 
 
 def steps_per_second(env, total_steps: int, ppo: dict[str, Any], gamma: float) -> float:
@@ -180,15 +188,10 @@ def table(rollouts: int = 4, repeats: int = 5, config: Path = DEFAULT_CONFIG) ->
     runs vary by 10-20% on a shared machine), after a warm-up run that pays the lazy imports of
     torch and SB3; torch runs on the configuration's thread count, as in training, and is
     restored afterwards."""
-    import torch
-
     from butterfly_gym.sb3 import ButterflyVecEnv
 
-    num_envs, ppo, gamma, kwargs, torch_threads = training_settings(config)
-    previous_threads = torch.get_num_threads()
-    if torch_threads is not None:
-        torch.set_num_threads(torch_threads)
-    try:
+    num_envs, ppo, gamma, kwargs, threads = training_settings(config)
+    with torch_threads(threads):
         rollout = num_envs * ppo["n_steps"]
         steps_per_second(zero_cost_env(num_envs), rollout, ppo, gamma)
         best = {"ButterflyVecEnv": 0.0, "zero-cost VecEnv": 0.0}
@@ -197,8 +200,6 @@ def table(rollouts: int = 4, repeats: int = 5, config: Path = DEFAULT_CONFIG) ->
             zero = steps_per_second(zero_cost_env(num_envs), rollouts * rollout, ppo, gamma)
             best = {"ButterflyVecEnv": max(best["ButterflyVecEnv"], ours),
                     "zero-cost VecEnv": max(best["zero-cost VecEnv"], zero)}
-    finally:
-        torch.set_num_threads(previous_threads)
     return best
 
 

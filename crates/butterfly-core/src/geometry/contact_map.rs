@@ -5,7 +5,7 @@
 //! and every flight point and must be allocation-free, warm-started and safeguarded (step
 //! clamped, global fallback), which no general root-finding crate offers at this cost.
 
-use super::outline::{sample_angles, Frame, Outline, SAMPLE_BLOCK};
+use super::outline::{box_distance2, sample_angles, Frame, Outline, SAMPLE_BLOCK};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -51,9 +51,9 @@ pub fn rotate(s: f64, c: f64, step: f64) -> (f64, f64) {
 /// Index of the sample nearest to `(x, y)` in squared distance, the lowest index among equals
 /// (0 when none compares, as for a NaN point). The blocks are searched from the one at the
 /// point's polar angle outwards; a block whose bounding box lies farther than the nearest
-/// sample so far is passed over. The box's squared distance, rounded as the samples' are, is
-/// never above a sample's inside it (rounding is monotone), so a block passed over holds no
-/// sample as near or nearer: the result is that of the scan over every sample, bit for bit.
+/// sample so far is passed over. The box's rounded squared distance is never above a sample's
+/// inside it ([`box_distance2`]), so a block passed over holds no sample as near or nearer: the
+/// result is that of the scan over every sample, bit for bit.
 fn nearest_sample(samples: &[[f64; 3]], boxes: &[[f64; 4]], x: f64, y: f64) -> usize {
     let mut best = (f64::INFINITY, 0usize);
     let blocks = boxes.len();
@@ -61,9 +61,7 @@ fn nearest_sample(samples: &[[f64; 3]], boxes: &[[f64; 4]], x: f64, y: f64) -> u
     let first = if around.is_finite() { (around as usize).min(blocks - 1) } else { 0 };
     for k in 0..blocks {
         let block = (first + k) % blocks;
-        let [x0, x1, y0, y1] = boxes[block];
-        let (dx, dy) = ((x0 - x).max(x - x1).max(0.0), (y0 - y).max(y - y1).max(0.0));
-        if dx.powi(2) + dy.powi(2) > best.0 {
+        if box_distance2(&boxes[block], x, y) > best.0 {
             continue;
         }
         let start = block * SAMPLE_BLOCK;
@@ -217,6 +215,7 @@ impl Outline {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::outline::tests::random_fourier;
     use approx::assert_relative_eq;
 
     fn butterfly() -> Outline {
@@ -267,10 +266,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
         let mut outlines = vec![butterfly(), Outline::circle(0.1).unwrap(), Outline::ellipse(0.12, 0.07).unwrap()];
         while outlines.len() < 60 {
-            let a = rng.random_range(0.05..0.15);
-            let coefficient = |k: usize, rng: &mut rand_chacha::ChaCha8Rng| rng.random_range(-0.4..0.4) * a / k as f64;
-            let cos = (0..7).map(|k| if k == 0 { a } else { coefficient(k, &mut rng) }).collect();
-            let sin = (0..7).map(|k| if k == 0 { 0.0 } else { coefficient(k, &mut rng) }).collect();
+            let (cos, sin) = random_fourier(&mut rng);
             outlines.extend(Outline::fourier(cos, sin).ok());
         }
         let special =

@@ -274,11 +274,7 @@ impl Outline {
         outline.sample_boxes = outline
             .samples
             .chunks(SAMPLE_BLOCK)
-            .map(|block| {
-                block.iter().fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |b, s| {
-                    [b[0].min(s[1]), b[1].max(s[1]), b[2].min(s[2]), b[3].max(s[2])]
-                })
-            })
+            .map(|block| bounding_box(block.iter().map(|s| (s[1], s[2]))))
             .collect();
         Ok((outline, radii))
     }
@@ -460,6 +456,22 @@ fn check_finite(name: &'static str, v: f64) -> Result<(), Error> {
     }
 }
 
+/// Bounding box `[x_min, x_max, y_min, y_max]` [m] of the points `(x, y)`.
+pub(crate) fn bounding_box(points: impl Iterator<Item = (f64, f64)>) -> [f64; 4] {
+    points.fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |[x0, x1, y0, y1], (x, y)| {
+        [x0.min(x), x1.max(x), y0.min(y), y1.max(y)]
+    })
+}
+
+/// Squared distance [m^2] from `(x, y)` to the box `[x_min, x_max, y_min, y_max]`, rounded so
+/// that it is never above `(x - px)^2 + (y - py)^2` for a point `(px, py)` inside the box
+/// (rounding is monotone).
+#[inline(always)]
+pub(crate) fn box_distance2(&[x0, x1, y0, y1]: &[f64; 4], x: f64, y: f64) -> f64 {
+    let (dx, dy) = ((x0 - x).max(x - x1).max(0.0), (y0 - y).max(y - y1).max(0.0));
+    dx * dx + dy * dy
+}
+
 /// The smaller of `bound` [m] and the reach of the samples whose frames these are: the least
 /// `|d|^2 / (2 d . n_a)` over the pairs `a`, `b` with `d = P_b - P_a` and `d . n_a > 0`, the
 /// distance along `a`'s outward normal at which `b` becomes as close as `a`. A pair can lower
@@ -476,22 +488,17 @@ fn sampled_reach(frames: impl Iterator<Item = Frame>, bound: f64) -> f64 {
             [f.point[0], f.point[1], f.normal[0], f.normal[1]];
     }
     let [x, y, nx, ny] = &columns;
-    let boxes: [[f64; 4]; REACH_SAMPLES / REACH_BLOCK] = std::array::from_fn(|k| {
-        let block = k * REACH_BLOCK..(k + 1) * REACH_BLOCK;
-        block.fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |[x0, x1, y0, y1], b| {
-            [x0.min(x[b]), x1.max(x[b]), y0.min(y[b]), y1.max(y[b])]
-        })
-    });
+    let boxes: [[f64; 4]; REACH_SAMPLES / REACH_BLOCK] =
+        std::array::from_fn(|k| bounding_box((k * REACH_BLOCK..(k + 1) * REACH_BLOCK).map(|b| (x[b], y[b]))));
     let mut reach = bound;
     for a in 0..REACH_SAMPLES {
         let towards = |b: usize| {
             let d = [x[b] - x[a], y[b] - y[a]];
             (d[0] * nx[a] + d[1] * ny[a], d[0] * d[0] + d[1] * d[1])
         };
-        for (k, [x0, x1, y0, y1]) in boxes.iter().enumerate() {
+        for (k, bounds) in boxes.iter().enumerate() {
             let limit = 2.0 * reach * (1.0 + 1e-12);
-            let (dx, dy) = ((x0 - x[a]).max(x[a] - x1).max(0.0), (y0 - y[a]).max(y[a] - y1).max(0.0));
-            if dx * dx + dy * dy >= limit * limit * (1.0 + 1e-6) {
+            if box_distance2(bounds, x[a], y[a]) >= limit * limit * (1.0 + 1e-6) {
                 continue;
             }
             let block = k * REACH_BLOCK..(k + 1) * REACH_BLOCK;
@@ -568,7 +575,7 @@ fn ellipse_radius(a: f64, b: f64, s: f64, c: f64) -> Radius {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
@@ -609,6 +616,16 @@ mod tests {
             .fold(f64::INFINITY, f64::min);
         assert!(o.concave_within(tip[0], tip[1], nearest) && !o.concave_within(tip[0], tip[1], nearest - 0.01));
         assert!(!Outline::circle(0.1).unwrap().concave_within(0.0, 0.0, 1.0), "a circle has no concave part");
+    }
+
+    /// Coefficients of a random outline: mean radius 0.05 to 0.15 m and harmonics 1-6 of up to
+    /// 0.4 / k of it, convex or pinched, not always valid.
+    pub(crate) fn random_fourier(rng: &mut rand_chacha::ChaCha8Rng) -> (Vec<f64>, Vec<f64>) {
+        use rand::RngExt;
+        let a = rng.random_range(0.05..0.15);
+        let cos = (0..7).map(|k| if k == 0 { a } else { rng.random_range(-0.4..0.4) * a / k as f64 }).collect();
+        let sin = (0..7).map(|k| if k == 0 { 0.0 } else { rng.random_range(-0.4..0.4) * a / k as f64 }).collect();
+        (cos, sin)
     }
 
     /// The frames at the outer reach's samples.
@@ -652,11 +669,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let (mut concave, mut fitted) = (0, 0);
         for _ in 0..300 {
-            let a = rng.random_range(0.05..0.15);
-            let cos: Vec<f64> =
-                (0..7).map(|k| if k == 0 { a } else { rng.random_range(-0.4..0.4) * a / k as f64 }).collect();
-            let sin: Vec<f64> =
-                (0..7).map(|k| if k == 0 { 0.0 } else { rng.random_range(-0.4..0.4) * a / k as f64 }).collect();
+            let (cos, sin) = random_fourier(&mut rng);
             let Ok(o) = Outline::fourier(cos.clone(), sin.clone()) else { continue };
             let frames = reach_frames(&o);
             let every = reach_of_every_pair(&frames);
