@@ -67,6 +67,7 @@ def test_rl_zoo3_hyperparameters_match_the_default_config():
     assert (schedule == "lin") == settings["anneal_lr"] and float(rate) == float(settings["learning_rate"])
     call = ast.parse(zoo["policy_kwargs"], mode="eval").body
     assert {k.arg: ast.literal_eval(k.value) for k in call.keywords} == settings["policy_kwargs"]
+    assert zoo["vec_env_wrapper"] == [{"butterfly_gym.sb3.VecActionHistory": {"length": config["env"]["action_history"]}}]
     normalize = ast.literal_eval(zoo["normalize"])
     assert normalize == {"norm_obs": config["normalize"]["obs"], "norm_reward": config["normalize"]["reward"],
                          "gamma": config["normalize"]["gamma"]}
@@ -101,10 +102,10 @@ def test_sweep_trains_selects_on_validation_and_tabulates(tmp_path):
         # every checkpoint and the final model were scored on validation episodes, and the
         # test rows are over the test episodes
         assert len(r["validation"]) >= 2 and all("score" in v for v in r["validation"])
-        assert r["nominal"]["episodes"] == 3 and r["robot"]["episodes"] == 3
+        assert r["nominal"]["episodes"] == 3 and r["robot"]["episodes"] == 3 and r["stress"]["episodes"] == 3
         assert (Path(r["folder"]) / "selected" / "model.zip").exists()
     text = (tmp_path / "sweep" / "sweep.md").read_text()
-    assert "IQM success, default env" in text and "| 1 |" in text
+    assert "IQM success, default env" in text and "IQM success, stress" in text and "| 1 |" in text
 
 
 def test_iqm_and_its_interval():

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from butterfly_gym import Params, plates
-from evaluation import ROBOT_ENVELOPE, TEST_SEED, ControllerAgent, ExportedAgent, PolicyAgent, run_episodes, summarize
+from evaluation import ROBOT_ENVELOPE, STRESS, TEST_SEED, ControllerAgent, ExportedAgent, PolicyAgent, run_episodes, summarize
 
 HEADER = ("| agent | episodes | success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
           "| time slipping | time in flight | impacts/lap | s per frame turn |")
@@ -39,17 +39,27 @@ CORNERS = [
     ("measured outline", {"plate": plates.Measured()}),
     ("friction 0.3 static / 0.25 kinetic", {"params": Params(friction_static=0.3, friction_kinetic=0.25)}),
     ("latency 1 step", {"latency": 1}),
+    ("latency 2 steps", {"latency": 2}),
     ("observation noise x2", {"observation_noise": 2.0}),
+    ("frame inertia 7.5e-4, friction 0.2 / 0.2, latency 2", {"params": Params(frame_inertia=7.5e-4, friction_static=0.2,
+                                                                                friction_kinetic=0.2), "latency": 2}),
+    ("frame inertia 1.8e-3, friction 0.2 / 0.2, latency 2", {"params": Params(frame_inertia=1.8e-3, friction_static=0.2,
+                                                                                friction_kinetic=0.2), "latency": 2}),
     ("robot distribution", {"domain_randomization": "robot"}),
+    ("stress: robot distribution, latency 2, friction 0.2-0.4 / 0.2-0.3", STRESS),
 ]
 
 
 def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]]]]]:
     """Robustness curves: per quantity, its axis label and (value, env arguments) points, the
-    rest nominal, all inside the robot distribution's ranges."""
+    rest nominal, all inside the robot distribution's ranges; ``frame_inertia_stress`` at the
+    distribution's low-friction, long-delay end (friction 0.2 / 0.2, a 2-step delay)."""
+    inertias = np.linspace(7.5e-4, 1.8e-3, 8)
     return {
-        "frame_inertia": ("frame inertia [kg m^2]",
-                          [(v, {"params": Params(frame_inertia=v)}) for v in np.linspace(7.5e-4, 1.8e-3, 8)]),
+        "frame_inertia": ("frame inertia [kg m^2]", [(v, {"params": Params(frame_inertia=v)}) for v in inertias]),
+        "frame_inertia_stress": ("frame inertia [kg m^2], friction 0.2 / 0.2, 2-step delay",
+                                 [(v, {"params": Params(frame_inertia=v, friction_static=0.2, friction_kinetic=0.2), "latency": 2})
+                                  for v in inertias]),
         "friction": ("static friction coefficient (kinetic 0.8 of it, at least 0.2)",
                      [(v, {"params": Params(friction_static=v, friction_kinetic=max(0.2, 0.8 * v))})
                       for v in np.linspace(0.2, 1.0, 9)]),

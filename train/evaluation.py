@@ -24,6 +24,11 @@ TEST_SEED = 1_000_000
 VALIDATION_SEED = 2_000_000
 #: The real robot's gait (docs/physics.md section 2): half lap [s], frame revolution [s], torque [N m].
 ROBOT_ENVELOPE = {"half_lap_s": (1.4, 2.1), "frame_revolution_s": (2.9, 4.4), "max_abs_u": (0.0, 0.031)}
+#: The robot distribution at its hardest for a policy: the longest sensing delay (2 control
+#: steps) with the low-friction end (static 0.2-0.4, kinetic 0.2-0.3), the rest drawn as usual.
+#: A memoryless policy fails most here; the sweep validates and tests on it.
+STRESS = {"domain_randomization": "robot",
+          "robot_ranges": {"latency": (2, 2), "friction_static": (0.2, 0.4), "friction_kinetic": (0.2, 0.3)}}
 FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
 CONTROLLERS = {"classical": VirtualConstraint, "transverse_lqr": TransverseLQR, "zero": ZeroTorque, "random": RandomTorque}
 

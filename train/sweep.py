@@ -7,10 +7,11 @@ validation episodes, test it, and write one table across seeds.
 
 For each seed ``s`` (0 .. K-1, or ``--first-seed``), ``train/ppo.py``'s training runs in its own
 process (one torch thread) into ``OUTPUT/seed_s``. Every saved checkpoint and the final model are
-then scored on validation episodes (seeds 2_000_000 + i) under the robot distribution and on the
-default env; the best (highest mean of the two success rates, ties to the later checkpoint) is
-copied to ``OUTPUT/seed_s/selected``. Only then is it tested, on test episodes (seeds
-1_000_000 + i) on the default env and under the robot distribution. The table (``OUTPUT/sweep.md``,
+then scored on validation episodes (seeds 2_000_000 + i) on the default env, under the robot distribution and
+under its stress end (``evaluation.STRESS``: a 2-step delay and low friction); the best (highest
+mean of the three success rates, ties to the later checkpoint) is copied to
+``OUTPUT/seed_s/selected``. Only then is it tested, on test episodes (seeds 1_000_000 + i) on the
+same three. The table (``OUTPUT/sweep.md``,
 ``OUTPUT/sweep.json``) gives per-seed test success and, across seeds, the interquartile mean
 (IQM) with a 95% percentile-bootstrap interval (scipy; rliable's bootstrap needs the ``arch``
 package, which does not import with pandas 3).
@@ -34,7 +35,7 @@ import torch
 from scipy import stats
 
 import ppo
-from evaluation import TEST_SEED, VALIDATION_SEED, PolicyAgent, run_episodes, summarize
+from evaluation import STRESS, TEST_SEED, VALIDATION_SEED, PolicyAgent, run_episodes, summarize
 
 ROBOT = {"domain_randomization": "robot"}
 
@@ -76,7 +77,9 @@ def select(folder: Path, episodes: int) -> tuple[Path, list[dict[str, Any]]]:
         agent = PolicyAgent(candidate)
         nominal = success(agent, episodes, {}, VALIDATION_SEED)
         robot = success(agent, episodes, ROBOT, VALIDATION_SEED)
-        scores.append({"candidate": str(candidate), "nominal": nominal, "robot": robot, "score": 0.5 * (nominal + robot)})
+        stress = success(agent, episodes, STRESS, VALIDATION_SEED)
+        scores.append({"candidate": str(candidate), "nominal": nominal, "robot": robot, "stress": stress,
+                       "score": (nominal + robot + stress) / 3.0})
     best = max(range(len(scores)), key=lambda i: (scores[i]["score"], i))
     chosen = Path(scores[best]["candidate"])
     selected = folder / "selected"
@@ -95,7 +98,8 @@ def test_seed(folder: Path, validation_episodes: int, episodes: int) -> dict[str
     agent = PolicyAgent(selected)
     nominal = summarize("nominal", run_episodes(agent, episodes, {}, seed=TEST_SEED))
     robot = summarize("robot", run_episodes(agent, episodes, ROBOT, seed=TEST_SEED))
-    return {"folder": str(folder), "validation": scores, "nominal": nominal, "robot": robot}
+    stress = summarize("stress", run_episodes(agent, episodes, STRESS, seed=TEST_SEED))
+    return {"folder": str(folder), "validation": scores, "nominal": nominal, "robot": robot, "stress": stress}
 
 
 def seed_trial(config: dict[str, Any], output: Path, validation_episodes: int, episodes: int, seed: int) -> dict[str, Any]:
@@ -145,13 +149,14 @@ def iqm_interval(values: list[float]) -> tuple[float, float, float]:
 
 def table(results: list[dict[str, Any]], seeds: list[int], episodes: int) -> str:
     """The markdown table of a sweep."""
-    lines = ["| seed | success, default env | success, robot distribution | laps (default) | half lap [s] | mean abs u [N m] "
-             "| time slipping | time in flight |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| seed | success, default env | success, robot distribution | success, stress | laps (default) | half lap [s] "
+             "| mean abs u [N m] | time slipping | time in flight | time slipping, stress |", "|---|---|---|---|---|---|---|---|---|---|"]
     for seed, r in zip(seeds, results):
-        n, b = r["nominal"], r["robot"]
-        lines.append(f"| {seed} | {100 * n['success']:.0f}% | {100 * b['success']:.0f}% | {n['laps']:.2f} | {n['half_lap_s']:.2f} | "
-                     f"{n['mean_abs_u']:.4f} | {100 * n['slip_fraction']:.1f}% | {100 * n['flight_fraction']:.1f}% |")
-    for key, label in (("nominal", "default env"), ("robot", "robot distribution")):
+        n, b, st = r["nominal"], r["robot"], r["stress"]
+        lines.append(f"| {seed} | {100 * n['success']:.0f}% | {100 * b['success']:.0f}% | {100 * st['success']:.0f}% | "
+                     f"{n['laps']:.2f} | {n['half_lap_s']:.2f} | {n['mean_abs_u']:.4f} | {100 * n['slip_fraction']:.1f}% | "
+                     f"{100 * n['flight_fraction']:.1f}% | {100 * st['slip_fraction']:.1f}% |")
+    for key, label in (("nominal", "default env"), ("robot", "robot distribution"), ("stress", "stress")):
         iqm, lo, hi = iqm_interval([r[key]["success"] for r in results])
         lines.append(f"\nIQM success, {label}: {100 * iqm:.1f}% (95% bootstrap interval {100 * lo:.1f}-{100 * hi:.1f}%), "
                      f"{len(results)} seeds x {episodes} test episodes")

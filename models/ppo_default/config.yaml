@@ -5,6 +5,7 @@ curriculum:
   threshold: 0.8
   window: 64
 env:
+  action_history: 3
   frame_stack: 1
   kwargs:
     domain_randomization: robot
@@ -54,6 +55,6 @@ ppo:
     net_arch:
     - 64
     - 64
-seed: 0
+seed: 1
 torch_threads: 1
 total_timesteps: 4000000

@@ -4,21 +4,23 @@
 # than the test), widened from the nominal robot by the curriculum as training episodes succeed.
 # Reward: progress towards a target speed of 6 rad/s, a cost on steps ending slipping (0.2, which
 # keeps the gait rolling at the physics corners) or in flight; an entropy bonus keeps the policy
-# exploring until it rolls. 4M steps: at 2.5M one seed of five was still below 90% under the
-# robot distribution. Validation (the
+# exploring until it rolls; the last 3 actions in the observation tell the policy what the sensing
+# delay (up to 3 steps in training) still hides. 4M steps: at 2.5M one seed of five was still
+# below 90% under the robot distribution. Validation (the
 # training-time evaluation) is on the documented robot distribution; train/evaluate.py tests on
 # the default env and its corners.
 env:
   num_envs: 16
   max_episode_steps: 2000
   frame_stack: 1
+  action_history: 3
   kwargs:
     domain_randomization: robot
     robot_ranges: {frame_inertia: [6.5e-4, 1.9e-3], friction_static: [0.17, 1.0], friction_kinetic: [0.17, 1.0], latency: [0, 3]}
     target_speed: 6.0
     slip_cost: 0.2
     flight_cost: 0.2
-seed: 0
+seed: 1
 total_timesteps: 4000000
 normalize: {obs: true, reward: true, gamma: 0.99}
 torch_threads: 1

@@ -18,3 +18,7 @@ ButterflyRoll-v0:
   clip_range: 0.2
   ent_coef: 0.03
   policy_kwargs: "dict(net_arch=[64, 64], log_std_init=0.0)"
+  # the last 3 actions in the observation (env.action_history)
+  vec_env_wrapper:
+    - butterfly_gym.sb3.VecActionHistory:
+        length: 3
