@@ -183,6 +183,8 @@ def test_corners_and_curves_write_their_outputs(tmp_path):
     for name in ("frame_inertia", "friction", "restitution", "max_torque", "outline"):
         assert (tmp_path / f"curve_{name}.png").exists() and all(0.0 <= p["success"] <= 1.0 for p in data[name])
     assert (tmp_path / "corners.json").exists() and (tmp_path / "curves.json").exists()
+    joint = evaluate.corners("zero", 1, tmp_path, max_steps=20, cases=evaluate.joint_corners(), name="joint_corners")
+    assert len(joint) == 24 == len({r["agent"] for r in joint}) and (tmp_path / "joint_corners.json").exists()
 
 
 def test_policy_agent_sees_what_the_training_wrappers_give():

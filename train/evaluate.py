@@ -3,6 +3,7 @@
     python train/evaluate.py --policy runs/ppo_default [--episodes 100] [--out DIR] [env options]
     python train/evaluate.py --controller classical|transverse_lqr|zero|random [--episodes 100] [--out DIR]
     python train/evaluate.py --policy models/ppo_default --corners      # the table of physics corners
+    python train/evaluate.py --policy models/ppo_default --joint-corners [--seed 2000000]  # 24 joint corners
     python train/evaluate.py --policy models/ppo_default --curves       # robustness curves (PNG)
 
 Runs episodes on seeds 1_000_000 + i (never used in training or validation), prints one markdown
@@ -13,7 +14,9 @@ of every episode against the real robot's envelope (``gait.png``), the learning 
 policy folder has one and a GIF of one episode. Success: at least 3 laps (2 pi each of progress
 in varphi) within the episode and no drop. ``--robot`` evaluates under the robot distribution
 (``domain_randomization="robot"``); ``--corners`` and ``--curves`` vary one physical quantity at
-a time (``corners.json``, ``curves.json`` and ``curve_<name>.png``).
+a time (``corners.json``, ``curves.json`` and ``curve_<name>.png``), ``--joint-corners`` holds the
+hardest ones at their ends together (``joint_corners.json``); ``--seed`` moves their episodes to
+other seeds (the validation seeds 2_000_000 + i to choose between models).
 """
 
 from __future__ import annotations
@@ -26,7 +29,17 @@ from typing import Any
 import numpy as np
 
 from butterfly_gym import Params, plates
-from evaluation import ROBOT_ENVELOPE, STRESS, TEST_SEED, ControllerAgent, ExportedAgent, PolicyAgent, run_episodes, summarize
+from evaluation import (
+    ROBOT_ENVELOPE,
+    STRESS,
+    TEST_SEED,
+    VALIDATION_SEED,
+    ControllerAgent,
+    ExportedAgent,
+    PolicyAgent,
+    run_episodes,
+    summarize,
+)
 
 HEADER = ("| agent | episodes | success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
           "| time slipping | time in flight | impacts/lap | s per frame turn |")
@@ -48,6 +61,23 @@ CORNERS = [
     ("robot distribution", {"domain_randomization": "robot"}),
     ("stress: robot distribution, latency 2, friction 0.2-0.4 / 0.2-0.3", STRESS),
 ]
+
+
+def joint_corners() -> list[tuple[str, dict[str, Any]]]:
+    """The robot distribution with its hardest quantities held together at their ends: frame
+    inertia 7.5e-4 or 1.8e-3 kg m^2, static / kinetic friction 0.2 / 0.2, 1.0 / 0.2 or 1.0 / 1.0,
+    a sensing delay of 0 or 2 steps, observation noise 0 or 2 (24 corners; the rest drawn)."""
+    corners = []
+    for inertia in (7.5e-4, 1.8e-3):
+        for static, kinetic in ((0.2, 0.2), (1.0, 0.2), (1.0, 1.0)):
+            for latency in (0, 2):
+                for noise in (0.0, 2.0):
+                    ranges = {"frame_inertia": (inertia, inertia), "friction_static": (static, static),
+                              "friction_kinetic": (kinetic, kinetic), "latency": (latency, latency),
+                              "observation_noise": (noise, noise)}
+                    corners.append((f"inertia {inertia:.1e}, friction {static} / {kinetic}, delay {latency}, noise {noise:g}",
+                                    {"domain_randomization": "robot", "robot_ranges": ranges}))
+    return corners
 
 
 def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]]]]]:
@@ -175,18 +205,24 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     return row
 
 
-def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000) -> list[dict[str, Any]]:
-    """One row per physics corner (:data:`CORNERS`); prints the table, writes ``corners.json``."""
+def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000,
+            cases: list[tuple[str, dict[str, Any]]] | None = None, seed: int = TEST_SEED,
+            name: str = "corners") -> list[dict[str, Any]]:
+    """One row per physics corner (``cases``, by default :data:`CORNERS`), episodes seeded
+    ``seed + i``; prints the table (and, over all rows, the mean and the worst success), writes
+    ``<name>.json``."""
     brain = make_agent(agent, policy)
     rows = []
     print(HEADER.replace("| agent |", "| physics |"))
     print("|---" * 12 + "|")
-    for label, kwargs in CORNERS:
-        row = summarize(label, run_episodes(brain, episodes, kwargs, max_steps=max_steps))
+    for label, kwargs in CORNERS if cases is None else cases:
+        row = summarize(label, run_episodes(brain, episodes, kwargs, seed=seed, max_steps=max_steps))
         print(table_row(row))
         rows.append(row)
+    success = [r["success"] for r in rows]
+    print(f"\nsuccess over the {len(rows)} rows: mean {100 * np.mean(success):.1f}%, worst {100 * min(success):.0f}%")
     out.mkdir(parents=True, exist_ok=True)
-    (out / "corners.json").write_text(json.dumps(rows, indent=2))
+    (out / f"{name}.json").write_text(json.dumps(rows, indent=2))
     return rows
 
 
@@ -238,6 +274,11 @@ def main(argv: list[str] | None = None) -> None:
     what = parser.add_mutually_exclusive_group()
     what.add_argument("--corners", action="store_true", help="one row per physics corner of the robust-learning goal")
     what.add_argument("--curves", action="store_true", help="robustness curves, one PNG per physical quantity")
+    what.add_argument("--joint-corners", action="store_true",
+                      help="the 24 corners of joint_corners(): the hardest quantities at their ends together")
+    parser.add_argument("--seed", type=int, default=TEST_SEED,
+                        help="with --corners or --joint-corners: episodes seeded SEED + i (default: the test seeds; "
+                             f"{VALIDATION_SEED} for choosing between models)")
     parser.add_argument("--robot", action="store_true", help="evaluate under the robot distribution")
     parser.add_argument("--domain-randomization", action="store_true", help="evaluate under the factor ranges")
     parser.add_argument("--observation-noise", type=float, default=0.0, help="observation noise scale")
@@ -255,7 +296,9 @@ def main(argv: list[str] | None = None) -> None:
     agent = "ppo" if args.policy else args.controller
     out = args.out or Path("eval") / (args.policy.name if args.policy else args.controller)
     if args.corners:
-        corners(agent, args.episodes, out, policy=args.policy)
+        corners(agent, args.episodes, out, policy=args.policy, seed=args.seed)
+    elif args.joint_corners:
+        corners(agent, args.episodes, out, policy=args.policy, cases=joint_corners(), seed=args.seed, name="joint_corners")
     elif args.curves:
         curves(agent, args.episodes, out, policy=args.policy)
     else:
