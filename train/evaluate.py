@@ -44,6 +44,13 @@ from evaluation import (
 HEADER = ("| agent | episodes | success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
           "| time slipping | time in flight | impacts/lap | s per frame turn |")
 
+
+def low_friction_delayed(frame_inertia: float) -> dict[str, Any]:
+    """Env arguments of the robot at frame inertia ``frame_inertia`` [kg m^2] with the lowest
+    friction of the ranges (0.2 static and kinetic) and a sensing delay of 2 control steps."""
+    return {"params": Params(frame_inertia=frame_inertia, friction_static=0.2, friction_kinetic=0.2), "latency": 2}
+
+
 #: Physics corners of the robust-learning goal: (label, env arguments).
 CORNERS = [
     ("default env", {}),
@@ -54,10 +61,8 @@ CORNERS = [
     ("latency 1 step", {"latency": 1}),
     ("latency 2 steps", {"latency": 2}),
     ("observation noise x2", {"observation_noise": 2.0}),
-    ("frame inertia 7.5e-4, friction 0.2 / 0.2, latency 2", {"params": Params(frame_inertia=7.5e-4, friction_static=0.2,
-                                                                                friction_kinetic=0.2), "latency": 2}),
-    ("frame inertia 1.8e-3, friction 0.2 / 0.2, latency 2", {"params": Params(frame_inertia=1.8e-3, friction_static=0.2,
-                                                                                friction_kinetic=0.2), "latency": 2}),
+    ("frame inertia 7.5e-4, friction 0.2 / 0.2, latency 2", low_friction_delayed(7.5e-4)),
+    ("frame inertia 1.8e-3, friction 0.2 / 0.2, latency 2", low_friction_delayed(1.8e-3)),
     ("robot distribution", {"domain_randomization": "robot"}),
     ("stress: robot distribution, latency 2, friction 0.2-0.4 / 0.2-0.3", STRESS),
 ]
@@ -88,8 +93,7 @@ def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]
     return {
         "frame_inertia": ("frame inertia [kg m^2]", [(v, {"params": Params(frame_inertia=v)}) for v in inertias]),
         "frame_inertia_stress": ("frame inertia [kg m^2], friction 0.2 / 0.2, 2-step delay",
-                                 [(v, {"params": Params(frame_inertia=v, friction_static=0.2, friction_kinetic=0.2), "latency": 2})
-                                  for v in inertias]),
+                                 [(v, low_friction_delayed(v)) for v in inertias]),
         "friction": ("static friction coefficient (kinetic 0.8 of it, at least 0.2)",
                      [(v, {"params": Params(friction_static=v, friction_kinetic=max(0.2, 0.8 * v))})
                       for v in np.linspace(0.2, 1.0, 9)]),

@@ -7,14 +7,14 @@ validation episodes, test it, and write one table across seeds.
 
 For each seed ``s`` (0 .. K-1, or ``--first-seed``), ``train/ppo.py``'s training runs in its own
 process (one torch thread) into ``OUTPUT/seed_s``. Every saved checkpoint and the final model are
-then scored on validation episodes (seeds 2_000_000 + i) on the default env, under the robot distribution and
-under its stress end (``evaluation.STRESS``: a 2-step delay and low friction); the best (highest
-mean of the three success rates, ties to the later checkpoint) is copied to
-``OUTPUT/seed_s/selected``. Only then is it tested, on test episodes (seeds 1_000_000 + i) on the
-same three. The table (``OUTPUT/sweep.md``,
-``OUTPUT/sweep.json``) gives per-seed test success and, across seeds, the interquartile mean
-(IQM) with a 95% percentile-bootstrap interval (scipy; rliable's bootstrap needs the ``arch``
-package, which does not import with pandas 3).
+then scored on validation episodes (seeds 2_000_000 + i) on each of :data:`DISTRIBUTIONS`: the
+default env, the robot distribution and its stress end (``evaluation.STRESS``: a 2-step delay and
+low friction); the best (highest mean of the success rates, ties to the later checkpoint) is
+copied to ``OUTPUT/seed_s/selected``. Only then is it tested, on test episodes (seeds
+1_000_000 + i) on the same. The table (``OUTPUT/sweep.md``, ``OUTPUT/sweep.json``) gives per-seed
+test success and, across seeds, the interquartile mean (IQM) with a 95% percentile-bootstrap
+interval (scipy; rliable's bootstrap needs the ``arch`` package, which does not import with
+pandas 3).
 
 ``--backend ray`` runs each seed (training, selection and test) as a Ray Tune trial of one CPU,
 at most ``--workers`` at once, on Ray embedded here or on the cluster at ``--address``; the
@@ -37,7 +37,9 @@ from scipy import stats
 import ppo
 from evaluation import STRESS, TEST_SEED, VALIDATION_SEED, PolicyAgent, run_episodes, summarize
 
-ROBOT = {"domain_randomization": "robot"}
+#: What a sweep validates and tests on: name, label in the table, env arguments.
+DISTRIBUTIONS = [("nominal", "default env", {}), ("robot", "robot distribution", {"domain_randomization": "robot"}),
+                 ("stress", "stress", STRESS)]
 
 
 def train_seed(config: dict[str, Any], seed: int, output: Path) -> Path:
@@ -75,11 +77,8 @@ def select(folder: Path, episodes: int) -> tuple[Path, list[dict[str, Any]]]:
     scores = []
     for candidate in candidates(folder):
         agent = PolicyAgent(candidate)
-        nominal = success(agent, episodes, {}, VALIDATION_SEED)
-        robot = success(agent, episodes, ROBOT, VALIDATION_SEED)
-        stress = success(agent, episodes, STRESS, VALIDATION_SEED)
-        scores.append({"candidate": str(candidate), "nominal": nominal, "robot": robot, "stress": stress,
-                       "score": (nominal + robot + stress) / 3.0})
+        rates = {name: success(agent, episodes, kwargs, VALIDATION_SEED) for name, _, kwargs in DISTRIBUTIONS}
+        scores.append({"candidate": str(candidate), **rates, "score": sum(rates.values()) / len(rates)})
     best = max(range(len(scores)), key=lambda i: (scores[i]["score"], i))
     chosen = Path(scores[best]["candidate"])
     selected = folder / "selected"
@@ -96,10 +95,8 @@ def test_seed(folder: Path, validation_episodes: int, episodes: int) -> dict[str
     torch.set_num_threads(1)
     selected, scores = select(folder, validation_episodes)
     agent = PolicyAgent(selected)
-    nominal = summarize("nominal", run_episodes(agent, episodes, {}, seed=TEST_SEED))
-    robot = summarize("robot", run_episodes(agent, episodes, ROBOT, seed=TEST_SEED))
-    stress = summarize("stress", run_episodes(agent, episodes, STRESS, seed=TEST_SEED))
-    return {"folder": str(folder), "validation": scores, "nominal": nominal, "robot": robot, "stress": stress}
+    tests = {name: summarize(name, run_episodes(agent, episodes, kwargs, seed=TEST_SEED)) for name, _, kwargs in DISTRIBUTIONS}
+    return {"folder": str(folder), "validation": scores, **tests}
 
 
 def seed_trial(config: dict[str, Any], output: Path, validation_episodes: int, episodes: int, seed: int) -> dict[str, Any]:
@@ -156,7 +153,7 @@ def table(results: list[dict[str, Any]], seeds: list[int], episodes: int) -> str
         lines.append(f"| {seed} | {100 * n['success']:.0f}% | {100 * b['success']:.0f}% | {100 * st['success']:.0f}% | "
                      f"{n['laps']:.2f} | {n['half_lap_s']:.2f} | {n['mean_abs_u']:.4f} | {100 * n['slip_fraction']:.1f}% | "
                      f"{100 * n['flight_fraction']:.1f}% | {100 * st['slip_fraction']:.1f}% |")
-    for key, label in (("nominal", "default env"), ("robot", "robot distribution"), ("stress", "stress")):
+    for key, label, _ in DISTRIBUTIONS:
         iqm, lo, hi = iqm_interval([r[key]["success"] for r in results])
         lines.append(f"\nIQM success, {label}: {100 * iqm:.1f}% (95% bootstrap interval {100 * lo:.1f}-{100 * hi:.1f}%), "
                      f"{len(results)} seeds x {episodes} test episodes")
