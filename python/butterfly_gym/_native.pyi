@@ -34,6 +34,9 @@ class Params:
     restitution: float  #: [-] default 0.5, in [0, 1]
     frame_viscous: float  #: [N m s/rad] default 0
     frame_coulomb: float  #: [N m] default 0.002
+    frame_torque_bias: float  #: [N m] constant torque on the frame besides the motor's, default 0
+    rolling_resistance: float  #: [m] lever arm of the ball's rolling resistance, default 0
+    rolling_damping: float  #: [N m s/rad] viscous rolling resistance of the ball, default 0
     frame_drive: Literal["torque", "velocity"]  #: default "torque"
     time_step: float  #: [s] largest Dormand-Prince sub-step, default 1e-2
     tolerance: float  #: local error tolerance per sub-step (coordinates; rates relative to 1 + |rate|), default 1e-9

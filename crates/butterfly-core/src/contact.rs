@@ -118,10 +118,12 @@ pub struct ContactSolution {
 }
 
 /// Rolling without slip: `g'' = 0` and `v_t' = 0`, given the accelerations `free` the same
-/// generalized forces give without contact and the mobility `mob` of the current frame motion.
+/// generalized forces give without contact and the mobility `mob` of the current frame motion;
+/// the normal force carries a rolling-resistance couple of `couple` [m] per newton (0 for none).
 #[inline(always)]
-pub fn solve_stick(k: &Kinematics, mob: &Mobility, free: &Coords) -> ContactSolution {
-    let (mn, mt) = (mob.apply(&k.w_n), mob.apply(&k.w_t));
+pub fn solve_stick(k: &Kinematics, mob: &Mobility, free: &Coords, couple: f64) -> ContactSolution {
+    let w_f = normal_direction(k, couple);
+    let (mn, mt) = (mob.apply(&w_f), mob.apply(&k.w_t));
     let a = Matrix2::new(k.w_n.dot(&mn), k.w_n.dot(&mt), k.w_t.dot(&mn), k.w_t.dot(&mt));
     let b = -Vector2::new(k.bias_n + k.w_n.dot(free), k.bias_t + k.w_t.dot(free));
     let lambda = solve2(&a, &b);
@@ -133,12 +135,24 @@ pub fn solve_stick(k: &Kinematics, mob: &Mobility, free: &Coords) -> ContactSolu
     }
 }
 
-/// Slipping in direction `direction` (sign of `v_t`): `g'' = 0`, friction
-/// `lambda_t = -mu direction lambda_n` with `mu` the kinetic coefficient times the groove factor.
+/// The generalized force of a unit normal force: `W_n`, and with rolling resistance the couple
+/// `couple` [m] per newton on `psi` (the couple on the ball less its reaction on the plate).
 #[inline(always)]
-pub fn solve_slip(k: &Kinematics, mob: &Mobility, free: &Coords, mu: f64, direction: f64) -> ContactSolution {
+fn normal_direction(k: &Kinematics, couple: f64) -> Coords {
+    if couple == 0.0 {
+        k.w_n
+    } else {
+        k.w_n + Vector4::new(0.0, 0.0, 0.0, couple)
+    }
+}
+
+/// Slipping in direction `direction` (sign of `v_t`): `g'' = 0`, friction
+/// `lambda_t = -mu direction lambda_n` with `mu` the kinetic coefficient times the groove factor;
+/// `couple` as in [`solve_stick`].
+#[inline(always)]
+pub fn solve_slip(k: &Kinematics, mob: &Mobility, free: &Coords, mu: f64, direction: f64, couple: f64) -> ContactSolution {
     let sigma = -mu * direction;
-    let w_f = k.w_n + k.w_t * sigma;
+    let w_f = normal_direction(k, couple) + k.w_t * sigma;
     let mf = mob.apply(&w_f);
     let denominator = k.w_n.dot(&mf);
     let lambda_n = -(k.bias_n + k.w_n.dot(free)) / denominator;
@@ -353,7 +367,7 @@ mod tests {
         let mob = Mobility::new(&p, &q, FrameMotion::Free);
         let free = crate::dynamics::free_accelerations(&p, &q, &v, FrameMotion::Free, 0.01);
         let k = Kinematics::new(&o, r, &q, &v, 0.2);
-        let sol = solve_stick(&k, &mob, &free);
+        let sol = solve_stick(&k, &mob, &free, 0.0);
         assert!(k.gap.abs() < 1e-15 && k.slip_velocity.abs() < 1e-12);
         assert!((k.w_n.dot(&sol.accel) + k.bias_n).abs() < 1e-12);
         assert!((k.w_t.dot(&sol.accel) + k.bias_t).abs() < 1e-12);

@@ -7,7 +7,7 @@ use crate::contact::{self, ContactSolution, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion, Mobility};
 use crate::flight::FrameLaw;
 use crate::geometry::{wrap_angle, ClosestPoint, Outline};
-use crate::params::{FrameDrive, Params};
+use crate::params::{FrameDrive, Params, ROLLING_RESISTANCE_RATE};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -175,6 +175,8 @@ pub struct Model {
     pub mu_static: f64,
     /// Kinetic friction coefficient times the groove factor [-].
     pub mu_kinetic: f64,
+    /// Rolling resistance's lever arm times the groove factor [m].
+    pub rolling_lever: f64,
 }
 
 impl Model {
@@ -184,11 +186,36 @@ impl Model {
         match frame {
             FrameMode::Free(dir) => {
                 let p = &self.params;
-                (FrameMotion::Free, drive.torque - p.frame_viscous * v[0] - p.frame_coulomb * dir)
+                (FrameMotion::Free, self.frame_load(drive) - p.frame_viscous * v[0] - p.frame_coulomb * dir)
             }
             FrameMode::Stuck => (FrameMotion::Prescribed(0.0), 0.0),
             FrameMode::Driven => (FrameMotion::Prescribed(drive.alpha), 0.0),
         }
+    }
+
+    /// The torque on the frame other than bearing friction [N m]: the motor's and the bias.
+    #[inline(always)]
+    fn frame_load(&self, drive: &Drive) -> f64 {
+        let bias = self.params.frame_torque_bias;
+        if bias == 0.0 {
+            drive.torque
+        } else {
+            drive.torque + bias
+        }
+    }
+
+    /// Rolling resistance at rates `v` (docs/physics.md section 6): the couple on the ball per
+    /// newton of normal force [m], and the generalized force of the viscous part, a couple on
+    /// `psi` [N m] (both 0 without rolling resistance).
+    #[inline(always)]
+    fn rolling_resistance(&self, v: &Coords) -> (f64, f64) {
+        let spin = v[3];
+        let lever = if self.rolling_lever == 0.0 {
+            0.0
+        } else {
+            -self.rolling_lever * spin / spin.hypot(ROLLING_RESISTANCE_RATE)
+        };
+        (lever, -self.params.rolling_damping * spin)
     }
 
     /// How the frame moves while the ball flies, for exact flight propagation.
@@ -196,7 +223,7 @@ impl Model {
         let p = &self.params;
         match frame {
             FrameMode::Free(dir) => FrameLaw::Free {
-                torque: drive.torque - p.frame_coulomb * dir,
+                torque: self.frame_load(drive) - p.frame_coulomb * dir,
                 viscous: p.frame_viscous,
                 inertia: p.frame_inertia,
             },
@@ -261,9 +288,11 @@ impl Model {
         }
         // one call of `kinematics`, which the compiler then inlines
         let k = kinematics();
+        let (couple, damping) = self.rolling_resistance(v);
+        let free = if damping == 0.0 { free } else { free + mob.apply(&Coords::new(0.0, 0.0, 0.0, damping)) };
         let forces = match modes.contact {
-            ContactMode::Slip(dir) => contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir),
-            _ => contact::solve_stick(&k, &mob, &free),
+            ContactMode::Slip(dir) => contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir, couple),
+            _ => contact::solve_stick(&k, &mob, &free, couple),
         };
         Eval { accel: forces.accel, forces, kin: Some(k) }
     }
@@ -274,10 +303,11 @@ impl Model {
     pub fn frame_torque(&self, q: &Coords, v: &Coords, frame: FrameMode, drive: &Drive, accel: &Coords) -> f64 {
         let p = &self.params;
         match frame {
-            FrameMode::Free(_) => self.frame_motion(frame, drive, v).1 - drive.torque,
-            FrameMode::Stuck => dynamics::frame_torque(p, q, v, accel) - drive.torque,
+            FrameMode::Free(_) => self.frame_motion(frame, drive, v).1 - self.frame_load(drive),
+            FrameMode::Stuck => dynamics::frame_torque(p, q, v, accel) - self.frame_load(drive),
             FrameMode::Driven => {
                 dynamics::frame_torque(p, q, v, accel) + p.frame_viscous * v[0] + p.frame_coulomb * v[0].signum()
+                    - p.frame_torque_bias
             }
         }
     }

@@ -44,6 +44,17 @@ pub struct Params {
     pub frame_viscous: f64,
     /// Coulomb frame bearing friction, also the stiction limit [N m] (default 0.002, thesis code).
     pub frame_coulomb: f64,
+    /// Constant torque on the frame besides the motor's [N m] (default 0): a bearing or motor
+    /// offset. With Coulomb friction `c` it makes the friction the motor must overcome
+    /// direction-dependent: `c - b` turning forward, `c + b` backward.
+    pub frame_torque_bias: f64,
+    /// Rolling resistance of the ball: the lever arm [m] of the couple `-d (R_b/R) lambda_n
+    /// s(psi')` between ball and plate, `s` the sign regularized below
+    /// [`ROLLING_RESISTANCE_RATE`] (default 0; docs/physics.md section 6).
+    pub rolling_resistance: f64,
+    /// Viscous rolling resistance of the ball: the couple `-c psi'` between ball and plate
+    /// while they touch [N m s/rad] (default 0).
+    pub rolling_damping: f64,
     /// How the command drives the frame (default torque).
     pub frame_drive: FrameDrive,
     /// Largest integrator sub-step in contact [s] (default 1e-2): fifth-order Dormand-Prince,
@@ -60,6 +71,14 @@ pub struct Params {
     /// contact [m/s] (default 1e-2): this ends bouncing in finite time (no Zeno chatter).
     pub capture_speed: f64,
 }
+
+/// Below this relative spin rate `|psi'|` [rad/s] the rolling resistance's sign is regularized,
+/// `s(w) = w / sqrt(w^2 + RATE^2)`: a ball held only by rolling resistance creeps instead of
+/// sticking (no mode of its own), at `RATE` times the ratio of the couple it needs to the one the
+/// resistance can give.
+pub const ROLLING_RESISTANCE_RATE: f64 = 1e-2;
+/// Largest magnitude of `frame_torque_bias` [N m] (a tenth of the motor's torque range).
+pub const MAX_TORQUE_BIAS: f64 = 1.0;
 
 /// A bound as people write it: `0`, `0.1`, `1e-6`, `1e3`.
 fn short(v: f64) -> String {
@@ -84,6 +103,9 @@ impl Default for Params {
             restitution: 0.5,
             frame_viscous: 0.0,
             frame_coulomb: 0.002,
+            frame_torque_bias: 0.0,
+            rolling_resistance: 0.0,
+            rolling_damping: 0.0,
             frame_drive: FrameDrive::Torque,
             time_step: 1e-2,
             tolerance: 1e-9,
@@ -127,6 +149,9 @@ impl Params {
             ("restitution", self.restitution, 0.0, true, 1.0, ""),
             ("frame_viscous", self.frame_viscous, 0.0, true, 1e6, "N m s/rad"),
             ("frame_coulomb", self.frame_coulomb, 0.0, true, 1e6, "N m"),
+            ("frame_torque_bias", self.frame_torque_bias, -MAX_TORQUE_BIAS, true, MAX_TORQUE_BIAS, "N m"),
+            ("rolling_resistance", self.rolling_resistance, 0.0, true, 1e-2, "m"),
+            ("rolling_damping", self.rolling_damping, 0.0, true, 1e-3, "N m s/rad"),
             ("time_step", self.time_step, 0.0, false, 0.1, "s"),
             ("tolerance", self.tolerance, 0.0, false, 1e-3, ""),
             ("event_tolerance", self.event_tolerance, 0.0, false, 1e-6, "s"),

@@ -109,6 +109,7 @@ impl Simulator {
         let model = Model {
             mu_static: params.friction_static * groove,
             mu_kinetic: params.friction_kinetic * groove,
+            rolling_lever: params.rolling_resistance * groove,
             params,
             outline,
             radius,
