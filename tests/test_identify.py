@@ -1,0 +1,113 @@
+"""Robot logs and identification on synthetic logs: the simulator with known parameters through a
+sensor model (loop jitter, encoder resolution, camera rate, latency, noise, tilt, zero), written in
+the log format, loaded, and identified."""
+
+import math
+
+import numpy as np
+import pytest
+
+from butterfly_gym import Params, Simulator, plates
+from butterfly_gym.identify import identify_frame, identify_geometry
+from butterfly_gym.robot import Camera, Robot
+from butterfly_gym.robot_logs import load
+from butterfly_gym.synthetic_logs import Sensors, write_log
+
+FRAME_TRUTH = {"frame_inertia": 8.8e-4, "frame_coulomb": 2.6e-3, "frame_torque_bias": 0.6e-3, "frame_viscous": 2e-6}
+FAR = (np.array([0.0, 1.0, 0.0, 0.0]), np.zeros(4))
+
+
+def speed_loop(reference):
+    """A proportional speed loop with friction feedforward, as the robot's friction logs were run."""
+    return lambda t, q, qd: 0.02 * (reference - qd[1 - 1]) + 0.0025 * math.copysign(1.0, reference)
+
+
+@pytest.fixture(scope="module")
+def frame_logs(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("frame")
+    robot = Robot(params=Params(gravity=0.0, **FRAME_TRUTH))
+    paths = []
+    for name, torque, duration in [("step", lambda t, q, qd: 0.05, 0.7), ("plus", speed_loop(1.0), 3.0),
+                                   ("minus", speed_loop(-1.0), 3.0), ("slow", lambda t, q, qd: 0.01, 1.0)]:
+        path = folder / f"{name}.csv"
+        write_log(path, robot, torque, duration, FAR, ball=False, seed=len(paths))
+        paths.append(path)
+    return paths
+
+
+def test_loader_splits_runs_and_reports_backlog_clip_and_camera(tmp_path):
+    rows = ["t_s,torque_Nm,theta_rad,x_m,y_m", "0,0.1,0,0,0", "0,0.1,0,0,0"]
+    rows += [f"{4 + 1e-3 * i:.6f},{0.1 if i % 3 else 0.05},{1e-3 * i:.6f},{0.01 * (i // 5):.4f},0.08" for i in range(200)]
+    rows += [f"{4 + 1e-3 * i:.6f},0.01,0.3,0,0" for i in range(50)]  # the clock restarts: a second run
+    path = tmp_path / "log.csv"
+    path.write_text("\n".join(rows) + "\n")
+    first, second = load(path)
+    assert (first.name, second.name) == ("log#0", "log#1")
+    r = first.report
+    assert r.backlog_rows == 2 and r.backlog_gap == pytest.approx(4.0)
+    assert r.rows == 200 and first.time[0] == 0.0
+    assert r.torque_clip == pytest.approx(0.1) and r.clipped_rows == 133
+    assert r.camera_updates == 40 and r.camera_hold_rows == (5.0, 5)
+    assert r.camera_rate == pytest.approx(200.0, rel=1e-6)
+    assert not second.has_ball and second.report.torque_clip is None
+
+
+def test_loader_names_missing_columns(tmp_path):
+    path = tmp_path / "bad.csv"
+    path.write_text("t_s,theta_rad\n0,0\n1,0\n")
+    with pytest.raises(ValueError, match="torque_Nm"):
+        load(path)
+
+
+def test_frame_identification_recovers_the_truth(frame_logs):
+    segments = [s for p in frame_logs for s in load(p)]
+    start = Robot(params=Params(frame_inertia=1.581e-3, frame_coulomb=0.002))
+    _, est = identify_frame(segments, start)
+    v = est.values
+    assert v["frame_inertia"] == pytest.approx(FRAME_TRUTH["frame_inertia"], rel=0.01)
+    assert v["frame_coulomb"] == pytest.approx(FRAME_TRUTH["frame_coulomb"], rel=0.05)
+    assert v["frame_torque_bias"] == pytest.approx(FRAME_TRUTH["frame_torque_bias"], rel=0.05)
+    # each standard error is finite, positive and covers the truth within 4 of itself
+    for name in ("frame_inertia", "frame_coulomb", "frame_torque_bias"):
+        se = est.standard_errors[name]
+        assert 0.0 < se < math.inf and abs(v[name] - FRAME_TRUTH[name]) < 4.0 * se + 1e-3 * abs(FRAME_TRUTH[name]), name
+
+
+def rocking_ball_log(tmp_path):
+    """A log of the ball rocking in the waist while a position loop swings the frame."""
+    truth = Robot(params=Params(plate_distance=26e-3, frame_inertia=8.8e-4), plate_cos=plates.MEASURED_COS,
+                  camera=Camera(latency=0.012, encoder_offset=0.02, noise=2e-5))
+    swing = lambda t, q, qd: -0.05 * (q[0] - 0.08 * math.sin(3.0 * t)) - 0.004 * qd[0]  # noqa: E731
+    start = Simulator(truth.params, truth.plate()).rest_state(0.0, 0.0)
+    path = tmp_path / "ball.csv"
+    write_log(path, truth, swing, 8.0, start, Sensors(), seed=3)
+    return truth, load(path)
+
+
+def test_geometry_identification_recovers_radius_encoder_zero_and_noise(tmp_path):
+    truth, segments = rocking_ball_log(tmp_path)
+    robot, _ = identify_geometry(segments, Robot())
+    assert robot.params.effective_radius == pytest.approx(truth.params.effective_radius, rel=0.01)
+    assert abs(robot.camera.encoder_offset - 0.02) < 1e-3
+    assert robot.camera.noise == pytest.approx(2e-5, rel=0.3)
+
+
+@pytest.mark.xfail(strict=True, reason="known: the geometry stage's latency is 2 ms off (beyond 4 standard errors) on a "
+                   "ball rocking in the waist, where the centre's distance hardly changes with its angle")
+def test_geometry_identification_recovers_the_latency_within_1_ms(tmp_path):
+    _, segments = rocking_ball_log(tmp_path)
+    robot, _ = identify_geometry(segments, Robot())
+    assert abs(robot.camera.latency - 0.012) < 1e-3
+
+
+def test_validation_of_the_frame_tells_the_truth_from_the_published_inertia(frame_logs):
+    from butterfly_gym.validate import frame_errors
+
+    segments = [s for p in frame_logs for s in load(p)]
+    truth = Robot(params=Params(**FRAME_TRUTH))
+    published = Robot(params=Params(frame_inertia=1.581e-3))
+    right, wrong = frame_errors(segments, truth), frame_errors(segments, published)
+    assert [e["log"] for e in right] == ["step", "plus", "minus", "slow"]
+    # the encoder's 1e-3 rad steps differentiated over 30 ms: a few hundredths of a rad/s
+    assert max(e["rms_rate_error"] for e in right) < 0.1
+    assert right[0]["rms_rate_error"] * 20 < wrong[0]["rms_rate_error"]
