@@ -52,6 +52,22 @@ def test_loader_splits_runs_and_reports_backlog_clip_and_camera(tmp_path):
     assert not second.has_ball and second.report.torque_clip is None
 
 
+def test_loader_reports_the_camera_backlog_and_leaves_its_frames_out(tmp_path):
+    # 100 frames drained one a row (1 ms), then one frame every 6 rows
+    rows = ["t_s,torque_Nm,theta_rad,x_m,y_m"]
+    for i in range(700):
+        frame = i if i < 100 else 100 + (i - 100) // 6
+        rows.append(f"{1e-3 * i:.6f},0,0,{1e-4 * frame:.6f},0.08")
+    path = tmp_path / "log.csv"
+    path.write_text("\n".join(rows) + "\n")
+    (segment,) = load(path)
+    r = segment.report
+    assert r.camera_backlog_frames == 100 and r.camera_backlog_time == pytest.approx(0.1)
+    assert r.camera_rate == pytest.approx(1000.0 / 6.0, rel=1e-6)
+    t, _ = segment.camera()
+    assert t[0] == pytest.approx(0.1) and len(t) == 100
+
+
 def test_loader_names_missing_columns(tmp_path):
     path = tmp_path / "bad.csv"
     path.write_text("t_s,theta_rad\n0,0\n1,0\n")

@@ -43,6 +43,8 @@ REQUIRED_COLUMNS = ("t_s", "torque_Nm", "theta_rad")
 BALL_COLUMNS = ("x_m", "y_m")
 #: A time step this many times the median is a gap (start-up backlog, dropped iterations).
 GAP_FACTOR = 20.0
+#: A camera frame interval under this fraction of the steady one belongs to a backlog.
+BACKLOG_FACTOR = 0.5
 #: Fraction of a segment's rows at one torque magnitude above which that magnitude is a clip.
 CLIP_FRACTION = 0.005
 
@@ -65,12 +67,16 @@ class LogReport:
     #: Gaps inside the segment after the backlog: count and longest [s].
     gaps: int
     longest_gap: float
-    #: Camera: updates, their median rate [Hz], median and largest rows held between updates, and
-    #: rows with no ball tracked.
+    #: Camera: updates, their median rate [Hz], median and largest rows held between updates
+    #: (after its backlog), and rows with no ball tracked.
     camera_updates: int
     camera_rate: float
     camera_hold_rows: tuple[float, int]
     untracked_rows: int
+    #: The camera's start-up backlog: frames that arrive at the loop's rate, much faster than the
+    #: camera's own (a queue of old frames drained), and the time [s] it ends.
+    camera_backlog_frames: int
+    camera_backlog_time: float
     #: Torque magnitude the controller clipped to [N m] (None: no clip seen) and rows at it.
     torque_clip: float | None
     clipped_rows: int
@@ -90,6 +96,9 @@ class LogReport:
             med_hold, max_hold = self.camera_hold_rows
             out.append(f"camera: {self.camera_updates} updates at {self.camera_rate:.1f} Hz, each held for {med_hold:.0f} rows "
                        f"(max {max_hold}); {self.untracked_rows} rows without the ball")
+            if self.camera_backlog_frames:
+                out.append(f"camera backlog: {self.camera_backlog_frames} frames drained at the loop's rate until "
+                           f"{self.camera_backlog_time:.3f} s (left out: their age is unknown)")
         if self.torque_clip is not None:
             out.append(f"torque clipped at +-{self.torque_clip:g} N m in {self.clipped_rows} rows")
         out.append(f"encoder: smallest step {self.encoder_step:.1e} rad" if self.encoder_step else "encoder: constant (frame held)")
@@ -103,7 +112,8 @@ class LogSegment:
     ``time`` [s] counts from the segment's first row; ``theta`` [rad] is the encoder's angle less a
     whole number of turns (``turns_removed`` [rad]) so that the segment starts within (-pi, pi];
     ``ball`` (n, 2) [m] is the camera's centre at each row (NaN where untracked), and
-    ``camera_rows`` the rows where a new camera frame arrived.
+    ``camera_rows`` the rows where a new camera frame arrived, from ``camera_start`` [s] on (the
+    end of the camera's backlog, which the report counts).
     """
 
     name: str
@@ -112,6 +122,7 @@ class LogSegment:
     theta: np.ndarray
     ball: np.ndarray | None
     camera_rows: np.ndarray
+    camera_start: float
     turns_removed: float
     report: LogReport = field(repr=False)
 
@@ -195,6 +206,10 @@ def _segment(name: str, c: dict[str, np.ndarray]) -> LogSegment:
             ball = np.where(tracked[:, None], xy, np.nan)
             changed = np.r_[True, (np.diff(xy, axis=0) != 0).any(axis=1)]
             camera_rows = np.flatnonzero(changed & tracked)
+    backlog = _camera_backlog(t[camera_rows])
+    all_updates = len(camera_rows)
+    camera_rows = camera_rows[backlog:]
+    camera_start = float(t[camera_rows[0]] - t[0]) if len(camera_rows) else 0.0
     holds = np.diff(camera_rows)
     camera_dt = np.diff(t[camera_rows]) if len(camera_rows) > 1 else np.zeros(0)
     steps = np.abs(np.diff(theta))
@@ -209,17 +224,33 @@ def _segment(name: str, c: dict[str, np.ndarray]) -> LogSegment:
         backlog_gap=backlog_gap,
         gaps=int((dt > GAP_FACTOR * median).sum()),
         longest_gap=float(dt.max()) if len(dt) else 0.0,
-        camera_updates=len(camera_rows),
+        camera_updates=all_updates,
         camera_rate=float(1.0 / np.median(camera_dt[camera_dt > 0])) if (camera_dt > 0).any() else 0.0,
         camera_hold_rows=(float(np.median(holds)), int(holds.max())) if len(holds) else (0.0, 0),
         untracked_rows=untracked,
+        camera_backlog_frames=backlog,
+        camera_backlog_time=camera_start if backlog else 0.0,
         torque_clip=clip,
         clipped_rows=clipped,
         encoder_step=float(steps.min()) if len(steps) else 0.0,
     )
     turns = 2.0 * math.pi * round(theta[0] / (2.0 * math.pi))
     return LogSegment(name=name, time=t - t[0], torque=torque, theta=theta - turns, ball=ball, camera_rows=camera_rows,
-                      turns_removed=turns, report=report)
+                      camera_start=camera_start, turns_removed=turns, report=report)
+
+
+def _camera_backlog(times: np.ndarray) -> int:
+    """Frames at the start that arrive faster than half the camera's steady rate (the median
+    interval of the second half), until 10 in a row keep to it."""
+    dt = np.diff(times)
+    if len(dt) < 20:
+        return 0
+    steady = np.median(dt[len(dt) // 2:])
+    slow = dt > BACKLOG_FACTOR * steady
+    for k in range(len(dt) - 10):
+        if slow[k] and slow[k:k + 10].mean() >= 0.8:
+            return k
+    return 0
 
 
 def _clip(torque: np.ndarray) -> tuple[float | None, int]:

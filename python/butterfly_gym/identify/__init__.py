@@ -24,7 +24,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from butterfly_gym._native import Simulator
-from butterfly_gym.replay import frame_simulator, replay
+from butterfly_gym.replay import BALL_FIT_HALF_WIDTH, frame_simulator, replay
 from butterfly_gym.robot import Robot
 from butterfly_gym.robot_logs import LogSegment
 
@@ -67,13 +67,13 @@ def frame_windows(segment: LogSegment) -> list[tuple[int, int]]:
 
 
 def ball_windows(segment: LogSegment) -> list[tuple[int, int]]:
-    """Row ranges of the ball stage."""
-    return _windows(segment, *BALL_WINDOW)
+    """Row ranges of the ball stage, from the end of the camera's backlog on."""
+    return _windows(segment, *BALL_WINDOW, first=segment.camera_start + BALL_FIT_HALF_WIDTH)
 
 
-def _windows(segment: LogSegment, length: float, spacing: float) -> list[tuple[int, int]]:
+def _windows(segment: LogSegment, length: float, spacing: float, first: float = 0.1) -> list[tuple[int, int]]:
     t = segment.time
-    starts = np.arange(0.1, t[-1] - length - 0.1, spacing)
+    starts = np.arange(first, t[-1] - length - 0.1, spacing)
     return [(int(np.searchsorted(t, s)), int(np.searchsorted(t, s + length))) for s in starts]
 
 

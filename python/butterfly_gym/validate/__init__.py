@@ -78,7 +78,7 @@ def prediction_errors(segments: Sequence[LogSegment], robot: Robot) -> dict:
         shown, varphi, _ = cam.ball_angle(s)
         t, xy = s.camera()
         theta_log = cam.frame_angle(s.theta)
-        for t0 in np.arange(0.2, s.time[-1] - max(HORIZONS) - 0.1, PREDICTION_SPACING):
+        for t0 in np.arange(s.camera_start + BALL_FIT_HALF_WIDTH, s.time[-1] - max(HORIZONS) - 0.1, PREDICTION_SPACING):
             lo = int(np.searchsorted(s.time, t0))
             hi = int(np.searchsorted(s.time, s.time[lo] + max(HORIZONS) + 0.05))
             run = replay(sim, s, robot, lo, hi)
@@ -136,7 +136,7 @@ def oscillation(segments: Sequence[LogSegment], robot: Robot) -> list[dict]:
             continue
         shown, varphi, _ = robot.camera.ball_angle(s)
         amp, half, drop = _half_cycles(shown, varphi, 0.02)
-        run = replay(sim, s, robot, int(np.searchsorted(s.time, 0.2)), len(s.time))
+        run = replay(sim, s, robot, int(np.searchsorted(s.time, s.camera_start + BALL_FIT_HALF_WIDTH)), len(s.time))
         sim_amp, sim_half, sim_drop = _half_cycles(run.time, run.q[:, 2], 0.0)
         order = np.argsort(sim_amp)
         big = amp > 0.02
