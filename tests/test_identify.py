@@ -127,3 +127,41 @@ def test_validation_of_the_frame_tells_the_truth_from_the_published_inertia(fram
     # the encoder's 1e-3 rad steps differentiated over 30 ms: a few hundredths of a rad/s
     assert max(e["rms_rate_error"] for e in right) < 0.1
     assert right[0]["rms_rate_error"] * 20 < wrong[0]["rms_rate_error"]
+
+
+def test_ball_identification_recovers_rolling_inertia_and_resistance(tmp_path):
+    from dataclasses import replace
+
+    from butterfly_gym.identify import identify_ball
+
+    truth, segments = rocking_ball_log(tmp_path)
+    truth = replace(truth, params=truth.params.replace(ball_inertia=4.5e-7, rolling_resistance=4e-5))
+    path = tmp_path / "resisting.csv"
+    swing = lambda t, q, qd: -0.05 * (q[0] - 0.08 * math.sin(3.0 * t)) - 0.004 * qd[0]  # noqa: E731
+    write_log(path, truth, swing, 16.0, Simulator(truth.params, truth.plate()).rest_state(0.05, 0.0), Sensors(), seed=5)
+    start = replace(truth, params=truth.params.replace(ball_inertia=5.48e-7, rolling_resistance=1e-5))
+    robot, est = identify_ball(load(path), start, ["ball_inertia", "rolling_resistance"])
+    assert robot.params.ball_inertia == pytest.approx(4.5e-7, rel=0.02)
+    assert robot.params.rolling_resistance == pytest.approx(4e-5, rel=0.1)
+    for name, value in (("ball_inertia", 4.5e-7), ("rolling_resistance", 4e-5)):
+        assert abs(est.values[name] - value) < 3.0 * est.standard_errors[name], name
+
+
+def test_validation_command_prints_every_figure_writes_json_and_draws(tmp_path, frame_logs):
+    import json
+    import subprocess
+    import sys
+
+    truth, _ = rocking_ball_log(tmp_path)
+    robot_file = tmp_path / "robot.json"
+    truth.save(robot_file)
+    out = subprocess.run([sys.executable, "-m", "butterfly_gym.validate", str(frame_logs[0]), str(tmp_path / "ball.csv"),
+                          "--robot", str(robot_file), "--json", str(tmp_path / "v.json"), "--plots", str(tmp_path / "png")],
+                         capture_output=True, text=True, check=True, env={"MPLBACKEND": "Agg", **__import__("os").environ})
+    assert "RMS error of the rate" in out.stdout and "prediction, ball" in out.stdout
+    figures = json.loads((tmp_path / "v.json").read_text())
+    model = figures["prediction"]["ball"]["model"]["position"]
+    # the truth replayed against its own log: errors at the camera's noise and the fits' level
+    assert model["0.2"]["median"] < 3e-4 and figures["frame"][0]["rms_rate_error"] < 0.1
+    for png in ("step.png", "ball.png"):
+        assert (tmp_path / "png" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

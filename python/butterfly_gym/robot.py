@@ -20,7 +20,12 @@ from butterfly_gym._native import Params, Plate
 from butterfly_gym.plates import MEASURED_COS, Fourier
 from butterfly_gym.robot_logs import LogSegment
 
-__all__ = ["Camera", "Robot"]
+__all__ = ["Camera", "Robot", "PRESETS", "as_robot"]
+
+#: Named robots shipped with the package: ``ntnu-2021`` is the robot whose logs the package was
+#: calibrated on (docs/robot.md), as ``python -m butterfly_gym.identify`` found it.
+PRESETS = ("ntnu-2021",)
+_PRESET_DIR = Path(__file__).parent / "presets"
 
 
 @dataclass(frozen=True)
@@ -110,3 +115,24 @@ class Robot:
     def load(cls, path: str | Path) -> Robot:
         """The robot in the robot file at ``path``."""
         return cls.from_dict(json.loads(Path(path).read_text()))
+
+    @classmethod
+    def preset(cls, name: str) -> Robot:
+        """The named robot of :data:`PRESETS`."""
+        if name not in PRESETS:
+            raise ValueError(f"robot preset {name!r} is unknown; presets are {list(PRESETS)}")
+        return cls.load(_PRESET_DIR / f"{name}.json")
+
+
+def as_robot(robot: Robot | str | Path) -> Robot:
+    """A :class:`Robot`, a preset's name (:data:`PRESETS`) or a robot file's path as a robot."""
+    if isinstance(robot, Robot):
+        return robot
+    if isinstance(robot, str) and robot in PRESETS:
+        return Robot.preset(robot)
+    if isinstance(robot, (str, Path)):
+        path = Path(robot)
+        if not path.is_file():
+            raise ValueError(f"robot = {str(robot)!r} is neither a preset {list(PRESETS)} nor a robot file")
+        return Robot.load(path)
+    raise TypeError(f"robot must be a butterfly_gym.robot.Robot, a preset name or a path, got {type(robot).__name__}")

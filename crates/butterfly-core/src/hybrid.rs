@@ -7,7 +7,7 @@ use crate::contact::{self, ContactSolution, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion, Mobility};
 use crate::flight::FrameLaw;
 use crate::geometry::{wrap_angle, ClosestPoint, Outline};
-use crate::params::{FrameDrive, Params, ROLLING_RESISTANCE_RATE};
+use crate::params::{FrameDrive, Params};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -213,7 +213,7 @@ impl Model {
         let lever = if self.rolling_lever == 0.0 {
             0.0
         } else {
-            -self.rolling_lever * spin / spin.hypot(ROLLING_RESISTANCE_RATE)
+            -self.rolling_lever * spin / spin.hypot(self.params.rolling_resistance_rate)
         };
         (lever, -self.params.rolling_damping * spin)
     }

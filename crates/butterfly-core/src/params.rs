@@ -49,9 +49,15 @@ pub struct Params {
     /// direction-dependent: `c - b` turning forward, `c + b` backward.
     pub frame_torque_bias: f64,
     /// Rolling resistance of the ball: the lever arm [m] of the couple `-d (R_b/R) lambda_n
-    /// s(psi')` between ball and plate, `s` the sign regularized below
-    /// [`ROLLING_RESISTANCE_RATE`] (default 0; docs/physics.md section 6).
+    /// s(psi')` between ball and plate, `s` the sign regularized below `rolling_resistance_rate`
+    /// (default 0; docs/physics.md section 6).
     pub rolling_resistance: f64,
+    /// Relative spin rate `w_0` [rad/s] below which the rolling resistance's sign is regularized,
+    /// `s(w) = w / sqrt(w^2 + w_0^2)` (default 1, where the ball's centre moves at about
+    /// 10 mm/s): a ball held by rolling resistance alone creeps, at `w_0` times the ratio of the
+    /// couple it needs to the one the resistance gives, instead of a mode of its own. A sharper
+    /// sign costs the integrator steps at every reversal of the spin.
+    pub rolling_resistance_rate: f64,
     /// Viscous rolling resistance of the ball: the couple `-c psi'` between ball and plate
     /// while they touch [N m s/rad] (default 0).
     pub rolling_damping: f64,
@@ -72,11 +78,6 @@ pub struct Params {
     pub capture_speed: f64,
 }
 
-/// Below this relative spin rate `|psi'|` [rad/s] the rolling resistance's sign is regularized,
-/// `s(w) = w / sqrt(w^2 + RATE^2)`: a ball held only by rolling resistance creeps instead of
-/// sticking (no mode of its own), at `RATE` times the ratio of the couple it needs to the one the
-/// resistance can give.
-pub const ROLLING_RESISTANCE_RATE: f64 = 1e-2;
 /// Largest magnitude of `frame_torque_bias` [N m] (a tenth of the motor's torque range).
 pub const MAX_TORQUE_BIAS: f64 = 1.0;
 
@@ -105,6 +106,7 @@ impl Default for Params {
             frame_coulomb: 0.002,
             frame_torque_bias: 0.0,
             rolling_resistance: 0.0,
+            rolling_resistance_rate: 1.0,
             rolling_damping: 0.0,
             frame_drive: FrameDrive::Torque,
             time_step: 1e-2,
@@ -151,6 +153,7 @@ impl Params {
             ("frame_coulomb", self.frame_coulomb, 0.0, true, 1e6, "N m"),
             ("frame_torque_bias", self.frame_torque_bias, -MAX_TORQUE_BIAS, true, MAX_TORQUE_BIAS, "N m"),
             ("rolling_resistance", self.rolling_resistance, 0.0, true, 1e-2, "m"),
+            ("rolling_resistance_rate", self.rolling_resistance_rate, 0.0, false, 1e3, "rad/s"),
             ("rolling_damping", self.rolling_damping, 0.0, true, 1e-3, "N m s/rad"),
             ("time_step", self.time_step, 0.0, false, 0.1, "s"),
             ("tolerance", self.tolerance, 0.0, false, 1e-3, ""),

@@ -57,7 +57,9 @@ fn viscous_rolling_resistance_decays_the_waist_oscillation_at_its_analytic_rate(
 #[test]
 fn coulomb_rolling_resistance_takes_a_constant_amplitude_per_half_cycle() {
     let lever = 2e-5;
-    let mut s = locked(Params { rolling_resistance: lever, frame_coulomb: 0.0, ..Params::default() });
+    // the Coulomb limit: a sign regularized far below the spin rates of the oscillation
+    let p = Params { rolling_resistance: lever, rolling_resistance_rate: 1e-2, frame_coulomb: 0.0, ..Params::default() };
+    let mut s = locked(p);
     let p = s.model().params.clone();
     let r = p.effective_radius();
     let centre_path = waist_curvature_radius() - r;

@@ -34,6 +34,7 @@ numeric_fields!(
     frame_coulomb,
     frame_torque_bias,
     rolling_resistance,
+    rolling_resistance_rate,
     rolling_damping,
     time_step,
     tolerance,

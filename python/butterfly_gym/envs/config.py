@@ -13,6 +13,7 @@ from gymnasium.utils import seeding
 from butterfly_gym._native import CONTACT_MODES, ENCODED_LIMITS, RAW_BOUND, TASK_DEFAULTS, Batch, Params, Plate
 from butterfly_gym.plates import Butterfly
 from butterfly_gym.randomization import robot_ranges
+from butterfly_gym.robot import as_robot
 
 #: Contact mode names, indexed by the ``mode`` info column (from the core).
 MODES = tuple(CONTACT_MODES)
@@ -41,8 +42,15 @@ class RollConfig:
     robot_ranges: dict[str, Any] | None = None
     observation_noise: float = TASK_DEFAULTS["observation_noise"]
     latency: int = 0
+    robot: Any = None
 
     def __post_init__(self) -> None:
+        if self.robot is not None:
+            if self.params != Params() or repr(self.plate) != repr(Butterfly()):
+                raise ValueError("robot sets params and plate: give robot or params/plate, not both")
+            robot = as_robot(self.robot)
+            object.__setattr__(self, "params", robot.params)
+            object.__setattr__(self, "plate", robot.plate())
         if not isinstance(self.params, Params):
             raise TypeError(f"params must be a butterfly_gym.Params, got {type(self.params).__name__}")
         if not isinstance(self.plate, Plate):

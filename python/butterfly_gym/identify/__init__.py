@@ -28,19 +28,41 @@ from butterfly_gym.replay import BALL_FIT_HALF_WIDTH, frame_simulator, replay
 from butterfly_gym.robot import Robot
 from butterfly_gym.robot_logs import LogSegment
 
-__all__ = ["FRAME_FIELDS", "BALL_FIELDS", "Estimate", "frame_windows", "ball_windows", "identify", "identify_frame",
+__all__ = ["FRAME_FIELDS", "BALL_FIELDS", "BALL_DEFAULT", "Estimate", "frame_windows", "ball_windows", "identify", "identify_frame",
            "identify_geometry", "identify_ball", "camera_noise", "ball_residual"]
 
 #: The frame's parameters identified, with the scale of each [its unit] (the fit's unit step).
 FRAME_FIELDS = {"frame_inertia": 1e-4, "frame_coulomb": 1e-3, "frame_torque_bias": 1e-3, "frame_viscous": 1e-5}
-#: The ball's parameters identified, with their scales, besides the camera's tilt.
-BALL_FIELDS = {"ball_inertia": 1e-7, "rolling_resistance": 1e-5, "rolling_damping": 1e-8}
+#: Residual [m] beyond which the ball stage's loss grows linearly, not quadratically: windows
+#: the model misses by centimetres (docs/robot.md) weigh as much as a few good ones.
+BALL_ROBUST_SCALE = 2e-3
+#: Largest camera latency [s] the ball stage tries.
+MAX_LATENCY = 0.05
+#: What the ball stage can identify: (scale, lowest, highest) of each, in its unit.
+BALL_FIELDS = {
+    "ball_mass": (1e-4, 1e-4, 2e-2),
+    "ball_inertia": (1e-7, 1e-8, 5e-6),
+    "rolling_resistance": (1e-5, 0.0, 2e-3),
+    "rolling_damping": (1e-8, 0.0, 1e-5),
+    "friction_static": (1e-2, 0.05, 2.0),
+    "friction_kinetic": (1e-2, 0.05, 2.0),
+    "tilt": (1e-3, -0.3, 0.3),
+    "latency": (1e-3, 0.0, MAX_LATENCY),
+}
+#: The fields of :data:`BALL_FIELDS` that are the camera's.
+CAMERA_FIELDS = ("tilt", "latency")
+#: What the ball stage identifies by default.
+BALL_DEFAULT = ("ball_mass", "ball_inertia", "rolling_resistance", "rolling_damping", "tilt", "latency")
 #: Window length and spacing [s] of the frame stage on logs that run longer than a window.
 FRAME_WINDOW = (0.5, 2.0)
 #: Window length and spacing [s] of the ball stage.
 BALL_WINDOW = (0.6, 0.8)
 #: Weight [m/rad] of the encoder's angle beside the camera's position in the ball stage.
 ENCODER_WEIGHT = 0.05
+#: Most outline harmonics the geometry stage corrects.
+MAX_HARMONICS = 8
+#: Outline harmonics :func:`identify` corrects after the effective radius.
+OUTLINE_HARMONICS = 5
 #: The geometry stage uses every this many camera frames.
 GEOMETRY_STRIDE = 3
 #: Residual [m or rad] of a window whose replay failed (the ball refused or lost).
@@ -78,16 +100,23 @@ def _windows(segment: LogSegment, length: float, spacing: float, first: float = 
 
 
 def _fit(residuals: Callable[[np.ndarray], list[np.ndarray]], names: Sequence[str], x0: np.ndarray, scale: np.ndarray,
-         lower: np.ndarray, upper: np.ndarray) -> Estimate:
-    """Least squares in scaled units; the sandwich covariance with the windows as clusters."""
+         lower: np.ndarray, upper: np.ndarray, robust_scale: float | None = None) -> Estimate:
+    """Least squares in scaled units, with residuals beyond ``robust_scale`` (None: none) weighed
+    down by the soft-L1 loss; the sandwich covariance with the windows as clusters (on the
+    loss's reweighted residuals)."""
 
     def stacked(z: np.ndarray) -> np.ndarray:
         return np.concatenate(residuals(z * scale))
 
     z0 = np.clip(x0 / scale, lower / scale, upper / scale)
-    sol = least_squares(stacked, z0, bounds=(lower / scale, upper / scale), x_scale=1.0, diff_step=1e-4)
+    loss = ("linear", 1.0) if robust_scale is None else ("soft_l1", robust_scale)
+    sol = least_squares(stacked, z0, bounds=(lower / scale, upper / scale), x_scale=1.0, diff_step=1e-4,
+                        loss=loss[0], f_scale=loss[1])
     blocks = [len(r) for r in residuals(sol.x * scale)]
-    jac, res = sol.jac, sol.fun
+    res = sol.fun
+    # soft L1: rho'(z) = (1 + z)^(-1/2) with z = (r / f)^2; least_squares' jac is already so weighed
+    weight = np.ones_like(res) if robust_scale is None else (1.0 + (res / robust_scale) ** 2) ** -0.25
+    jac, res = sol.jac, res * weight
     bread = np.linalg.pinv(jac.T @ jac)
     meat = np.zeros_like(bread)
     at = 0
@@ -100,7 +129,7 @@ def _fit(residuals: Callable[[np.ndarray], list[np.ndarray]], names: Sequence[st
     se = np.sqrt(np.clip(np.diag(cov), 0.0, None)) * scale
     values = sol.x * scale
     return Estimate(dict(zip(names, map(float, values))), dict(zip(names, map(float, se))),
-                    float(np.sqrt(np.mean(res**2))), w)
+                    float(np.sqrt(np.mean(sol.fun**2))), w)
 
 
 def identify_frame(segments: Sequence[LogSegment], robot: Robot) -> tuple[Robot, Estimate]:
@@ -124,21 +153,36 @@ def identify_frame(segments: Sequence[LogSegment], robot: Robot) -> tuple[Robot,
     x0 = np.array([p.frame_inertia, p.frame_coulomb, p.frame_torque_bias, p.frame_viscous])
     scale = np.array(list(FRAME_FIELDS.values()))
     est = _fit(residuals, names, x0, scale, np.array([1e-5, 0.0, -0.05, 0.0]), np.array([1e-1, 0.05, 0.05, 1e-2]))
-    return _with(robot, est), est
+    return replace(robot, params=robot.params.replace(**est.values), uncertainty={**robot.uncertainty, **est.standard_errors}), est
 
 
-def identify_geometry(segments: Sequence[LogSegment], robot: Robot) -> tuple[Robot, Estimate]:
-    """The ball's effective radius (as ``plate_distance``, the ball's radius kept), the encoder's
-    zero and the camera's latency, from the camera's frames of the segments with a ball."""
+def identify_geometry(segments: Sequence[LogSegment], robot: Robot, harmonics: int = 0) -> tuple[Robot, Estimate]:
+    """The encoder's zero and the camera's latency from the camera's frames of the segments with a
+    ball, and either (``harmonics`` 0) the ball's effective radius (as ``plate_distance``, the
+    ball's radius kept) on the robot's outline, or corrections of the outline's first
+    ``harmonics`` even cosine coefficients [m] (``cos[0]``, ``cos[2]``, ...) with the radius kept:
+    the two are one offset of the ball's centre curve, which is all the camera sees."""
     with_ball = [s for s in segments if s.has_ball]
     if not with_ball:
         raise ValueError("identifying the geometry needs at least one log with the ball")
-    plate, rb = robot.plate(), robot.params.ball_radius
-    names = ["effective_radius", "encoder_offset", "latency"]
+    if not isinstance(harmonics, int) or not 0 <= harmonics <= MAX_HARMONICS:
+        raise ValueError(f"harmonics = {harmonics!r} is invalid: must be an integer in [0, {MAX_HARMONICS}]")
+    rb = robot.params.ball_radius
+    shape = [f"plate_cos{2 * k}" for k in range(harmonics)]
+    names = ["encoder_offset", "latency", *(shape or ["effective_radius"])]
+
+    def outline(x: np.ndarray) -> tuple[tuple[float, ...], float]:
+        if not shape:
+            return robot.plate_cos, float(x[2])
+        cos = list(robot.plate_cos) + [0.0] * max(0, 2 * harmonics - 1 - len(robot.plate_cos))
+        for k, dk in enumerate(x[2:]):
+            cos[2 * k] += float(dk)
+        return tuple(cos), robot.params.effective_radius
 
     def residuals(x: np.ndarray) -> list[np.ndarray]:
-        radius, offset, latency = map(float, x)
-        camera = replace(robot.camera, encoder_offset=offset, latency=latency)
+        camera = replace(robot.camera, encoder_offset=float(x[0]), latency=float(x[1]))
+        cos, radius = outline(x)
+        plate = replace(robot, plate_cos=cos).plate()
         out = []
         for s in with_ball:
             _, varphi, rc = camera.ball_angle(s)
@@ -149,15 +193,17 @@ def identify_geometry(segments: Sequence[LogSegment], robot: Robot) -> tuple[Rob
         return out
 
     c = robot.camera
-    x0 = np.array([robot.params.effective_radius, c.encoder_offset, c.latency])
-    scale = np.array([1e-4, 1e-3, 1e-3])
-    est = _fit(residuals, names, x0, scale, np.array([0.2 * rb, -0.5, -0.05]), np.array([0.999 * rb, 0.5, 0.1]))
-    radius = est.values["effective_radius"]
+    x0 = np.array([c.encoder_offset, c.latency, *([0.0] * harmonics or [robot.params.effective_radius])])
+    scale = np.array([1e-3, 1e-3, *([1e-4] * harmonics or [1e-4])])
+    lower = np.array([-0.5, -0.02, *([-5e-3] * harmonics or [0.2 * rb])])
+    upper = np.array([0.5, MAX_LATENCY, *([5e-3] * harmonics or [0.999 * rb])])
+    est = _fit(residuals, names, x0, scale, lower, upper)
+    cos, radius = outline(np.array(list(est.values.values())))
     params = robot.params.replace(plate_distance=2.0 * float(np.sqrt(rb**2 - radius**2)))
-    noise = camera_noise(with_ball)
-    camera = replace(c, encoder_offset=est.values["encoder_offset"], latency=est.values["latency"], noise=noise,
-                     rate=float(np.median([s.report.camera_rate for s in with_ball])))
-    return replace(robot, params=params, camera=camera, uncertainty={**robot.uncertainty, **est.standard_errors}), est
+    camera = replace(c, encoder_offset=est.values["encoder_offset"], latency=est.values["latency"],
+                     noise=camera_noise(with_ball), rate=float(np.median([s.report.camera_rate for s in with_ball])))
+    return replace(robot, params=params, plate_cos=cos, camera=camera,
+                   uncertainty={**robot.uncertainty, **est.standard_errors}), est
 
 
 def camera_noise(segments: Sequence[LogSegment]) -> float:
@@ -172,26 +218,42 @@ def camera_noise(segments: Sequence[LogSegment]) -> float:
     return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(6.0))
 
 
-def identify_ball(segments: Sequence[LogSegment], robot: Robot) -> tuple[Robot, Estimate]:
-    """The ball's rolling inertia and resistance and the camera's tilt from the segments with a ball."""
+def identify_ball(segments: Sequence[LogSegment], robot: Robot, fields: Sequence[str] = BALL_DEFAULT
+                  ) -> tuple[Robot, Estimate]:
+    """The ball's parameters and the camera's (``fields``, of :data:`BALL_FIELDS`) from the
+    segments with a ball."""
     with_ball = [s for s in segments if s.has_ball]
     if not with_ball:
         raise ValueError("identifying the ball needs at least one log with the ball")
+    unknown = set(fields) - set(BALL_FIELDS)
+    if unknown:
+        raise ValueError(f"fields {sorted(unknown)} cannot be identified by the ball stage; it knows {list(BALL_FIELDS)}")
     jobs = [(s, w) for s in with_ball for w in ball_windows(s)]
-    names = [*BALL_FIELDS, "tilt"]
+    names = list(fields)
 
     def residuals(x: np.ndarray) -> list[np.ndarray]:
-        fields = dict(zip(BALL_FIELDS, map(float, x[:-1])))
-        trial = replace(robot, params=robot.params.replace(**fields), camera=replace(robot.camera, tilt=float(x[-1])))
+        trial = _with_values(robot, dict(zip(names, map(float, x))))
         sim = Simulator(trial.params, trial.plate())
         return [ball_residual(sim, s, trial, lo, hi) for s, (lo, hi) in jobs]
 
-    p = robot.params
-    x0 = np.array([p.ball_inertia, p.rolling_resistance, p.rolling_damping, robot.camera.tilt])
-    scale = np.array([*BALL_FIELDS.values(), 1e-3])
-    est = _fit(residuals, names, x0, scale, np.array([0.2 * p.ball_inertia, 0.0, 0.0, -0.3]),
-               np.array([5.0 * p.ball_inertia, 2e-3, 1e-5, 0.3]))
+    x0 = np.array([_value(robot, n) for n in names])
+    scale, lower, upper = (np.array([BALL_FIELDS[n][k] for n in names]) for k in range(3))
+    est = _fit(residuals, names, x0, scale, lower, upper, robust_scale=BALL_ROBUST_SCALE)
     return _with(robot, est), est
+
+
+def _value(robot: Robot, name: str) -> float:
+    return float(getattr(robot.camera, name) if name in CAMERA_FIELDS else getattr(robot.params, name))
+
+
+def _with_values(robot: Robot, values: dict[str, float]) -> Robot:
+    """``robot`` with parameter and camera values by name (kinetic friction kept within static)."""
+    camera = {k: v for k, v in values.items() if k in CAMERA_FIELDS}
+    params = {k: v for k, v in values.items() if k not in CAMERA_FIELDS}
+    if "friction_kinetic" in params or "friction_static" in params:
+        static = params.get("friction_static", robot.params.friction_static)
+        params["friction_kinetic"] = min(params.get("friction_kinetic", robot.params.friction_kinetic), static)
+    return replace(robot, params=robot.params.replace(**params), camera=replace(robot.camera, **camera))
 
 
 def ball_residual(sim: Simulator, segment: LogSegment, robot: Robot, lo: int, hi: int) -> np.ndarray:
@@ -200,7 +262,8 @@ def ball_residual(sim: Simulator, segment: LogSegment, robot: Robot, lo: int, hi
     run = replay(sim, segment, robot, lo, hi)
     shown, _, _ = robot.camera.ball_angle(segment)
     t, xy = segment.camera()
-    inside = (shown >= run.time[0]) & (shown <= run.time[-1])
+    # frames chosen by their rows' times, the same whatever the latency tried
+    inside = (t >= run.time[0] + MAX_LATENCY) & (t <= run.time[-1])
     q = np.column_stack([np.interp(shown[inside], run.time, run.q[:, k]) for k in range(4)])
     predicted = robot.camera.to_camera(q[:, 1], q[:, 2], q[:, 0])
     ball = (predicted - xy[inside]).ravel()
@@ -209,22 +272,22 @@ def ball_residual(sim: Simulator, segment: LogSegment, robot: Robot, lo: int, hi
 
 
 def _with(robot: Robot, est: Estimate) -> Robot:
-    fields = {k: v for k, v in est.values.items() if k in FRAME_FIELDS or k in BALL_FIELDS}
-    camera = replace(robot.camera, tilt=est.values["tilt"]) if "tilt" in est.values else robot.camera
-    return replace(robot, params=robot.params.replace(**fields), camera=camera,
-                   uncertainty={**robot.uncertainty, **est.standard_errors})
+    return replace(_with_values(robot, est.values), uncertainty={**robot.uncertainty, **est.standard_errors})
 
 
-def identify(segments: Sequence[LogSegment], robot: Robot | None = None) -> tuple[Robot, dict[str, Estimate]]:
+def identify(segments: Sequence[LogSegment], robot: Robot | None = None, ball_fields: Sequence[str] = BALL_DEFAULT
+             ) -> tuple[Robot, dict[str, Estimate]]:
     """All three stages on ``segments`` from ``robot`` (default: the default parameters on the
-    measured outline); the stages whose logs are missing are skipped."""
+    measured outline), the ball stage fitting ``ball_fields``; the stages whose logs are missing
+    are skipped."""
     robot = robot or Robot()
     estimates = {}
     if any(not s.has_ball for s in segments):
         robot, estimates["frame"] = identify_frame(segments, robot)
     if any(s.has_ball for s in segments):
         robot, estimates["geometry"] = identify_geometry(segments, robot)
-        robot, estimates["ball"] = identify_ball(segments, robot)
+        robot, estimates["outline"] = identify_geometry(segments, robot, OUTLINE_HARMONICS)
+        robot, estimates["ball"] = identify_ball(segments, robot, ball_fields)
     names = tuple(dict.fromkeys(s.name.split("#")[0] for s in segments))
     return replace(robot, logs=names), estimates
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from butterfly_gym.identify import identify
+from butterfly_gym.identify import BALL_DEFAULT, BALL_FIELDS, identify
 from butterfly_gym.robot import Robot
 from butterfly_gym.robot_logs import load
 
@@ -17,13 +17,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("logs", nargs="+", help="CSV logs (docs/robot.md: format)")
     parser.add_argument("--out", required=True, help="robot file to write (JSON)")
     parser.add_argument("--robot", help="robot file to start from (default: the default parameters, measured outline)")
+    parser.add_argument("--ball-fields", default=",".join(BALL_DEFAULT),
+                        help=f"what the ball stage fits, comma-separated, of {', '.join(BALL_FIELDS)} (default: %(default)s)")
     args = parser.parse_args(argv)
     segments = [s for path in args.logs for s in load(path)]
     for s in segments:
         print(f"{s.name} ({s.duration:.1f} s, {'ball' if s.has_ball else 'no ball'})")
         for line in s.report.lines():
             print(f"  {line}")
-    robot, estimates = identify(segments, Robot.load(args.robot) if args.robot else None)
+    fields = [f for f in args.ball_fields.split(",") if f]
+    robot, estimates = identify(segments, Robot.load(args.robot) if args.robot else None, ball_fields=fields)
     for stage, est in estimates.items():
         print(f"{stage}: {est.windows} windows, RMS residual {est.rms:.3g}")
         for name, value in est.values.items():

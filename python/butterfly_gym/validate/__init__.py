@@ -4,7 +4,8 @@
   its start (long runs in windows of :data:`FRAME_HORIZON`);
 - short-horizon prediction: from the state the log gives every :data:`PREDICTION_SPACING` s, the
   logged torques replayed, the errors of the ball's position, ``varphi`` and ``theta`` at each of
-  :data:`HORIZONS`, beside a constant-velocity extrapolation from the same fits;
+  :data:`HORIZONS`, beside a constant-velocity extrapolation from the same fits (both start from
+  the same measured point: the model's path of the ball is moved to the camera's fitted start);
 - the free oscillation of a ball with the frame held: half periods and amplitude drops of the log
   and of one replay of the whole log from its start, compared at the log's amplitudes.
 """
@@ -29,6 +30,10 @@ HORIZONS = (0.05, 0.1, 0.2, 0.5)
 PREDICTION_SPACING = 0.25
 #: Window [s] of the rate comparison on long runs without the ball.
 FRAME_HORIZON = 0.5
+#: Half width [s] of the quadratic fit that locates a turning point.
+EXTREMUM_HALF_WIDTH = 0.04
+#: Turning points closer than this [rad] to the last one are noise, not a swing.
+MIN_SWING = 0.02
 
 
 def log_rate(t: np.ndarray, y: np.ndarray, half_width: float) -> np.ndarray:
@@ -65,16 +70,22 @@ def _camera_velocity(segment: LogSegment, robot: Robot, t0: float) -> tuple[np.n
 
 
 def prediction_errors(segments: Sequence[LogSegment], robot: Robot) -> dict:
-    """Errors at each horizon of the model and of constant velocity, over all windows of the
-    segments with a ball: ``{"model"|"constant_velocity": {quantity: {horizon: [errors]}}}`` with
-    the ball's position [m], ``varphi`` and ``theta`` [rad]."""
+    """Errors at each horizon of the model and of constant velocity, per segment with a ball and
+    over all of them (``"all"``): ``{log: {"model"|"constant_velocity": {quantity: {horizon:
+    [errors]}}}}`` with the ball's position [m], ``varphi`` and ``theta`` [rad]."""
     sim = Simulator(robot.params, robot.plate())
     cam = robot.camera
     keys = ("position", "varphi", "theta")
-    out = {who: {k: {h: [] for h in HORIZONS} for k in keys} for who in ("model", "constant_velocity")}
+
+    def table() -> dict:
+        return {who: {k: {h: [] for h in HORIZONS} for k in keys} for who in ("model", "constant_velocity")}
+
+    everything = table()
+    by_log = {"all": everything}
     for s in segments:
         if not s.has_ball:
             continue
+        out = by_log[s.name] = table()
         shown, varphi, _ = cam.ball_angle(s)
         t, xy = s.camera()
         theta_log = cam.frame_angle(s.theta)
@@ -86,11 +97,14 @@ def prediction_errors(segments: Sequence[LogSegment], robot: Robot) -> dict:
             phi0, phi_rate = local_fit(shown, varphi, start, BALL_FIT_HALF_WIDTH)
             th0, th_rate = local_fit(s.time, theta_log, start, FRAME_FIT_HALF_WIDTH)
             p0, v0 = _camera_velocity(s, robot, start)
+            # the model's path anchored where the camera's fit puts the ball at the start, as
+            # constant velocity is: both predict the motion from the same measured point
+            origin = cam.to_camera(run.q[:1, 1], run.q[:1, 2], run.q[:1, 0])[0]
             for h in HORIZONS:
                 k = int(np.argmin(np.abs(shown - (start + h))))
                 at = shown[k]
                 q = np.array([np.interp(at, run.time, run.q[:, j]) for j in range(4)])
-                model_xy = cam.to_camera(q[1:2], q[2:3], q[0:1])[0]
+                model_xy = p0 + cam.to_camera(q[1:2], q[2:3], q[0:1])[0] - origin
                 theta_at = np.interp(at, s.time, theta_log)
                 errors = {
                     "model": (np.hypot(*(model_xy - xy[k])), abs(q[2] - varphi[k]), abs(q[0] - theta_at)),
@@ -100,54 +114,78 @@ def prediction_errors(segments: Sequence[LogSegment], robot: Robot) -> dict:
                 }
                 for who, values in errors.items():
                     for key, value in zip(keys, values):
-                        out[who][key][h].append(float(np.nan_to_num(value, nan=np.inf)))
-    return out
+                        for into in (out, everything):
+                            into[who][key][h].append(float(np.nan_to_num(value, nan=np.inf)))
+    return by_log
 
 
-def _extrema(t: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Times and values of the alternating extrema of a smooth oscillation (sign changes of its rate)."""
-    rate = np.gradient(y, t)
-    turn = np.flatnonzero(np.sign(rate[1:]) != np.sign(rate[:-1]))
-    return t[turn], y[turn]
+def extrema(t: np.ndarray, y: np.ndarray, half_width: float = EXTREMUM_HALF_WIDTH) -> tuple[np.ndarray, np.ndarray]:
+    """Times [s] and values of the turning points of an oscillation sampled at ``t``: each sign
+    change of the sampled differences refined by the vertex of a local quadratic fit."""
+    d = np.diff(y)
+    turns = np.flatnonzero(np.sign(d[1:]) * np.sign(d[:-1]) < 0) + 1
+    times, values = [], []
+    for i in turns:
+        near = np.abs(t - t[i]) <= half_width
+        if near.sum() < 5:
+            continue
+        c2, c1, c0 = np.polyfit(t[near] - t[i], y[near], 2)
+        if c2 == 0.0 or abs(c1 / (2 * c2)) > half_width:
+            continue
+        dt = -c1 / (2 * c2)
+        times.append(t[i] + dt)
+        values.append(c0 + c1 * dt + c2 * dt * dt)
+    times, values = np.array(times), np.array(values)
+    # keep alternating turning points a swing apart (noise turns in between are dropped)
+    keep = [0] if len(times) else []
+    for k in range(1, len(times)):
+        if abs(values[k] - values[keep[-1]]) > MIN_SWING and times[k] - times[keep[-1]] > 2 * half_width:
+            keep.append(k)
+    return times[keep], values[keep]
 
 
-def _half_cycles(t: np.ndarray, y: np.ndarray, smooth: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Amplitude [rad], half period [s] and amplitude drop per half cycle [rad] of each half cycle,
-    ``y`` averaged over ``smooth`` [s] first (0: as it is)."""
-    if smooth > 0:
-        grid = np.arange(t[0], t[-1], smooth / 4)
-        y = np.convolve(np.interp(grid, t, y), np.ones(4) / 4, mode="same")
-        t = grid
-    te, ye = _extrema(t, y)
-    keep = np.r_[True, np.abs(np.diff(ye)) > 1e-3]
-    te, ye = te[keep], ye[keep]
-    swing = np.abs(np.diff(ye))
-    amplitude = 0.5 * swing[:-1]
-    return amplitude, np.diff(te)[:-1], swing[:-1] - swing[1:]
+def _model_half_cycle(sim: Simulator, theta: float, start: float, limit: float) -> tuple[float, float]:
+    """From rest at ``varphi = start`` with the frame at ``theta`` (torque 0), the time [s] to the
+    next turning point and its ``varphi`` [rad] (NaN if none within ``limit`` s)."""
+    sim.set_state(*sim.rest_state(start, theta))
+    dt, t = 1e-3, [0.0]
+    y = [start]
+    while t[-1] < limit:
+        sim.step(0.0, dt)
+        t.append(t[-1] + dt)
+        y.append(float(sim.get_state()[0][2]))
+        if len(y) > 20 and (y[-1] - y[-2]) * (y[-2] - y[-3]) < 0:
+            te, ye = extrema(np.array(t), np.array(y))
+            later = te > 0.05
+            if later.any():
+                return float(te[later][0]), float(ye[later][0])
+    return float("nan"), float("nan")
 
 
 def oscillation(segments: Sequence[LogSegment], robot: Robot) -> list[dict]:
-    """Per segment with a ball and the frame held: the log's half cycles (amplitude, half period,
-    drop) beside the replay's half period and drop at the same amplitudes."""
+    """Per segment with a ball and the frame held: each half cycle of the log (its start's distance
+    from the centre, its half period, the distance it loses) beside the model's, started at rest
+    at the same turning point. The centre is the mean of the midpoints of successive turning points."""
     sim = Simulator(robot.params, robot.plate())
     out = []
     for s in segments:
         if not s.has_ball or np.ptp(s.theta) > 0.0:
             continue
         shown, varphi, _ = robot.camera.ball_angle(s)
-        amp, half, drop = _half_cycles(shown, varphi, 0.02)
-        run = replay(sim, s, robot, int(np.searchsorted(s.time, s.camera_start + BALL_FIT_HALF_WIDTH)), len(s.time))
-        sim_amp, sim_half, sim_drop = _half_cycles(run.time, run.q[:, 2], 0.0)
-        order = np.argsort(sim_amp)
-        big = amp > 0.02
-        out.append({
-            "log": s.name,
-            "amplitude": amp[big].tolist(),
-            "half_period": half[big].tolist(),
-            "drop": drop[big].tolist(),
-            "model_half_period": np.interp(amp[big], sim_amp[order], sim_half[order]).tolist() if len(order) else [],
-            "model_drop": np.interp(amp[big], sim_amp[order], sim_drop[order]).tolist() if len(order) else [],
-        })
+        te, ye = extrema(shown, varphi)
+        if len(te) < 3:
+            continue
+        centre = float(np.mean(0.5 * (ye[1:] + ye[:-1])))
+        theta = float(robot.camera.frame_angle(s.theta[0]))
+        rows = []
+        for k in range(len(te) - 1):
+            amplitude = abs(ye[k] - centre)
+            if amplitude < MIN_SWING:
+                continue
+            half, end = _model_half_cycle(sim, theta, float(ye[k]), 3.0 * (te[k + 1] - te[k]))
+            rows.append({"amplitude": amplitude, "half_period": float(te[k + 1] - te[k]), "model_half_period": half,
+                         "drop": amplitude - abs(ye[k + 1] - centre), "model_drop": amplitude - abs(end - centre)})
+        out.append({"log": s.name, "centre": centre, "half_cycles": rows})
     return out
 
 
