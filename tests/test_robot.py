@@ -72,3 +72,31 @@ def test_a_robot_on_the_default_plate_is_the_default_env():
         oa, *_ = a.step(np.full(1, 0.2, dtype=np.float32))
         ob, *_ = b.step(np.full(1, 0.2, dtype=np.float32))
     assert np.array_equal(oa, ob)
+
+
+def test_a_robot_in_the_vector_env_is_the_same_robot():
+    robot = Robot.preset("ntnu-2021")
+    vector = gym.make_vec("ButterflyRoll-v0", num_envs=3, robot="ntnu-2021")
+    assert vector.unwrapped.config.params == robot.params
+
+
+def test_the_robot_distribution_is_recentred_on_the_calibrated_robot():
+    from butterfly_gym.randomization import CALIBRATED_SPREAD
+
+    robot = Robot.preset("ntnu-2021")
+    env = gym.make("ButterflyRoll-v0", robot="ntnu-2021", domain_randomization="robot")
+    inertias, latencies = [], set()
+    for seed in range(40):
+        env.reset(seed=seed)
+        p = env.unwrapped.simulator().params
+        inertias.append(p.frame_inertia / robot.params.frame_inertia)
+        lo, hi = CALIBRATED_SPREAD["frame_coulomb"]
+        assert lo <= p.frame_coulomb / robot.params.frame_coulomb <= hi
+        lo, hi = CALIBRATED_SPREAD["ball_mass"]
+        assert lo <= p.ball_mass / robot.params.ball_mass <= hi
+        assert p.rolling_resistance == robot.params.rolling_resistance
+        assert p.frame_torque_bias == robot.params.frame_torque_bias
+        latencies.add(env.unwrapped._batch.latency(0))
+    lo, hi = CALIBRATED_SPREAD["frame_inertia"]
+    assert lo <= min(inertias) and max(inertias) <= hi and max(inertias) - min(inertias) > 0.5 * (hi - lo)
+    assert latencies <= set(range(CALIBRATED_SPREAD["latency"][1] + 1)) and len(latencies) > 1

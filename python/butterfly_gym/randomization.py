@@ -1,5 +1,8 @@
 """The robot distribution: what is uncertain about a real Butterfly robot, drawn per episode.
 
+Around a calibrated robot (the env given ``robot=``) the distribution is re-centred on it:
+:data:`CALIBRATED_SPREAD`.
+
 ``gym.make("ButterflyRoll-v0", domain_randomization="robot")`` draws, at every reset and from
 the env's seed, each entry of :data:`ROBOT_RANGES` uniformly from its range;
 ``robot_ranges={...}`` replaces entries. Where the ranges come from:
@@ -25,10 +28,10 @@ from __future__ import annotations
 
 from typing import Any
 
-from butterfly_gym._native import Plate
+from butterfly_gym._native import Params, Plate
 from butterfly_gym.plates import Butterfly, Measured
 
-__all__ = ["ROBOT_RANGES", "robot_ranges"]
+__all__ = ["ROBOT_RANGES", "CALIBRATED_SPREAD", "calibrated_ranges", "robot_ranges"]
 
 #: Default ranges of ``domain_randomization="robot"`` (see the module docstring). ``plates``
 #: ``None`` means the nominal butterfly and the measured outline when the env's plate is the
@@ -49,16 +52,46 @@ ROBOT_RANGES: dict[str, Any] = {
 }
 
 
-def robot_ranges(plate: Plate, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The ranges of the robot distribution for an env on ``plate``: :data:`ROBOT_RANGES` with
-    ``overrides`` (checked by name here, by value in the native batch)."""
+#: The robot distribution around a calibrated robot (an env given ``robot=``): each entry a factor
+#: range on the robot's value, wider than the identification's standard errors (docs/robot.md:
+#: 0.3% on the frame's inertia, 1-5% on its friction, 17% on the ball's effective mass) to cover
+#: what one robot's logs cannot tell, the spread between robots and between sessions (the two ball
+#: logs' outlines differ by 0.5 mm, covered by ``outline_deviation``); the friction coefficients
+#: and restitution, which the logs do not identify, keep the ranges of :data:`ROBOT_RANGES`, and
+#: the latency's range reaches the camera's 27 ms. The torque bias and the rolling resistance
+#: stay at the robot's values.
+CALIBRATED_SPREAD: dict[str, Any] = {
+    "frame_inertia": (0.85, 1.15),
+    "frame_coulomb": (0.6, 1.4),
+    "ball_mass": (0.7, 1.5),
+    "latency": (0, 3),
+}
+
+
+def calibrated_ranges(params: Params) -> dict[str, Any]:
+    """:data:`ROBOT_RANGES` re-centred on a calibrated robot's ``params`` (:data:`CALIBRATED_SPREAD`)."""
+    ranges = dict(ROBOT_RANGES)
+    for name in ("frame_inertia", "frame_coulomb"):
+        lo, hi = CALIBRATED_SPREAD[name]
+        ranges[name] = (lo * getattr(params, name), hi * getattr(params, name))
+    ranges["ball_mass"] = CALIBRATED_SPREAD["ball_mass"]
+    ranges["latency"] = CALIBRATED_SPREAD["latency"]
+    return ranges
+
+
+def robot_ranges(plate: Plate, overrides: dict[str, Any] | None = None, centre: Params | None = None) -> dict[str, Any]:
+    """The ranges of the robot distribution for an env on ``plate``: :data:`ROBOT_RANGES`, or with
+    a calibrated robot's parameters ``centre`` :func:`calibrated_ranges`, with ``overrides``
+    (checked by name here, by value in the native batch)."""
     if overrides is not None and not isinstance(overrides, dict):
         raise TypeError(f"robot_ranges must be a dict, got {type(overrides).__name__}")
     unknown = set(overrides or {}) - set(ROBOT_RANGES)
     if unknown:
         raise ValueError(f"robot_ranges has no entries {sorted(unknown)}; entries are {sorted(ROBOT_RANGES)}")
-    ranges = {**ROBOT_RANGES, **(overrides or {})}
+    base = ROBOT_RANGES if centre is None else calibrated_ranges(centre)
+    ranges = {**base, **(overrides or {})}
     if ranges["plates"] is None:
-        ranges["plates"] = [Butterfly(), Measured()] if repr(plate) == repr(Butterfly()) else [plate]
+        nominal = repr(plate) == repr(Butterfly()) and centre is None
+        ranges["plates"] = [Butterfly(), Measured()] if nominal else [plate]
     ranges["plates"] = list(ranges["plates"])
     return ranges

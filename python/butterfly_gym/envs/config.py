@@ -88,7 +88,8 @@ class RollConfig:
             direction=1.0 if self.direction == "forward" else -1.0,
             target_speed=None if self.target_speed is None else float(self.target_speed),
             domain_randomization=self.domain_randomization,
-            robot_ranges=robot_ranges(self.plate, self.robot_ranges) if self.domain_randomization == "robot" else None,
+            robot_ranges=robot_ranges(self.plate, self.robot_ranges, self.params if self.robot is not None else None)
+            if self.domain_randomization == "robot" else None,
             latency=int(self.latency),
             **{name: float(getattr(self, name)) for name in TASK_DEFAULTS},
             **batch_kwargs,

@@ -92,7 +92,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``robot``: a robot's parameters and outline at once, instead of ``params`` and ``plate``: a
       preset's name (``"ntnu-2021"``, the robot calibrated on real logs, docs/robot.md), a robot
       file's path (``python -m butterfly_gym.identify ... --out robot.json``) or a
-      ``butterfly_gym.robot.Robot``.
+      ``butterfly_gym.robot.Robot``; with ``domain_randomization="robot"`` the distribution is
+      re-centred on it (``butterfly_gym.randomization.CALIBRATED_SPREAD``).
     - ``control_period`` [s] 0.01; ``max_torque`` [N m] 0.1 (up to 5); ``direction`` "forward" (varphi
       increasing) or "backward".
     - ``target_speed`` [rad/s] None; ``progress_weight`` 10; ``torque_cost`` 0.01;
