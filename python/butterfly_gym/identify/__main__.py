@@ -30,7 +30,9 @@ def main(argv: list[str] | None = None) -> int:
     for stage, est in estimates.items():
         print(f"{stage}: {est.windows} windows, RMS residual {est.rms:.3g}")
         for name, value in est.values.items():
-            print(f"  {name} = {value:.6g} +- {est.standard_errors[name]:.2g}")
+            se = est.standard_errors[name]
+            flag = "  (not resolved by these logs)" if se > abs(value) else ""
+            print(f"  {name} = {value:.6g} +- {se:.2g}{flag}")
     robot.save(args.out)
     print(f"wrote {args.out}")
     return 0
