@@ -165,3 +165,21 @@ def test_validation_command_prints_every_figure_writes_json_and_draws(tmp_path, 
     assert model["0.2"]["median"] < 3e-4 and figures["frame"][0]["rms_rate_error"] < 0.1
     for png in ("step.png", "ball.png"):
         assert (tmp_path / "png" / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_mujoco_engine_maps_states_both_ways_and_replays_the_frame(frame_logs):
+    pytest.importorskip("mujoco")
+    from butterfly_gym.bench.mujoco_peer import MujocoRobot
+    from butterfly_gym.validate import frame_errors
+
+    robot = Robot(params=Params(**FRAME_TRUTH))
+    mj = MujocoRobot(robot.params, robot.plate())
+    q, qd = mj.rolling_state(0.3, 0.2, 1.5, -0.7)
+    mj.set_state(q, qd)
+    back_q, back_qd = mj.get_state()
+    np.testing.assert_allclose(back_q, q, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(back_qd, qd, rtol=0, atol=1e-12)
+    # MuJoCo's frame on the same logs: its soft bearing friction within a few tenths of a rad/s
+    segments = [s for p in frame_logs for s in load(p)]
+    errors = frame_errors(segments, robot, MujocoRobot)
+    assert max(e["rms_rate_error"] for e in errors) < 0.3

@@ -7,15 +7,19 @@ Used by :mod:`butterfly_gym.identify` (least squares over many short windows) an
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from butterfly_gym._native import Params, SimulationError, Simulator
+from butterfly_gym._native import Params, Plate, SimulationError, Simulator
+from butterfly_gym.plates import Butterfly
 from butterfly_gym.robot import Robot
 from butterfly_gym.robot_logs import LogSegment
 
-__all__ = ["FRAME_FIT_HALF_WIDTH", "BALL_FIT_HALF_WIDTH", "Replay", "local_fit", "frame_simulator", "start_state", "replay"]
+__all__ = ["FRAME_FIT_HALF_WIDTH", "BALL_FIT_HALF_WIDTH", "Engine", "Replay", "local_fit", "frame_simulator", "start_state",
+           "replay"]
 
 #: Half width [s] of the encoder samples a window's start frame angle and rate are fitted to.
 FRAME_FIT_HALF_WIDTH = 0.015
@@ -47,13 +51,19 @@ def local_fit(t: np.ndarray, y: np.ndarray, t0: float, half_width: float) -> tup
     return float(coef[-1]), float(coef[-2])
 
 
-def frame_simulator(params: Params) -> Simulator:
+#: What builds a simulator for replays from a robot's parameters and plate: this package's
+#: ``Simulator`` by default; anything with its ``set_state``, ``step``, ``get_state``,
+#: ``rolling_state`` and ``rest_state`` will do (``butterfly_gym.bench.mujoco_peer.MujocoRobot``).
+Engine = Callable[[Params, Plate], Any]
+
+
+def frame_simulator(params: Params, engine: Engine = Simulator) -> Any:
     """A simulator of the frame alone: no gravity, the ball at rest far from the plate, in flight,
     so that the frame obeys its own law exactly."""
-    return Simulator(params.replace(gravity=0.0))
+    return engine(params.replace(gravity=0.0), Butterfly())
 
 
-def start_state(sim: Simulator, segment: LogSegment, robot: Robot, t0: float) -> tuple[np.ndarray, np.ndarray]:
+def start_state(sim: Any, segment: LogSegment, robot: Robot, t0: float) -> tuple[np.ndarray, np.ndarray]:
     """The state ``(q, qd)`` at ``t0`` [s] estimated from the log: frame angle and rate by a local
     fit of the encoder, and with a ball, its angle and rate by a local fit of the camera's frames
     (rolling on the plate); without one, a ball far away at rest."""
@@ -66,7 +76,7 @@ def start_state(sim: Simulator, segment: LogSegment, robot: Robot, t0: float) ->
     return sim.rolling_state(phi, theta, phi_rate, rate)
 
 
-def replay(sim: Simulator, segment: LogSegment, robot: Robot, start: int, stop: int) -> Replay:
+def replay(sim: Any, segment: LogSegment, robot: Robot, start: int, stop: int) -> Replay:
     """Replays rows ``start`` to ``stop`` of ``segment`` from the state estimated at row ``start``."""
     t = segment.time
     q, qd = start_state(sim, segment, robot, float(t[start]))

@@ -80,11 +80,13 @@ def outline_points(plate: Plate, count: int, inset: float) -> np.ndarray:
     return np.array([np.subtract(plate.point(a), np.multiply(inset, plate.normal(a))) for a in chosen])
 
 
-def model_xml(params: Params, plate: Plate, friction: float, build: Build = DEFAULTS_1MS, free_frame: bool = False) -> str:
+def model_xml(params: Params, plate: Plate, friction: float, build: Build = DEFAULTS_1MS, free_frame: bool = False,
+              rolling: float = 0.0) -> str:
     """MJCF of the plate (held still, or free on its bearing under a torque motor) and the
-    planar ball, with friction coefficient ``friction``. Angles about the axis are taken about
-    -y, so that the frame angle and the ball's spin have our signs (counter-clockwise seen with
-    x to the right and z up)."""
+    planar ball, with friction coefficient ``friction`` and MuJoCo's rolling friction ``rolling``
+    [m] (a couple of ``rolling`` times the normal force; 0: none). Angles about the axis are
+    taken about -y, so that the frame angle and the ball's spin have our signs (counter-clockwise
+    seen with x to the right and z up)."""
     points = outline_points(plate, build.segments, CAPSULE_RADIUS)
     capsules = "\n".join(
         f'      <geom type="capsule" size="{CAPSULE_RADIUS}" fromto="{a[0]} 0 {a[1]} {b[0]} 0 {b[1]}"/>'
@@ -105,7 +107,7 @@ def model_xml(params: Params, plate: Plate, friction: float, build: Build = DEFA
           impratio="{build.impratio}" noslip_iterations="{build.noslip_iterations}">
     <flag energy="enable"/>
   </option>
-  <default><geom friction="{friction} 0 0" condim="3" solref="{timeconst} {damping}"/></default>
+  <default><geom friction="{friction} 0 {rolling}" condim="{6 if rolling else 3}" solref="{timeconst} {damping}"/></default>
   <worldbody>
     <body name="plate">
 {frame}{capsules}
@@ -124,13 +126,14 @@ def model_xml(params: Params, plate: Plate, friction: float, build: Build = DEFA
 class MujocoBall:
     """The MuJoCo model, its state set from ours: ``q = (theta, R_c, varphi, psi)`` and ``qd``."""
 
-    def __init__(self, params: Params, plate: Plate, friction: float, build: Build = DEFAULTS_1MS, free_frame: bool = False) -> None:
+    def __init__(self, params: Params, plate: Plate, friction: float, build: Build = DEFAULTS_1MS, free_frame: bool = False,
+                 rolling: float = 0.0) -> None:
         import mujoco
 
         self.mujoco = mujoco
         self.build = build
         self.free_frame = free_frame
-        self.model = mujoco.MjModel.from_xml_string(model_xml(params, plate, friction, build, free_frame))
+        self.model = mujoco.MjModel.from_xml_string(model_xml(params, plate, friction, build, free_frame, rolling))
         self.data = mujoco.MjData(self.model)
         self._ball = 1 if free_frame else 0
 
@@ -187,3 +190,57 @@ class MujocoBall:
     @property
     def touching(self) -> bool:
         return self.data.ncon > 0
+
+
+class MujocoRobot:
+    """A robot (:class:`butterfly_gym.robot.Robot`) in MuJoCo, stepped as :class:`butterfly_gym.Simulator`
+    is (``set_state``, ``step(torque, duration)``, ``get_state``, ``rolling_state``), so that
+    :mod:`butterfly_gym.validate` judges it by the same replays of a robot's logs. The frame is
+    free on its bearing (inertia, viscous and Coulomb friction; the torque bias added to the
+    motor's), friction is the static coefficient times the groove factor, and the Coulomb
+    rolling resistance is MuJoCo's rolling friction (the lever arm times the groove factor; the
+    viscous part has no counterpart and is left out). Each step of ``duration`` is taken in
+    equal MuJoCo steps no longer than the build's time step."""
+
+    def __init__(self, params: Params, plate: Plate, build: Build = TUNED) -> None:
+        from butterfly_gym._native import Simulator
+
+        groove = params.groove_factor
+        self.ball = MujocoBall(params, plate, params.friction_static * groove, build, free_frame=True,
+                               rolling=params.rolling_resistance * groove)
+        self.geometry = Simulator(params, plate)
+        self.bias = params.frame_torque_bias
+        self.timestep = build.timestep
+        self._varphi = 0.0
+
+    def rolling_state(self, varphi: float, theta: float, varphi_rate: float, theta_rate: float):
+        """A rolling state on the robot's offset curve (from :meth:`butterfly_gym.Simulator.rolling_state`)."""
+        return self.geometry.rolling_state(varphi, theta, varphi_rate, theta_rate)
+
+    def rest_state(self, varphi: float, theta: float):
+        """The ball at rest on the robot's offset curve (from :meth:`butterfly_gym.Simulator.rest_state`)."""
+        return self.geometry.rest_state(varphi, theta)
+
+    def set_state(self, q, qd) -> None:
+        self.ball.set_state(q, qd)
+        self._varphi = float(q[2])
+
+    def step(self, torque: float, duration: float) -> None:
+        steps = max(1, int(np.ceil(duration / self.timestep - 1e-9)))
+        self.ball.model.opt.timestep = duration / steps
+        self.ball.step(steps, torque + self.bias)
+
+    def get_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """Our ``(q, qd)`` of MuJoCo's state (``varphi`` continued from the last one, unwrapped)."""
+        theta, x, z, spin = self.ball.data.qpos[:4]
+        dtheta, dx, dz, dspin = self.ball.data.qvel[:4]
+        rc2 = x * x + z * z
+        angle = np.arctan2(x, z)
+        varphi = angle + theta
+        varphi = self._varphi + (varphi - self._varphi + np.pi) % (2.0 * np.pi) - np.pi
+        self._varphi = float(varphi)
+        dangle = (z * dx - x * dz) / rc2
+        rc = np.sqrt(rc2)
+        q = np.array([theta, rc, varphi, spin - theta])
+        qd = np.array([dtheta, (x * dx + z * dz) / rc, dangle + dtheta, dspin - dtheta])
+        return q, qd

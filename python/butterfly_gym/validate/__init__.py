@@ -14,11 +14,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from butterfly_gym._native import Simulator
-from butterfly_gym.replay import BALL_FIT_HALF_WIDTH, FRAME_FIT_HALF_WIDTH, frame_simulator, local_fit, replay
+from butterfly_gym.replay import BALL_FIT_HALF_WIDTH, FRAME_FIT_HALF_WIDTH, Engine, frame_simulator, local_fit, replay
 from butterfly_gym.robot import Robot
 from butterfly_gym.robot_logs import LogSegment
 
@@ -41,9 +42,9 @@ def log_rate(t: np.ndarray, y: np.ndarray, half_width: float) -> np.ndarray:
     return np.array([local_fit(t, y, t0, half_width)[1] for t0 in t])
 
 
-def frame_errors(segments: Sequence[LogSegment], robot: Robot) -> list[dict]:
+def frame_errors(segments: Sequence[LogSegment], robot: Robot, engine: Engine = Simulator) -> list[dict]:
     """Per run without the ball: its median torque [N m] and the RMS error of the frame's rate [rad/s]."""
-    sim = frame_simulator(robot.params)
+    sim = frame_simulator(robot.params, engine)
     out = []
     for s in segments:
         if s.has_ball:
@@ -69,11 +70,11 @@ def _camera_velocity(segment: LogSegment, robot: Robot, t0: float) -> tuple[np.n
     return np.array([f[0] for f in fits]), np.array([f[1] for f in fits])
 
 
-def prediction_errors(segments: Sequence[LogSegment], robot: Robot) -> dict:
+def prediction_errors(segments: Sequence[LogSegment], robot: Robot, engine: Engine = Simulator) -> dict:
     """Errors at each horizon of the model and of constant velocity, per segment with a ball and
     over all of them (``"all"``): ``{log: {"model"|"constant_velocity": {quantity: {horizon:
     [errors]}}}}`` with the ball's position [m], ``varphi`` and ``theta`` [rad]."""
-    sim = Simulator(robot.params, robot.plate())
+    sim = engine(robot.params, robot.plate())
     cam = robot.camera
     keys = ("position", "varphi", "theta")
 
@@ -144,7 +145,7 @@ def extrema(t: np.ndarray, y: np.ndarray, half_width: float = EXTREMUM_HALF_WIDT
     return times[keep], values[keep]
 
 
-def _model_half_cycle(sim: Simulator, theta: float, start: float, limit: float) -> tuple[float, float]:
+def _model_half_cycle(sim: Any, theta: float, start: float, limit: float) -> tuple[float, float]:
     """From rest at ``varphi = start`` with the frame at ``theta`` (torque 0), the time [s] to the
     next turning point and its ``varphi`` [rad] (NaN if none within ``limit`` s)."""
     sim.set_state(*sim.rest_state(start, theta))
@@ -162,11 +163,11 @@ def _model_half_cycle(sim: Simulator, theta: float, start: float, limit: float) 
     return float("nan"), float("nan")
 
 
-def oscillation(segments: Sequence[LogSegment], robot: Robot) -> list[dict]:
+def oscillation(segments: Sequence[LogSegment], robot: Robot, engine: Engine = Simulator) -> list[dict]:
     """Per segment with a ball and the frame held: each half cycle of the log (its start's distance
     from the centre, its half period, the distance it loses) beside the model's, started at rest
     at the same turning point. The centre is the mean of the midpoints of successive turning points."""
-    sim = Simulator(robot.params, robot.plate())
+    sim = engine(robot.params, robot.plate())
     out = []
     for s in segments:
         if not s.has_ball or np.ptp(s.theta) > 0.0:
@@ -198,6 +199,7 @@ class Validation:
     oscillation: list[dict]
 
 
-def validate(segments: Sequence[LogSegment], robot: Robot) -> Validation:
-    """All three comparisons of ``robot`` against ``segments``."""
-    return Validation(frame_errors(segments, robot), prediction_errors(segments, robot), oscillation(segments, robot))
+def validate(segments: Sequence[LogSegment], robot: Robot, engine: Engine = Simulator) -> Validation:
+    """All three comparisons of ``robot``, simulated by ``engine``, against ``segments``."""
+    return Validation(frame_errors(segments, robot, engine), prediction_errors(segments, robot, engine),
+                      oscillation(segments, robot, engine))

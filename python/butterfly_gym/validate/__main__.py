@@ -26,11 +26,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("logs", nargs="+", help="CSV logs (docs/robot.md: format)")
     parser.add_argument("--robot", help="robot file (default: Params() on plates.Butterfly())")
     parser.add_argument("--json", help="write every figure to this JSON file")
+    parser.add_argument("--engine", choices=("butterfly-gym", "mujoco"), default="butterfly-gym",
+                        help="what simulates the robot: this package, or MuJoCo's model of it (the tuned build of "
+                             "butterfly_gym.bench.mujoco_peer; needs the bench extra)")
     parser.add_argument("--plots", help="draw simulator-over-log pictures (PNG) into this folder (needs matplotlib)")
     args = parser.parse_args(argv)
     robot = Robot.load(args.robot) if args.robot else Robot(plate_cos=(BUTTERFLY_A, 0.0, -BUTTERFLY_B))
     segments = [s for path in args.logs for s in load(path)]
-    result = validate(segments, robot)
+    if args.engine == "mujoco":
+        from butterfly_gym.bench.mujoco_peer import MujocoRobot
+
+        result = validate(segments, robot, MujocoRobot)
+    else:
+        result = validate(segments, robot)
     figures: dict = {"frame": result.frame, "prediction": {}, "oscillation": result.oscillation}
     if result.frame:
         print("frame, replayed from the log: RMS error of the rate [rad/s]")
