@@ -70,8 +70,17 @@ def test_draws_are_a_function_of_the_seed():
     # an episode continues bit for bit through copies, and sub-env i of a vector env seeded s is
     # the single env seeded s + i
     twin = copy.deepcopy(a)
-    steps = [a.step(np.full(1, 0.3, np.float32))[0] for _ in range(50)]
-    np.testing.assert_array_equal(steps, [twin.step(np.full(1, 0.3, np.float32))[0] for _ in range(50)])
+
+    def run(env):
+        out = []
+        for _ in range(50):
+            obs, _, terminated, _, _ = env.step(np.full(1, 0.3, np.float32))
+            out.append(obs)
+            if terminated:
+                break
+        return out
+
+    np.testing.assert_array_equal(run(a), run(twin))
     venv = ButterflyVecEnv(3, domain_randomization="robot")
     venv.seed(10)
     obs = venv.reset()

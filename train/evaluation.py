@@ -15,7 +15,7 @@ import numpy as np
 import yaml
 
 from butterfly_gym.controllers import RandomTorque, TransverseLQR, VirtualConstraint, ZeroTorque
-from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig
+from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig, check_count
 from butterfly_gym.sb3 import PHYSICS_NAMES
 
 #: Test episodes use seeds TEST_SEED + i, validation episodes VALIDATION_SEED + i; training never
@@ -120,6 +120,8 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
                  record: bool = False) -> list[dict[str, Any]]:
     """``count`` episodes seeded ``seed + i``, stepped together; one dict of gait statistics each
     (and the trajectory of the first when ``record``)."""
+    check_count("max_steps", max_steps, 1)
+    check_count("count", count, 1)
     config = RollConfig(**env_kwargs)
     # next-step autoreset: a finished episode's last state stays until the next step
     batch = config.batch(count, max_episode_steps=max_steps, autoreset="next_step")

@@ -40,6 +40,10 @@ from butterfly_gym._native import Params, Plate, Simulator
 GRID = 1440
 
 
+#: Range of ``varphi'^2`` [rad^2/s^2] at the orbit's start that ``Orbit.for_half_lap`` searches.
+ORBIT_SPEEDS = (1e-3, 1e3)
+
+
 def wrap(phi):
     """``phi`` [rad] wrapped into ``[-pi, pi)``."""
     return np.mod(np.asarray(phi, dtype=float) + np.pi, 2.0 * np.pi) - np.pi
@@ -246,7 +250,12 @@ class Orbit:
         def orbit(log_w0):
             return cls(model, constraint, np.exp(log_w0), direction, coefficients=coefficients)
 
-        return orbit(brentq(lambda x: orbit(x).half_lap_time() - half_lap, np.log(1e-3), np.log(1e3), xtol=1e-12))
+        ends = np.log(ORBIT_SPEEDS)
+        slowest, fastest = (orbit(x).half_lap_time() for x in ends)
+        if not (isinstance(half_lap, (int, float, np.floating)) and fastest <= half_lap <= slowest):
+            span = f"at least {fastest:.3g} s" if np.isinf(slowest) else f"{fastest:.3g} to {slowest:.3g} s"
+            raise ValueError(f"half_lap = {half_lap!r} is invalid: this constraint's rotations take {span} per half lap")
+        return orbit(brentq(lambda x: orbit(x).half_lap_time() - half_lap, *ends, xtol=1e-12))
 
 
 def orbit_torque(model: RollingModel, constraint, orbit: Orbit, phi: float) -> float:

@@ -115,6 +115,8 @@ class TransverseLQR:
     launched: bool = False
 
     def __post_init__(self) -> None:
+        if self.direction not in (1, -1) or isinstance(self.direction, bool):
+            raise ValueError(f"direction = {self.direction!r} is invalid: must be +1 (forward) or -1 (backward)")
         if self.design is None:
             self.design = transverse_design(float(self.half_lap), float(self.direction))
 

@@ -93,5 +93,7 @@ def robot_ranges(plate: Plate, overrides: dict[str, Any] | None = None, centre: 
     if ranges["plates"] is None:
         nominal = repr(plate) == repr(Butterfly()) and centre is None
         ranges["plates"] = [Butterfly(), Measured()] if nominal else [plate]
+    if isinstance(ranges["plates"], Plate) or not isinstance(ranges["plates"], (list, tuple)):
+        raise TypeError(f"robot_ranges['plates'] must be a list of butterfly_gym.Plate, got {ranges['plates']!r}")
     ranges["plates"] = list(ranges["plates"])
     return ranges

@@ -23,7 +23,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvWrapper
 from torch import nn
 
-from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions
+from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_count
 from butterfly_gym.render import Renderer
 
 #: What :class:`VecPhysics` appends to observations, with units: the quantities the robot
@@ -42,8 +42,8 @@ class ButterflyVecEnv(VecEnv):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None or 'rgb_array'")
         self.config = RollConfig(**kwargs)
-        self._batch = self.config.batch(int(num_envs), max_episode_steps=max_episode_steps, autoreset="same_step",
-                                        num_threads=num_threads)
+        self._batch = self.config.batch(int(num_envs), max_episode_steps=check_count("max_episode_steps", max_episode_steps, 1, none=True),
+                                        autoreset="same_step", num_threads=check_count("num_threads", num_threads, 1, none=True))
         self.render_mode = render_mode
         super().__init__(int(num_envs), self.config.observation_space(), self.config.action_space())
         self._buffers = BatchBuffers(self._batch, self.observation_space.dtype)
@@ -176,8 +176,9 @@ class VecActionHistory(VecExtraColumns):
         self.columns[index] = 0.0
 
     def step_async(self, actions: np.ndarray) -> None:
+        a = check_actions(actions, self.num_envs)
         self.columns = np.roll(self.columns, -1, axis=1)
-        self.columns[:, -1] = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.num_envs), -1.0, 1.0)
+        self.columns[:, -1] = a
         self.venv.step_async(actions)
 
 

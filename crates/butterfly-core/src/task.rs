@@ -73,7 +73,7 @@ macro_rules! task_numbers {
 }
 
 task_numbers! {
-    control_period: "in (0, 1] s", |v| v > 0.0 && v <= 1.0;
+    control_period: "in [1e-6, 1] s", |v| (1e-6..=1.0).contains(&v);
     max_torque: "in (0, 5] N m", |v| v > 0.0 && v <= 5.0;
     progress_weight: ">= 0", |v| v >= 0.0;
     torque_cost: ">= 0", |v| v >= 0.0;

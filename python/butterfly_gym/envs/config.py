@@ -66,6 +66,9 @@ class RollConfig:
             raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded' or 'raw'")
         if isinstance(self.latency, bool) or not isinstance(self.latency, (int, np.integer)) or not 0 <= self.latency <= 100:
             raise ValueError(f"latency = {self.latency!r} is invalid: must be an integer number of steps in [0, 100]")
+        if self.target_speed is not None and (isinstance(self.target_speed, bool)
+                                              or not isinstance(self.target_speed, (int, float, np.floating, np.integer))):
+            raise TypeError(f"target_speed must be a real number [rad/s] or None, got {self.target_speed!r}")
         for name in TASK_DEFAULTS:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
@@ -106,6 +109,36 @@ class RollConfig:
     def action_space() -> spaces.Box:
         """The action space of one env: normalized torque."""
         return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+
+
+def check_count(name: str, value: Any, lowest: int, none: bool = False) -> int | None:
+    """An integer argument at least ``lowest`` (or None where ``none``), else a ``TypeError`` or
+    ``ValueError`` naming it and its range."""
+    if value is None and none:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        allowed = " or None" if none else ""
+        raise TypeError(f"{name} must be an integer >= {lowest}{allowed}, got {value!r}")
+    if value < lowest:
+        raise ValueError(f"{name} = {value} is invalid: must be an integer >= {lowest}" + (" or None" if none else ""))
+    return int(value)
+
+
+def check_seeds(seed: Any, count: int) -> list[int | None]:
+    """The per-env seeds of a vector reset: an int (``seed + i``), None, or one seed (int or None)
+    per env; clear errors otherwise."""
+    if seed is None:
+        return [None] * count
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+        return [int(seed) + i for i in range(count)]
+    if not isinstance(seed, (list, tuple, np.ndarray)):
+        raise TypeError(f"seed must be an int, None or a list of {count} ints, got {seed!r}")
+    if len(seed) != count:
+        raise ValueError(f"seed must be an int, None or a list of {count} seeds, got {len(seed)}")
+    for s in seed:
+        if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer))):
+            raise TypeError(f"seed must be an int, None or a list of {count} ints, got an element {s!r}")
+    return [None if s is None else int(s) for s in seed]
 
 
 def check_actions(actions: Any, count: int) -> np.ndarray:

@@ -7,6 +7,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.error import ResetNeeded
 
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_action, check_state_option
 from butterfly_gym.render import HumanWindow, Renderer
@@ -149,20 +150,22 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None, 'human' or 'rgb_array'")
         self.render_mode = render_mode
-        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period)}
         self._batch = self.config.batch(1, autoreset="disabled")
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.control_period)}
         self.observation_space = self.config.observation_space()
         self.action_space = self.config.action_space()
         self._buffers = BatchBuffers(self._batch, self.observation_space.dtype)
         self._renderer: Renderer | None = None
         self._window: HumanWindow | None = None
         self._last_action = 0.0
+        self._needs_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         state = check_state_option(options)
         # np_random is the generator the Rust seed is drawn from (see BatchBuffers)
         self._np_random = self._buffers.reset(0, seed, state)
+        self._needs_reset = False
         self._last_action = 0.0
         if self._renderer is not None:
             self._renderer.clear()
@@ -171,10 +174,15 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._buffers.obs[0].copy(), self._batch.info(0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._needs_reset:
+            raise ResetNeeded("step() needs reset() first: the env was just made or its episode terminated")
         if self.render_mode is None:
-            return self._batch.step_one(action)
+            out = self._batch.step_one(action)
+            self._needs_reset = out[2]
+            return out
         self._last_action = check_action(action)
         obs, reward, terminated, truncated, info = self._batch.step_one(action)
+        self._needs_reset = terminated
         if self._renderer is None:
             self._renderer = Renderer()
         self._renderer.record(info["q"])

@@ -8,7 +8,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_state_option
+from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_count, check_seeds, check_state_option
 from butterfly_gym.render import Renderer
 
 #: Integer info columns: the mode and the event counts of the step.
@@ -52,13 +52,13 @@ class ButterflyRollVectorEnv(VectorEnv):
         self.config = RollConfig(**kwargs)
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": round(1.0 / self.config.control_period)}
         self._batch = self.config.batch(
             self.num_envs,
-            max_episode_steps=max_episode_steps,
+            max_episode_steps=check_count("max_episode_steps", max_episode_steps, 1, none=True),
             autoreset="next_step" if mode == AutoresetMode.NEXT_STEP else "same_step",
-            num_threads=num_threads,
+            num_threads=check_count("num_threads", num_threads, 1, none=True),
         )
+        self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": round(1.0 / self.config.control_period)}
         self.single_observation_space = self.config.observation_space()
         self.single_action_space = self.config.action_space()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -68,13 +68,7 @@ class ButterflyRollVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         state = check_state_option(options)
-        seeds = [None] * self.num_envs
-        if isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
-        elif seed is not None:
-            if len(seed) != self.num_envs:
-                raise ValueError(f"seed must be an int, None or a list of {self.num_envs} seeds, got {len(seed)}")
-            seeds = list(seed)
+        seeds = check_seeds(seed, self.num_envs)
         masked = options is not None and "reset_mask" in options
         mask = np.asarray(options["reset_mask"], dtype=bool) if masked else np.ones(self.num_envs, dtype=bool)
         if mask.shape != (self.num_envs,):
