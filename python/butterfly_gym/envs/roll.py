@@ -80,6 +80,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       refuses to go on (``info["sim_error"]``).
     - Truncation: the time limit, 2000 steps = 20 s by default (``max_episode_steps``), room for
       five to seven laps at the real robot's speed.
+    - ``step()`` before the first ``reset()`` or after a termination raises
+      ``gymnasium.error.ResetNeeded`` (the unwrapped env too).
 
     ## Arguments
 
