@@ -97,3 +97,13 @@ def test_stepping_before_reset_or_after_the_end_raises_reset_needed():
         env.step(np.zeros(1, dtype=np.float32))
     env.reset(seed=1)
     env.step(np.zeros(1, dtype=np.float32))
+
+
+@pytest.mark.parametrize("mode", ["NextStep", "SameStep"])
+def test_the_vector_env_says_its_autoreset_mode_as_gymnasiums_vector_envs_do(mode):
+    from gymnasium.vector import AutoresetMode
+
+    env = gym.make_vec(ENV_ID, num_envs=2, autoreset_mode=mode)
+    assert env.autoreset_mode == AutoresetMode(mode) == env.metadata["autoreset_mode"]
+    sync = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="sync", vector_kwargs={"autoreset_mode": AutoresetMode(mode)})
+    assert sync.autoreset_mode == env.autoreset_mode

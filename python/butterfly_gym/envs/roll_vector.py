@@ -106,6 +106,11 @@ class ButterflyRollVectorEnv(VectorEnv):
             infos[f"_{name}"] = ones
         return infos
 
+    @property
+    def autoreset_mode(self) -> AutoresetMode:
+        """How finished sub-envs restart (Gymnasium's ``AutoresetMode``; also in ``metadata``)."""
+        return self.metadata["autoreset_mode"]
+
     def simulator(self, index: int):
         """A copy of sub-env ``index``'s simulator."""
         return self._batch.simulator(index)
