@@ -31,13 +31,12 @@ FAR = 1.0
 
 @dataclass(frozen=True)
 class Replay:
-    """The simulated rows of a window: times [s] (the segment's), ``q`` and ``qd`` (n, 4), and
-    whether the simulation went through (a refused state or a simulation error ends it)."""
+    """The simulated rows of a window: times [s] (the segment's) and ``q``, ``qd`` (n, 4); rows
+    after a refused state or a simulation error are NaN."""
 
     time: np.ndarray
     q: np.ndarray
     qd: np.ndarray
-    complete: bool
 
 
 def local_fit(t: np.ndarray, y: np.ndarray, t0: float, half_width: float) -> tuple[float, float]:
@@ -85,7 +84,7 @@ def replay(sim: Any, segment: LogSegment, robot: Robot, start: int, stop: int) -
     try:
         sim.set_state(q, qd)
     except (ValueError, SimulationError):
-        return Replay(t[start:stop], qs, qds, False)
+        return Replay(t[start:stop], qs, qds)
     qs[0], qds[0] = sim.get_state()
     for i in range(1, n):
         dt = t[start + i] - t[start + i - 1]
@@ -93,6 +92,6 @@ def replay(sim: Any, segment: LogSegment, robot: Robot, start: int, stop: int) -
             try:
                 sim.step(float(segment.torque[start + i - 1]), float(dt))
             except (ValueError, SimulationError):
-                return Replay(t[start:stop], qs, qds, False)
+                return Replay(t[start:stop], qs, qds)
         qs[i], qds[i] = sim.get_state()
-    return Replay(t[start:stop], qs, qds, True)
+    return Replay(t[start:stop], qs, qds)

@@ -107,8 +107,7 @@ class Robot:
         for name, value in camera.items():
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"robot file's camera {name} = {value!r} must be a finite number")
-        params = {k: v for k, v in data.get("params", {}).items()}
-        return cls(params=Params(**params), plate_cos=tuple(plate.get("cos", ())), plate_sin=tuple(plate.get("sin", ())),
+        return cls(params=Params(**data.get("params", {})), plate_cos=tuple(plate.get("cos", ())), plate_sin=tuple(plate.get("sin", ())),
                    camera=Camera(**camera), uncertainty=dict(data.get("uncertainty", {})), logs=tuple(data.get("logs", ())))
 
     @classmethod

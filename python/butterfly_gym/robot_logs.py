@@ -64,9 +64,8 @@ class LogReport:
     #: start-up, flushed with stale stamps), and the gap [s].
     backlog_rows: int
     backlog_gap: float
-    #: Gaps inside the segment after the backlog: count and longest [s].
+    #: Gaps inside the segment after the backlog (the longest is ``time_step``'s largest).
     gaps: int
-    longest_gap: float
     #: Camera: updates, their median rate [Hz], median and largest rows held between updates
     #: (after its backlog), and rows with no ball tracked.
     camera_updates: int
@@ -91,7 +90,7 @@ class LogReport:
         if self.backlog_rows:
             out.append(f"start-up backlog: {self.backlog_rows} rows before a gap of {self.backlog_gap:.3f} s")
         if self.gaps:
-            out.append(f"{self.gaps} gaps of more than {GAP_FACTOR:.0f} steps, longest {1e3 * self.longest_gap:.1f} ms")
+            out.append(f"{self.gaps} gaps of more than {GAP_FACTOR:.0f} steps, longest {1e3 * big:.1f} ms")
         if self.camera_updates:
             med_hold, max_hold = self.camera_hold_rows
             out.append(f"camera: {self.camera_updates} updates at {self.camera_rate:.1f} Hz, each held for {med_hold:.0f} rows "
@@ -143,10 +142,6 @@ class LogSegment:
             return np.zeros(0), np.zeros((0, 2))
         rows = self.camera_rows[np.isfinite(self.ball[self.camera_rows, 0])]
         return self.time[rows], self.ball[rows]
-
-    def window(self, start: float, stop: float) -> slice:
-        """The rows with ``start <= time < stop``."""
-        return slice(int(np.searchsorted(self.time, start)), int(np.searchsorted(self.time, stop)))
 
 
 def read_columns(path: str | Path) -> dict[str, np.ndarray]:
@@ -223,7 +218,6 @@ def _segment(name: str, c: dict[str, np.ndarray]) -> LogSegment:
         backlog_rows=start,
         backlog_gap=backlog_gap,
         gaps=int((dt > GAP_FACTOR * median).sum()),
-        longest_gap=float(dt.max()) if len(dt) else 0.0,
         camera_updates=all_updates,
         camera_rate=float(1.0 / np.median(camera_dt[camera_dt > 0])) if (camera_dt > 0).any() else 0.0,
         camera_hold_rows=(float(np.median(holds)), int(holds.max())) if len(holds) else (0.0, 0),

@@ -150,7 +150,14 @@ fn normal_direction(k: &Kinematics, couple: f64) -> Coords {
 /// `lambda_t = -mu direction lambda_n` with `mu` the kinetic coefficient times the groove factor;
 /// `couple` as in [`solve_stick`].
 #[inline(always)]
-pub fn solve_slip(k: &Kinematics, mob: &Mobility, free: &Coords, mu: f64, direction: f64, couple: f64) -> ContactSolution {
+pub fn solve_slip(
+    k: &Kinematics,
+    mob: &Mobility,
+    free: &Coords,
+    mu: f64,
+    direction: f64,
+    couple: f64,
+) -> ContactSolution {
     let sigma = -mu * direction;
     let w_f = normal_direction(k, couple) + k.w_t * sigma;
     let mf = mob.apply(&w_f);

@@ -193,7 +193,8 @@ impl Model {
         }
     }
 
-    /// The torque on the frame other than bearing friction [N m]: the motor's and the bias.
+    /// The torque on the frame other than bearing friction [N m]: the motor's and the bias (added
+    /// only when set: `-0.0 + 0.0` is `+0.0`, and the sign of a zero reaches `signum`).
     #[inline(always)]
     fn frame_load(&self, drive: &Drive) -> f64 {
         let bias = self.params.frame_torque_bias;

@@ -2,7 +2,6 @@
 //! from the parameters, not against the simulator itself.
 
 mod common;
-use butterfly_core::geometry::{BUTTERFLY_A, BUTTERFLY_B};
 use butterfly_core::{ContactMode, EventKind, FrameDrive, Outline, Params, Simulator};
 use common::*;
 use nalgebra::Vector4;
@@ -34,11 +33,7 @@ fn small_oscillation_in_the_waist_has_the_rolling_period() {
     let mut sim = sim(p.clone());
     let r = p.effective_radius();
     let k = p.inertia_ratio();
-    // radius of curvature of the waist, r = -1/kappa(0), from the outline's closed form
-    let (a, b) = (BUTTERFLY_A, BUTTERFLY_B);
-    let (d0, dd0) = (a - b, 4.0 * b);
-    let kappa = (d0 * d0 - d0 * dd0) / (d0 * d0 * d0);
-    let period = 2.0 * PI * ((1.0 + k) * (-1.0 / kappa - r) / p.gravity).sqrt();
+    let period = 2.0 * PI * ((1.0 + k) * (waist_curvature_radius() - r) / p.gravity).sqrt();
     let (q, v) = sim.rest_state(2e-4, 0.0);
     sim.set_state(q, v).unwrap();
     let dt = 1e-4;

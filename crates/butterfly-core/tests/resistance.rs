@@ -2,7 +2,6 @@
 //! resistance, viscous and Coulomb, and the frame's torque bias, each against its closed form.
 
 mod common;
-use butterfly_core::geometry::{BUTTERFLY_A, BUTTERFLY_B};
 use butterfly_core::{FrameDrive, Params, Simulator};
 use common::*;
 use nalgebra::Vector4;
@@ -10,13 +9,11 @@ use std::f64::consts::PI;
 
 /// Frame locked, ample friction: the ball rolls in the waist.
 fn locked(params: Params) -> Simulator {
-    sim(Params { friction_static: 1e6, friction_kinetic: 1e6, ..Params { frame_drive: FrameDrive::Velocity, ..params } })
-}
-
-/// Radius of curvature of the butterfly's waist [m], from the outline's closed form.
-fn waist_curvature_radius() -> f64 {
-    let (d0, dd0) = (BUTTERFLY_A - BUTTERFLY_B, 4.0 * BUTTERFLY_B);
-    -(d0 * d0 * d0) / (d0 * d0 - d0 * dd0)
+    sim(Params {
+        friction_static: 1e6,
+        friction_kinetic: 1e6,
+        ..Params { frame_drive: FrameDrive::Velocity, ..params }
+    })
 }
 
 /// The successive maxima of `varphi` [rad] of a ball released at rest at `varphi0`, with their
@@ -58,7 +55,8 @@ fn viscous_rolling_resistance_decays_the_waist_oscillation_at_its_analytic_rate(
 fn coulomb_rolling_resistance_takes_a_constant_amplitude_per_half_cycle() {
     let lever = 2e-5;
     // the Coulomb limit: a sign regularized far below the spin rates of the oscillation
-    let p = Params { rolling_resistance: lever, rolling_resistance_rate: 1e-2, frame_coulomb: 0.0, ..Params::default() };
+    let p =
+        Params { rolling_resistance: lever, rolling_resistance_rate: 1e-2, frame_coulomb: 0.0, ..Params::default() };
     let mut s = locked(p);
     let p = s.model().params.clone();
     let r = p.effective_radius();

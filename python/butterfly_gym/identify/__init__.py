@@ -153,7 +153,7 @@ def identify_frame(segments: Sequence[LogSegment], robot: Robot) -> tuple[Robot,
     x0 = np.array([p.frame_inertia, p.frame_coulomb, p.frame_torque_bias, p.frame_viscous])
     scale = np.array(list(FRAME_FIELDS.values()))
     est = _fit(residuals, names, x0, scale, np.array([1e-5, 0.0, -0.05, 0.0]), np.array([1e-1, 0.05, 0.05, 1e-2]))
-    return replace(robot, params=robot.params.replace(**est.values), uncertainty={**robot.uncertainty, **est.standard_errors}), est
+    return _with(robot, est), est
 
 
 def identify_geometry(segments: Sequence[LogSegment], robot: Robot, harmonics: int = 0) -> tuple[Robot, Estimate]:

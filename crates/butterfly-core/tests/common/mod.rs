@@ -17,6 +17,16 @@ pub fn sim(params: Params) -> Simulator {
     Simulator::new(params, butterfly()).unwrap()
 }
 
+/// Radius of curvature of the butterfly's waist [m], `-1/kappa(0)` from the outline's closed form.
+#[allow(dead_code)] // each test crate uses a different subset
+pub fn waist_curvature_radius() -> f64 {
+    let (d0, dd0) = (
+        butterfly_core::geometry::BUTTERFLY_A - butterfly_core::geometry::BUTTERFLY_B,
+        4.0 * butterfly_core::geometry::BUTTERFLY_B,
+    );
+    -(d0 * d0 * d0) / (d0 * d0 - d0 * dd0)
+}
+
 /// Parameters with no bearing friction, in the given drive.
 #[allow(dead_code)] // each test crate uses a different subset
 pub fn frictionless_frame(drive: FrameDrive) -> Params {
