@@ -12,3 +12,15 @@ def test_ruff_finds_nothing():
     root = Path(__file__).resolve().parents[1]
     result = subprocess.run([ruff, "check", "--no-cache", str(root)], capture_output=True, text=True, cwd=root)
     assert result.returncode == 0, result.stdout + result.stderr
+
+
+def test_every_relative_link_of_the_readme_and_docs_resolves():
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    missing = []
+    for page in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+        for target in re.findall(r"\]\(([^)#\s]+)", page.read_text()):
+            if not target.startswith(("http://", "https://")) and not (page.parent / target).exists():
+                missing.append(f"{page.relative_to(root)} -> {target}")
+    assert not missing, missing
