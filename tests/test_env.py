@@ -214,9 +214,10 @@ def test_task_settings_come_from_the_core_schema():
     from butterfly_gym._native import TASK_DEFAULTS
     from butterfly_gym.envs.config import RollConfig
 
-    fields = {f.name: f.default for f in dataclasses.fields(RollConfig)}
-    assert set(TASK_DEFAULTS) <= set(fields)
-    assert {name: fields[name] for name in TASK_DEFAULTS} == TASK_DEFAULTS
+    fields = {f.name for f in dataclasses.fields(RollConfig)}
+    assert set(TASK_DEFAULTS) <= fields
+    config = RollConfig()
+    assert {name: getattr(config, name) for name in TASK_DEFAULTS} == TASK_DEFAULTS
     assert set(TASK_DEFAULTS) >= {"control_period", "slip_cost", "flight_cost", "observation_noise"}
     for name in TASK_DEFAULTS:
         with pytest.raises(ValueError, match=name):

@@ -16,6 +16,10 @@ CONTACT_MODES: list[str]
 ENCODED_LIMITS: list[float]
 #: Raw observations are clipped to ``[-RAW_BOUND, RAW_BOUND]``.
 RAW_BOUND: float
+#: Largest magnitude of each sensor observation entry.
+SENSORS_LIMITS: list[float]
+#: The observation kinds ``Batch`` takes: ``"encoded"``, ``"raw"``, ``"sensors"``.
+OBSERVATION_MODES: list[str]
 
 class SimulationError(RuntimeError):
     """The simulation met a condition it cannot integrate through."""
@@ -132,7 +136,7 @@ class Simulator:
 class Batch:
     """Rolling-task episodes stepped in parallel into caller-owned numpy buffers (the envs' engine)."""
 
-    def __init__(self, num_envs: int, params: Params | None = None, plate: Plate | None = None, raw: bool = False,
+    def __init__(self, num_envs: int, params: Params | None = None, plate: Plate | None = None, observation: str = "encoded",
                  max_episode_steps: int | None = None, autoreset: str = "next_step", num_threads: int | None = None,
                  **task: Any) -> None: ...
     @property
@@ -158,6 +162,7 @@ class Batch:
     def set_target_speed(self, speed: float | None) -> None: ...
     def robot_scale(self) -> float | None: ...
     def observation_noise(self, index: int) -> float: ...
+    def sensors(self, index: int) -> dict[str, float]: ...
 
 def control_step_seconds(regime: str, steps: int, runs: list[tuple[list[float], list[float], list[float]]] | None = None,
                          tolerance: float | None = None) -> float: ...

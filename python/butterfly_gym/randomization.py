@@ -17,7 +17,9 @@ the env's seed, each entry of :data:`ROBOT_RANGES` uniformly from its range;
   radius with a peak drawn up to ``outline_deviation`` [m] (a manufacturing tolerance: harmonics 1
   to 6, kept only where the ball still touches at one point).
 - ``observation_noise``: scale of the env's observation noise; ``latency`` [control steps]:
-  sensing delay, both ends included.
+  sensing delay, both ends included (the exact-state observations).
+- ``camera_latency``, ``camera_rate``, ``camera_noise``: factors on the sensor observation's
+  camera (``observation_mode="sensors"``); the noise's reaches 0.2 mm on the real robot's.
 - ``scale`` in [0, 1]: the width of the whole distribution. Every range is pulled towards the
   nominal robot (the env's parameters and plate, no noise, no delay) by this factor, the outline
   deviation scaled, the other plates drawn with this factor times their probability; 0 is the
@@ -48,6 +50,9 @@ ROBOT_RANGES: dict[str, Any] = {
     "outline_deviation": 5e-4,
     "observation_noise": (0.0, 2.0),
     "latency": (0, 2),
+    "camera_latency": (0.5, 1.5),
+    "camera_rate": (0.9, 1.1),
+    "camera_noise": (0.5, 15.0),
     "scale": 1.0,
 }
 

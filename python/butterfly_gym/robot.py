@@ -38,7 +38,11 @@ class Camera:
     - ``tilt`` [rad]: the camera's y axis turned counter-clockwise from straight up (gravity's
       opposite), so that the simulator's ``theta = theta_encoder - encoder_offset + tilt``;
     - ``noise`` [m]: the standard deviation of the camera's position per axis;
-    - ``rate`` [Hz]: camera frames per second.
+    - ``rate`` [Hz]: camera frames per second;
+    - ``encoder_resolution`` [rad]: the frame encoder's step.
+
+    Zero for ``latency``, ``noise``, ``rate`` or ``encoder_resolution`` means not known: the envs then take
+    their defaults (``butterfly_gym.TASK_DEFAULTS``).
     """
 
     latency: float = 0.0
@@ -46,6 +50,14 @@ class Camera:
     tilt: float = 0.0
     noise: float = 0.0
     rate: float = 0.0
+    encoder_resolution: float = 0.0
+
+    def sensors(self) -> dict[str, float]:
+        """The env's sensor arguments (``camera_latency``, ``camera_rate``, ``camera_noise``,
+        ``encoder_resolution``) this camera knows."""
+        known = {"camera_latency": self.latency, "camera_rate": self.rate, "camera_noise": self.noise,
+                 "encoder_resolution": self.encoder_resolution}
+        return {name: value for name, value in known.items() if value > 0.0}
 
     def frame_angle(self, encoder: np.ndarray) -> np.ndarray:
         """The simulator's ``theta`` [rad] of encoder angles [rad]."""

@@ -6,7 +6,7 @@ use crate::dynamics::Coords;
 use crate::error::Error;
 use crate::geometry::Outline;
 use crate::params::Params;
-use crate::task::{AsPrimitive, Episode, StepInfo, TaskConfig, ENCODED_DIM, RAW_DIM};
+use crate::task::{AsPrimitive, Episode, Observation, StepInfo, TaskConfig};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
@@ -56,14 +56,14 @@ struct Slot {
 impl Slot {
     /// Starts a new episode from the episode's own generator and writes its observation;
     /// `false` if the reset failed (the slot then stays done).
-    fn restart<T: Copy>(&mut self, config: &TaskConfig, raw: bool, obs: &mut [T]) -> bool
+    fn restart<T: Copy>(&mut self, config: &TaskConfig, observation: Observation, obs: &mut [T]) -> bool
     where
         f64: AsPrimitive<T>,
     {
         let ok = self.episode.reset(config, None, None).is_ok();
         self.steps = 0;
         self.done = !ok;
-        self.episode.observe(raw, obs);
+        self.episode.observe(observation, obs);
         ok
     }
 }
@@ -138,8 +138,8 @@ impl<T: Copy + Default> BufferSet<T> {
 /// one worker thread per core).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BatchOptions {
-    /// Raw `(q, q')` observations instead of the encoded ones.
-    pub raw: bool,
+    /// What episodes observe (default the encoded state).
+    pub observation: Observation,
     /// Truncate episodes after this many steps.
     pub max_steps: Option<u64>,
     /// When finished episodes are reset.
@@ -150,7 +150,12 @@ pub struct BatchOptions {
 
 impl Default for BatchOptions {
     fn default() -> Self {
-        BatchOptions { raw: false, max_steps: None, autoreset: Autoreset::NextStep, threads: None }
+        BatchOptions {
+            observation: Observation::Encoded,
+            max_steps: None,
+            autoreset: Autoreset::NextStep,
+            threads: None,
+        }
     }
 }
 
@@ -169,7 +174,7 @@ pub struct Batch {
 #[derive(Clone, Serialize, Deserialize)]
 pub(crate) struct BatchParts {
     config: TaskConfig,
-    raw: bool,
+    observation: Observation,
     max_steps: Option<u64>,
     autoreset: Autoreset,
     slots: Vec<Slot>,
@@ -236,7 +241,7 @@ impl Batch {
         config: TaskConfig,
         options: BatchOptions,
     ) -> Result<Self, Error> {
-        let BatchOptions { raw, max_steps, autoreset, threads } = options;
+        let BatchOptions { observation, max_steps, autoreset, threads } = options;
         if num_envs == 0 || num_envs > 1 << 20 {
             return Err(Error::parameter("num_envs", num_envs as f64, "an integer in [1, 1048576]"));
         }
@@ -253,7 +258,7 @@ impl Batch {
         let outline = Arc::new(outline);
         let episode = Episode::new(params, outline, &config)?;
         let slots = vec![Slot { episode, steps: 0, done: false }; num_envs];
-        Ok(Batch::assemble(BatchParts { config, raw, max_steps, autoreset, slots, threads }))
+        Ok(Batch::assemble(BatchParts { config, observation, max_steps, autoreset, slots, threads }))
     }
 
     /// Number of episodes.
@@ -268,11 +273,12 @@ impl Batch {
 
     /// Length of one observation.
     pub fn obs_dim(&self) -> usize {
-        if self.state.raw {
-            RAW_DIM
-        } else {
-            ENCODED_DIM
-        }
+        self.state.observation.dim()
+    }
+
+    /// What episodes observe.
+    pub fn observation(&self) -> Observation {
+        self.state.observation
     }
 
     /// The episode at `index`.
@@ -308,12 +314,12 @@ impl Batch {
         if index >= self.state.slots.len() {
             return Err(self.out_of_range(index));
         }
-        let (config, raw) = (&self.state.config, self.state.raw);
+        let (config, observation) = (&self.state.config, self.state.observation);
         let slot = &mut self.state.slots[index];
         slot.episode.reset(config, seed, state)?;
         slot.steps = 0;
         slot.done = false;
-        slot.episode.observe(raw, obs);
+        slot.episode.observe(observation, obs);
         Ok(())
     }
 
@@ -339,7 +345,7 @@ impl Batch {
         let settings = Settings {
             config: &self.state.config,
             dim: self.obs_dim(),
-            raw: self.state.raw,
+            observation: self.state.observation,
             max_steps: self.state.max_steps,
             autoreset: self.state.autoreset,
         };
@@ -398,7 +404,7 @@ fn check_len(name: &str, len: usize, want: usize) -> Result<(), Error> {
 struct Settings<'a> {
     config: &'a TaskConfig,
     dim: usize,
-    raw: bool,
+    observation: Observation,
     max_steps: Option<u64>,
     autoreset: Autoreset,
 }
@@ -487,11 +493,11 @@ fn step_slot<T: Copy>(slot: &mut Slot, action: f64, settings: &Settings<'_>, row
 where
     f64: AsPrimitive<T>,
 {
-    let Settings { config, raw, max_steps, autoreset, .. } = *settings;
+    let Settings { config, observation, max_steps, autoreset, .. } = *settings;
     let Row { obs, final_obs, reward, terminated, truncated, reset, info } = row;
     *reset = false;
     if slot.done && autoreset == Autoreset::NextStep {
-        let ok = slot.restart(config, raw, obs);
+        let ok = slot.restart(config, observation, obs);
         write_info(&slot.episode, config, &StepInfo::default(), info);
         (*reward, *terminated, *truncated, *reset) = (0.0, !ok, false, true);
         return;
@@ -502,12 +508,12 @@ where
     *terminated = step.terminated;
     // as Gymnasium's TimeLimit: the time limit truncates even a step that also terminates
     *truncated = max_steps.is_some_and(|m| slot.steps >= m);
-    slot.episode.observe(raw, obs);
+    slot.episode.observe(observation, obs);
     write_info(&slot.episode, config, &step, info);
     slot.done = *terminated || *truncated;
     if slot.done && autoreset == Autoreset::SameStep {
         final_obs.copy_from_slice(obs);
-        slot.restart(config, raw, obs);
+        slot.restart(config, observation, obs);
         *reset = true;
     }
 }

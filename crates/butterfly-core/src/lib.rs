@@ -17,6 +17,7 @@ pub mod hybrid;
 pub mod integrator;
 pub mod params;
 pub mod randomization;
+pub mod sensors;
 pub mod simulator;
 pub mod snapshot;
 pub mod task;

@@ -5,6 +5,7 @@
 use crate::error::Error;
 use crate::geometry::{Outline, Shape};
 use crate::params::Params;
+use crate::sensors::SensorSpec;
 use crate::simulator::MAX_TORQUE;
 use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
@@ -73,6 +74,12 @@ pub struct RobotRanges {
     pub observation_noise: [f64; 2],
     /// Sensing delay in control steps, both ends included (default [0, 2]).
     pub latency: [usize; 2],
+    /// Factor on the camera's latency (default [0.5, 1.5]).
+    pub camera_latency: [f64; 2],
+    /// Factor on the camera's frame rate (default [0.9, 1.1]).
+    pub camera_rate: [f64; 2],
+    /// Factor on the camera's noise (default [0.5, 15]: up to 0.2 mm on the real robot's).
+    pub camera_noise: [f64; 2],
     /// Width of the distribution (default 1, the ranges as given; 0: the nominal robot): every
     /// range is pulled towards the nominal value (the env's parameters and plate, no noise or
     /// delay) by this factor, the outline deviation scaled and the other plates drawn with
@@ -94,6 +101,9 @@ impl Default for RobotRanges {
             outline_deviation: 5e-4,
             observation_noise: [0.0, 2.0],
             latency: [0, 2],
+            camera_latency: [0.5, 1.5],
+            camera_rate: [0.9, 1.1],
+            camera_noise: [0.5, 15.0],
             scale: 1.0,
         }
     }
@@ -147,6 +157,9 @@ impl RobotRanges {
         check_range("observation_noise", self.observation_noise, 0.0, 1e3)?;
         check_range("outline_deviation", [0.0, self.outline_deviation], 0.0, 5e-3)?;
         check_range("scale", [self.scale, self.scale], 0.0, 1.0)?;
+        check_range("camera_latency", self.camera_latency, 0.0, 5.0)?;
+        check_range("camera_rate", self.camera_rate, 0.1, 10.0)?;
+        check_range("camera_noise", self.camera_noise, 0.0, 100.0)?;
         let [lo, hi] = self.latency;
         if lo > hi || hi > 100 {
             return Err(Error::parameter_msg(
@@ -186,6 +199,19 @@ impl RobotRanges {
         let [lo, hi] = self.latency.map(|l| (s * l as f64).round() as usize);
         let latency = rng.random_range(lo..=hi);
         RobotDraw { params: p, outline, max_torque: torque, observation_noise, latency }
+    }
+
+    /// One episode's sensors around `nominal`, drawn from `rng` (the sensors' own generator);
+    /// the drawn values are kept within the task's ranges.
+    pub fn draw_sensors(&self, rng: &mut ChaCha8Rng, nominal: SensorSpec) -> SensorSpec {
+        let s = self.scale;
+        let mut factor = |[lo, hi]: [f64; 2]| uniform(rng, [1.0 + s * (lo - 1.0), 1.0 + s * (hi - 1.0)]);
+        SensorSpec {
+            encoder_resolution: nominal.encoder_resolution,
+            camera_latency: (nominal.camera_latency * factor(self.camera_latency)).min(0.2),
+            camera_rate: (nominal.camera_rate * factor(self.camera_rate)).clamp(1.0, 1e4),
+            camera_noise: (nominal.camera_noise * factor(self.camera_noise)).min(0.01),
+        }
     }
 
     /// `plate` with a random smooth deviation of its radius (see `outline_deviation`) that a

@@ -9,6 +9,7 @@ use crate::hybrid::{ContactMode, EventKind};
 use crate::params::Params;
 pub use crate::randomization::Randomization;
 use crate::randomization::RobotRanges;
+use crate::sensors::{SensorSpec, Sensors, SENSORS_DIM};
 use crate::simulator::Simulator;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -32,6 +33,41 @@ pub const ENCODED_LIMITS: [f64; ENCODED_DIM] = {
     const B: f64 = ENCODED_BOUND;
     [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, B, 1.0, 1.0, B, B, B, B]
 };
+
+/// What an episode's observation is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Observation {
+    /// The encoded state, float32 ([`ENCODED_DIM`] values).
+    Encoded,
+    /// The raw state `(q, q')`, float64 ([`RAW_DIM`] values).
+    Raw,
+    /// What the real robot measures ([`crate::sensors`], [`SENSORS_DIM`] values).
+    Sensors,
+}
+
+impl Observation {
+    /// The names the bindings take, in the order of the variants.
+    pub const NAMES: [&'static str; 3] = ["encoded", "raw", "sensors"];
+
+    /// The kind named `name` (one of [`Observation::NAMES`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "encoded" => Some(Observation::Encoded),
+            "raw" => Some(Observation::Raw),
+            "sensors" => Some(Observation::Sensors),
+            _ => None,
+        }
+    }
+
+    /// Length of the observation.
+    pub fn dim(self) -> usize {
+        match self {
+            Observation::Encoded => ENCODED_DIM,
+            Observation::Raw => RAW_DIM,
+            Observation::Sensors => SENSORS_DIM,
+        }
+    }
+}
 
 /// A real-valued setting of [`TaskConfig`]: its name (the field's and the keyword argument's)
 /// and valid range.
@@ -84,6 +120,10 @@ task_numbers! {
     reset_angle: "in [0, 0.5] rad", |v| (0.0..=0.5).contains(&v);
     reset_rate: "in [0, 5] rad/s", |v| (0.0..=5.0).contains(&v);
     observation_noise: ">= 0", |v| v >= 0.0;
+    encoder_resolution: "in [0, 0.1] rad", |v| (0.0..=0.1).contains(&v);
+    camera_rate: "in [1, 10000] Hz", |v| (1.0..=1e4).contains(&v);
+    camera_latency: "in [0, 0.2] s", |v| (0.0..=0.2).contains(&v);
+    camera_noise: "in [0, 0.01] m", |v| (0.0..=0.01).contains(&v);
 }
 
 /// Standard deviations of observation noise at `observation_noise = 1`, per raw component:
@@ -126,6 +166,15 @@ pub struct TaskConfig {
     pub observation_noise: f64,
     /// The observation shows the state of this many control steps ago (default 0).
     pub latency: usize,
+    /// Step of the frame's encoder [rad] (default 0.001, the real robot's).
+    pub encoder_resolution: f64,
+    /// Camera frames per second [Hz] (default 156.25, the real robot's).
+    pub camera_rate: f64,
+    /// Age of what a camera frame shows when the controller has it [s] (default 0.027, the real
+    /// robot's as identified, docs/robot.md).
+    pub camera_latency: f64,
+    /// Standard deviation of each camera coordinate [m] (default 1.3e-5, the real robot's).
+    pub camera_noise: f64,
 }
 
 impl Default for TaskConfig {
@@ -147,11 +196,25 @@ impl Default for TaskConfig {
             robot: None,
             observation_noise: 0.0,
             latency: 0,
+            encoder_resolution: 0.001,
+            camera_rate: 156.25,
+            camera_latency: 0.027,
+            camera_noise: 1.3e-5,
         }
     }
 }
 
 impl TaskConfig {
+    /// The sensors as configured (before the robot distribution's draw).
+    pub fn sensor_spec(&self) -> SensorSpec {
+        SensorSpec {
+            encoder_resolution: self.encoder_resolution,
+            camera_rate: self.camera_rate,
+            camera_latency: self.camera_latency,
+            camera_noise: self.camera_noise,
+        }
+    }
+
     /// Checks every field; the error names the field and its valid range.
     pub fn validate(&self) -> Result<(), Error> {
         for setting in TASK_NUMBERS {
@@ -243,6 +306,7 @@ pub struct Episode {
     latency: usize,
     start_varphi: f64,
     history: VecDeque<[f64; RAW_DIM]>,
+    sensors: Sensors,
 }
 
 impl Episode {
@@ -260,6 +324,7 @@ impl Episode {
             latency: config.latency,
             start_varphi: 0.0,
             history: VecDeque::new(),
+            sensors: Sensors::new(config.sensor_spec(), 0),
         };
         episode.reset(config, Some(0), None)?;
         Ok(episode)
@@ -275,6 +340,11 @@ impl Episode {
     ) -> Result<(), Error> {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
+            self.sensors = Sensors::new(config.sensor_spec(), seed);
+        }
+        let mut sensors = config.sensor_spec();
+        if let Some(r) = &config.robot {
+            sensors = r.draw_sensors(self.sensors.rng(), sensors);
         }
         self.max_torque = config.max_torque;
         self.observation_noise = config.observation_noise;
@@ -314,6 +384,7 @@ impl Episode {
         self.sim.reset_time();
         self.sim.set_state(q, v)?;
         self.start_varphi = self.sim.state().0[2];
+        self.sensors.reset(sensors, None, self.sim.time(), q.as_slice(), v.as_slice());
         self.history.clear();
         let raw = self.raw();
         for _ in 0..=self.latency {
@@ -378,6 +449,8 @@ impl Episode {
         if dropped {
             reward -= config.drop_penalty;
         }
+        let (q, v) = self.sim.state();
+        self.sensors.step(self.sim.time(), q.as_slice(), v.as_slice(), a);
         self.history.push_back(self.raw());
         while self.history.len() > self.latency + 1 {
             self.history.pop_front();
@@ -394,12 +467,26 @@ impl Episode {
         }
     }
 
-    /// Writes the observation: raw `(q, q')` or the encoded vector (see the env's docstring),
-    /// of the state `latency` steps ago, with observation noise.
-    pub fn observe<T: Copy>(&mut self, raw: bool, out: &mut [T])
+    /// This episode's sensors (drawn by the robot distribution).
+    pub fn sensor_spec(&self) -> SensorSpec {
+        self.sensors.spec()
+    }
+
+    /// Writes the observation of kind `kind`: the sensors' (see [`crate::sensors`]), or raw
+    /// `(q, q')` or the encoded vector (see the env's docstring) of the state `latency` steps
+    /// ago, with observation noise.
+    pub fn observe<T: Copy>(&mut self, kind: Observation, out: &mut [T])
     where
         f64: AsPrimitive<T>,
     {
+        if kind == Observation::Sensors {
+            let measured = self.sensors.observe(self.sim.time(), self.sim.state().0[0]);
+            for (o, m) in out.iter_mut().zip(measured) {
+                *o = m.as_();
+            }
+            return;
+        }
+        let raw = kind == Observation::Raw;
         let mut x = *self.history.front().unwrap_or(&[0.0; RAW_DIM]);
         if self.observation_noise > 0.0 {
             for (xi, scale) in x.iter_mut().zip(NOISE_SCALE) {

@@ -7,8 +7,10 @@ use crate::simulator::{PySimulator, State};
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
 use butterfly_core::hybrid::ContactMode;
 use butterfly_core::randomization::RobotRanges;
+use butterfly_core::sensors::{SENSORS_DIM, SENSORS_LIMITS};
 use butterfly_core::task::{
-    AsPrimitive, Episode, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
+    AsPrimitive, Episode, Observation, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, RAW_BOUND, RAW_DIM,
+    TASK_NUMBERS,
 };
 use numpy::{
     Element, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
@@ -73,6 +75,9 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
             "ball_mass" => r.ball_mass = pair()?,
             "max_torque" => r.max_torque = pair()?,
             "observation_noise" => r.observation_noise = pair()?,
+            "camera_latency" => r.camera_latency = pair()?,
+            "camera_rate" => r.camera_rate = pair()?,
+            "camera_noise" => r.camera_noise = pair()?,
             "latency" => {
                 let v: Vec<usize> = value.extract().ok().filter(|v: &Vec<usize>| v.len() == 2).ok_or_else(|| {
                     PyTypeError::new_err("robot_ranges['latency'] must be a (low, high) pair of step counts >= 0")
@@ -97,7 +102,7 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
                 return Err(PyValueError::new_err(format!(
                     "robot_ranges has no entry {other:?}; entries are frame_inertia, friction_static, \
                      friction_kinetic, restitution, frame_coulomb, ball_mass, max_torque, observation_noise, \
-                     latency, outline_deviation, plates, scale"
+                     latency, camera_latency, camera_rate, camera_noise, outline_deviation, plates, scale"
                 )))
             }
         }
@@ -107,7 +112,7 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 
 /// Exports the task's schema from the core: `TASK_DEFAULTS` (each real-valued setting's
 /// default, by name), `CONTACT_MODES` (the `mode` info column's names), `ENCODED_LIMITS` and
-/// `RAW_BOUND` (the observation bounds).
+/// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds) and `OBSERVATION_MODES`.
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
     let config = TaskConfig::default();
@@ -118,6 +123,8 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CONTACT_MODES", ContactMode::NAMES.to_vec())?;
     m.add("ENCODED_LIMITS", ENCODED_LIMITS.to_vec())?;
     m.add("RAW_BOUND", RAW_BOUND)?;
+    m.add("SENSORS_LIMITS", SENSORS_LIMITS.to_vec())?;
+    m.add("OBSERVATION_MODES", Observation::NAMES.to_vec())?;
     Ok(())
 }
 
@@ -206,7 +213,14 @@ impl InfoKeys {
 }
 
 /// Length of the longest observation.
-const OBS_CAPACITY: usize = if ENCODED_DIM > RAW_DIM { ENCODED_DIM } else { RAW_DIM };
+const OBS_CAPACITY: usize = {
+    let longest = if ENCODED_DIM > RAW_DIM { ENCODED_DIM } else { RAW_DIM };
+    if SENSORS_DIM > longest {
+        SENSORS_DIM
+    } else {
+        longest
+    }
+};
 
 /// What `step_one` returns: observation, reward, terminated, truncated (always false: the time
 /// limit is `gym.make`'s wrapper), info.
@@ -295,13 +309,13 @@ impl PyBatch {
 #[pymethods]
 impl PyBatch {
     #[new]
-    #[pyo3(signature = (num_envs, params = None, plate = None, raw = false, max_episode_steps = None, autoreset = "next_step", num_threads = None, **task))]
+    #[pyo3(signature = (num_envs, params = None, plate = None, observation = "encoded", max_episode_steps = None, autoreset = "next_step", num_threads = None, **task))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_envs: usize,
         params: Option<PyRef<'_, PyParams>>,
         plate: Option<PyRef<'_, PyPlate>>,
-        raw: bool,
+        observation: &str,
         max_episode_steps: Option<u64>,
         autoreset: &str,
         num_threads: Option<usize>,
@@ -322,8 +336,15 @@ impl PyBatch {
                 )))
             }
         };
+        let observation = Observation::from_name(observation).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "observation_mode = {observation:?} is invalid: must be one of {:?}",
+                Observation::NAMES
+            ))
+        })?;
+        let raw = observation == Observation::Raw;
         let config = task_config(task)?;
-        let options = BatchOptions { raw, max_steps: max_episode_steps, autoreset, threads: num_threads };
+        let options = BatchOptions { observation, max_steps: max_episode_steps, autoreset, threads: num_threads };
         let batch = Batch::new(num_envs, params.inner.clone(), plate.inner.clone(), config, options).map_err(to_py)?;
         Ok(PyBatch { batch, raw, params, plate })
     }
@@ -493,6 +514,18 @@ impl PyBatch {
         Ok(self.episode(index)?.observation_noise())
     }
 
+    /// The sensors of episode `index` (drawn by the robot distribution): `encoder_resolution`
+    /// [rad], `camera_rate` [Hz], `camera_latency` [s], `camera_noise` [m].
+    fn sensors<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.episode(index)?.sensor_spec();
+        let dict = PyDict::new(py);
+        dict.set_item("encoder_resolution", s.encoder_resolution)?;
+        dict.set_item("camera_rate", s.camera_rate)?;
+        dict.set_item("camera_latency", s.camera_latency)?;
+        dict.set_item("camera_noise", s.camera_noise)?;
+        Ok(dict)
+    }
+
     /// Pickles the whole batch (episodes, generators, bookkeeping): the copy continues bit for bit.
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let restore = py.get_type::<PyBatch>().getattr("_restore")?;
@@ -504,7 +537,12 @@ impl PyBatch {
     #[staticmethod]
     fn _restore(bytes: &[u8], params: PyRef<'_, PyParams>, plate: PyRef<'_, PyPlate>) -> PyResult<Self> {
         let batch = Batch::from_bytes(bytes).map_err(to_py)?;
-        Ok(PyBatch { raw: batch.obs_dim() == RAW_DIM, batch, params: params.clone(), plate: plate.clone() })
+        Ok(PyBatch {
+            raw: batch.observation() == Observation::Raw,
+            batch,
+            params: params.clone(),
+            plate: plate.clone(),
+        })
     }
 
     fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {

@@ -10,13 +10,16 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
-from butterfly_gym._native import CONTACT_MODES, ENCODED_LIMITS, RAW_BOUND, TASK_DEFAULTS, Batch, Params, Plate
+from butterfly_gym._native import (CONTACT_MODES, ENCODED_LIMITS, OBSERVATION_MODES, RAW_BOUND, SENSORS_LIMITS, TASK_DEFAULTS,
+                                   Batch, Params, Plate)
 from butterfly_gym.plates import Butterfly
 from butterfly_gym.randomization import robot_ranges
 from butterfly_gym.robot import as_robot
 
 #: Contact mode names, indexed by the ``mode`` info column (from the core).
 MODES = tuple(CONTACT_MODES)
+#: The sensor settings: from a robot's :class:`butterfly_gym.robot.Camera` where it knows them.
+SENSOR_SETTINGS = ("encoder_resolution", "camera_rate", "camera_latency", "camera_noise")
 
 
 @dataclass(frozen=True)
@@ -43,14 +46,23 @@ class RollConfig:
     observation_noise: float = TASK_DEFAULTS["observation_noise"]
     latency: int = 0
     robot: Any = None
+    encoder_resolution: float | None = None
+    camera_rate: float | None = None
+    camera_latency: float | None = None
+    camera_noise: float | None = None
 
     def __post_init__(self) -> None:
+        known: dict[str, float] = {}
         if self.robot is not None:
             if self.params != Params() or repr(self.plate) != repr(Butterfly()):
                 raise ValueError("robot sets params and plate: give robot or params/plate, not both")
             robot = as_robot(self.robot)
             object.__setattr__(self, "params", robot.params)
             object.__setattr__(self, "plate", robot.plate())
+            known = robot.camera.sensors()
+        for name in SENSOR_SETTINGS:
+            if getattr(self, name) is None:
+                object.__setattr__(self, name, known.get(name, TASK_DEFAULTS[name]))
         if not isinstance(self.params, Params):
             raise TypeError(f"params must be a butterfly_gym.Params, got {type(self.params).__name__}")
         if not isinstance(self.plate, Plate):
@@ -62,8 +74,8 @@ class RollConfig:
                              "of factor ranges or 'robot'")
         if self.robot_ranges is not None and self.domain_randomization != "robot":
             raise ValueError("robot_ranges needs domain_randomization='robot'")
-        if self.observation_mode not in ("encoded", "raw"):
-            raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded' or 'raw'")
+        if self.observation_mode not in OBSERVATION_MODES:
+            raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be one of {list(OBSERVATION_MODES)}")
         if isinstance(self.latency, bool) or not isinstance(self.latency, (int, np.integer)) or not 0 <= self.latency <= 100:
             raise ValueError(f"latency = {self.latency!r} is invalid: must be an integer number of steps in [0, 100]")
         if self.target_speed is not None and (isinstance(self.target_speed, bool)
@@ -87,7 +99,7 @@ class RollConfig:
             num_envs,
             params=self.params,
             plate=self.plate,
-            raw=self.raw,
+            observation=self.observation_mode,
             direction=1.0 if self.direction == "forward" else -1.0,
             target_speed=None if self.target_speed is None else float(self.target_speed),
             domain_randomization=self.domain_randomization,
@@ -102,7 +114,7 @@ class RollConfig:
         """The observation space of one env."""
         if self.raw:
             return spaces.Box(-RAW_BOUND, RAW_BOUND, shape=(8,), dtype=np.float64)
-        limits = np.array(ENCODED_LIMITS, dtype=np.float32)
+        limits = np.array(SENSORS_LIMITS if self.observation_mode == "sensors" else ENCODED_LIMITS, dtype=np.float32)
         return spaces.Box(-limits, limits, dtype=np.float32)
 
     @staticmethod

@@ -48,6 +48,26 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     | 12 | psi' / 50 | -10 | 10 | 50 rad/s |
 
     Scaled entries are clipped to [-10, 10] (beyond that the ball is long lost).
+
+    ``observation_mode="sensors"``: ``Box((8,), float32)``, what the real robot measures: an
+    encoder on the frame read every control step and a camera on the ball (docs/physics.md
+    section 11), with no psi, no R_c and no rates:
+
+    | Num | Observation | Min | Max | Unit |
+    |-----|-------------|-----|-----|------|
+    | 0, 1 | sin, cos of the encoder's frame angle theta, quantized to ``encoder_resolution`` | -1 | 1 | - |
+    | 2, 3 | ball centre x, y in the inertial frame (x right, y up, from the axis) / 0.1, from the last camera frame | -10 | 10 | 0.1 m |
+    | 4 | age of that frame (time since it arrived) / 0.01 | 0 | 10 | 0.01 s |
+    | 5, 6, 7 | the last three actions (clipped), newest first | -1 | 1 | - |
+
+    Camera frames arrive ``camera_rate`` times a second (at a phase drawn per episode), show the
+    ball as it was ``camera_latency`` before and carry Gaussian noise of ``camera_noise`` per
+    axis; a frame is held until the next one. A frame showing a time before the episode's start
+    shows the start position. The angles and positions are the simulator's (``theta`` from the
+    direction of gravity, counter-clockwise): a robot's own readings are turned into them with its
+    calibrated :class:`butterfly_gym.robot.Camera` (encoder offset, tilt).
+    ``observation_noise`` and ``latency`` (below) apply to the exact-state modes only.
+
     ``observation_mode="raw"``: ``Box(-1e6, 1e6, (8,), float64)``: ``(theta [rad], R_c [m],
     varphi [rad], psi [rad], theta' [rad/s], R_c' [m/s], varphi' [rad/s], psi' [rad/s])``, angles
     unwrapped (clipped to +-1e6).
@@ -102,7 +122,13 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     - ``target_speed`` [rad/s] None; ``progress_weight`` 10; ``torque_cost`` 0.01;
       ``drop_penalty`` 10; ``drop_distance`` [m] 0.02; ``reset_angle`` [rad] 0.05;
       ``reset_rate`` [rad/s] 0.05.
-    - ``observation_mode`` "encoded" or "raw".
+    - ``observation_mode`` "encoded", "raw" or "sensors".
+    - ``encoder_resolution`` [rad] 0.001, ``camera_rate`` [Hz] 156.25, ``camera_latency`` [s]
+      0.027, ``camera_noise`` [m] 1.3e-5: the sensors of the sensor observation (the real robot's,
+      ``butterfly_gym.TASK_DEFAULTS``); with ``robot=`` the robot's camera where it knows them.
+      ``domain_randomization="robot"`` draws the camera's latency, rate and noise as factors
+      (``robot_ranges`` entries ``camera_latency`` [0.5, 1.5], ``camera_rate`` [0.9, 1.1],
+      ``camera_noise`` [0.5, 15]); ``env.unwrapped.sensors`` is the episode's draw.
     - ``domain_randomization``: None; ``"robot"``, the robot distribution of
       ``butterfly_gym.randomization.ROBOT_RANGES`` (frame inertia 7.5e-4 to 1.8e-3 kg m^2,
       friction 0.2 to 1.0, restitution 0 to 0.8, frame Coulomb friction 0 to 0.005 N m, ball mass
@@ -195,6 +221,13 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     def simulator(self):
         """A copy of the current simulator (for analysis; changing it does not change the env)."""
         return self._batch.simulator(0)
+
+    @property
+    def sensors(self) -> dict[str, float]:
+        """The sensors of the current episode (drawn under the robot distribution):
+        ``encoder_resolution`` [rad], ``camera_rate`` [Hz], ``camera_latency`` [s],
+        ``camera_noise`` [m]."""
+        return self._batch.sensors(0)
 
     @property
     def episode_max_torque(self) -> float:

@@ -201,7 +201,9 @@ def identify_geometry(segments: Sequence[LogSegment], robot: Robot, harmonics: i
     cos, radius = outline(np.array(list(est.values.values())))
     params = robot.params.replace(plate_distance=2.0 * float(np.sqrt(rb**2 - radius**2)))
     camera = replace(c, encoder_offset=est.values["encoder_offset"], latency=est.values["latency"],
-                     noise=camera_noise(with_ball), rate=float(np.median([s.report.camera_rate for s in with_ball])))
+                     noise=camera_noise(with_ball), rate=float(np.median([s.report.camera_rate for s in with_ball])),
+                     encoder_resolution=float(np.median([s.report.encoder_step for s in with_ball if s.report.encoder_step > 0]
+                                                        or [0.0])))
     return replace(robot, params=params, plate_cos=cos, camera=camera,
                    uncertainty={**robot.uncertainty, **est.standard_errors}), est
 
