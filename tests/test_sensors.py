@@ -120,10 +120,10 @@ def test_the_sensor_episode_is_the_encoded_episode():
 
 
 def test_vector_env_sensors_match_single_envs():
-    vec = gym.make_vec("ButterflyRoll-v0", 3, vectorization_mode="vector_entry_point", observation_mode="sensors", robot="ntnu-2021", domain_randomization="robot")
+    kwargs = {"observation_mode": "sensors", "robot": "ntnu-2021", "domain_randomization": "robot"}
+    vec = gym.make_vec("ButterflyRoll-v0", 3, vectorization_mode="vector_entry_point", **kwargs)
     obs, _ = vec.reset(seed=10)
-    singles = [gym.make("ButterflyRoll-v0", observation_mode="sensors", robot="ntnu-2021", domain_randomization="robot")
-               for _ in range(3)]
+    singles = [gym.make("ButterflyRoll-v0", **kwargs) for _ in range(3)]
     first = np.array([e.reset(seed=10 + i)[0] for i, e in enumerate(singles)])
     np.testing.assert_array_equal(obs, first)
     for k in range(50):

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from butterfly_gym.controllers import RandomTorque, TransverseLQR, VirtualConstraint, ZeroTorque
+from butterfly_gym.controllers import OnObservation, RandomTorque, TransverseLQR, VirtualConstraint, ZeroTorque, transverse_design
 from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig, check_count
 from butterfly_gym.sb3 import PHYSICS_NAMES
 
@@ -52,7 +52,7 @@ class PolicyAgent:
         self.name = f"ppo ({folder.name})"
         self.frames = self.history = np.zeros((0, 0))
 
-    def start(self, obs: np.ndarray) -> None:
+    def start(self, obs: np.ndarray, config: RollConfig) -> None:
         """New episodes in every env: empty action histories and stacks, as the training's
         ``VecActionHistory`` and SB3's ``VecFrameStack`` have them."""
         self.history = np.zeros((obs.shape[0], self.history_length), dtype=obs.dtype)
@@ -86,7 +86,7 @@ class ExportedAgent:
                            for i in range(int(data["layers"]))]
         self.name = f"exported ({folder.name})"
 
-    def start(self, obs: np.ndarray) -> None:
+    def start(self, obs: np.ndarray, config: RollConfig) -> None:
         """The exported policies keep no state."""
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
@@ -102,18 +102,26 @@ class ExportedAgent:
 
 class ControllerAgent:
     """A named controller of ``butterfly_gym.controllers``, one instance per env, acting on the
-    true state ``(q, qd)``."""
+    env's observation (:class:`butterfly_gym.controllers.OnObservation`: the exact-state
+    observations decoded, the sensors through an estimator of the env's nominal robot); the
+    transverse LQR is designed for that robot."""
 
     def __init__(self, name: str) -> None:
         self.name, self.factory, self.controllers = name, CONTROLLERS[name], []
 
-    def start(self, obs: np.ndarray) -> None:
-        self.controllers = [self.factory() for _ in range(obs.shape[0])]
+    def make(self, config: RollConfig):
+        """A controller for an env of ``config``."""
+        if self.factory is TransverseLQR and config.robot is not None:
+            return TransverseLQR(design=transverse_design(params=config.params, plate=config.plate))
+        return self.factory()
+
+    def start(self, obs: np.ndarray, config: RollConfig) -> None:
+        self.controllers = [OnObservation.for_env(config, self.make(config)) for _ in range(obs.shape[0])]
         for i, c in enumerate(self.controllers):
-            c.reset(TEST_SEED + i)
+            c.reset(obs[i], TEST_SEED + i)
 
     def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
-        return np.array([c(*states(i)) for i, c in enumerate(self.controllers)])
+        return np.array([c(obs[i]) for i, c in enumerate(self.controllers)])
 
 
 def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST_SEED, max_steps: int = 2000,
@@ -130,7 +138,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
         buffers.reset(i, seed + i, None)
     names = buffers.names
     col = {n: names.index(n) for n in ("mode", "laps", "torque", "impacts")}
-    agent.start(buffers.obs)
+    agent.start(buffers.obs, config)
     theta0 = np.array([batch.state(i)[0][0] for i in range(count)])
     steps = np.zeros(count, dtype=int)
     flight, slipping, impacts = np.zeros(count), np.zeros(count), np.zeros(count)

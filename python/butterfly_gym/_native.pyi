@@ -18,6 +18,9 @@ ENCODED_LIMITS: list[float]
 RAW_BOUND: float
 #: Largest magnitude of each sensor observation entry.
 SENSORS_LIMITS: list[float]
+#: The sensor observation's camera coordinates are in units of CAMERA_SCALE [m], its frame age of AGE_SCALE [s].
+CAMERA_SCALE: float
+AGE_SCALE: float
 #: The observation kinds ``Batch`` takes: ``"encoded"``, ``"raw"``, ``"sensors"``.
 OBSERVATION_MODES: list[str]
 

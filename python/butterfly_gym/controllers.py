@@ -1,15 +1,25 @@
-"""Controllers for ``ButterflyRoll-v0`` that act on the raw state ``(q, qd)``.
+"""Controllers for ``ButterflyRoll-v0``.
 
-Each is a callable ``controller(q, qd) -> action`` (normalized torque in [-1, 1]) with a
-``reset()`` for the start of an episode; ``max_torque`` [N m] converts torques to actions.
+Each is a callable ``controller(q, qd) -> action`` (normalized torque in [-1, 1]) on a state
+``(q, qd)`` with a ``reset()`` for the start of an episode; ``max_torque`` [N m] converts torques
+to actions. :class:`OnObservation` makes one act on what the env observes instead: the encoded or
+raw observation (with its noise and delay) or the sensors through a
+:class:`butterfly_gym.estimation.RollingEstimator`::
+
+    controller = OnObservation.for_env(env, TransverseLQR())
+    obs, _ = env.reset(seed=0)
+    controller.reset(obs)
+    obs, *_ = env.step([controller(obs)])
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from typing import Any
 
 import numpy as np
+
+from butterfly_gym._native import Params, Plate
 
 
 @dataclass
@@ -81,13 +91,23 @@ class VirtualConstraint:
         return float(np.clip(self.torque(q, qd) / self.max_torque, -1.0, 1.0))
 
 
-@lru_cache(maxsize=8)
-def transverse_design(half_lap: float = 1.75, direction: float = 1.0):
-    """The :class:`butterfly_gym.control.TransverseDesign` of the default robot (cached: a design
-    takes a few seconds)."""
-    from butterfly_gym.control import TransverseDesign
+_DESIGNS: dict[tuple[float, float, str, str], Any] = {}
 
-    return TransverseDesign(half_lap=half_lap, direction=direction)
+
+def transverse_design(half_lap: float = 1.75, direction: float = 1.0, params: Params | None = None,
+                      plate: Plate | None = None):
+    """The :class:`butterfly_gym.control.TransverseDesign` of a robot (default: the default robot;
+    cached by value: a design takes a few seconds)."""
+    from butterfly_gym.control import RollingModel, TransverseDesign, UprightConstraint
+
+    key = (float(half_lap), float(direction), repr(params.to_dict()) if params else "", repr(plate) if plate else "")
+    if key not in _DESIGNS:
+        if params is None and plate is None:
+            _DESIGNS[key] = TransverseDesign(half_lap=half_lap, direction=direction)
+        else:
+            model = RollingModel(params, plate)
+            _DESIGNS[key] = TransverseDesign(model, UprightConstraint(plate, model.params), half_lap=half_lap, direction=direction)
+    return _DESIGNS[key]
 
 
 @dataclass
@@ -139,3 +159,62 @@ class TransverseLQR:
 
     def __call__(self, q: np.ndarray, qd: np.ndarray) -> float:
         return float(np.clip(self.torque(q, qd) / self.max_torque, -1.0, 1.0))
+
+
+def decode(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The state ``(q, qd)`` an encoded observation shows (angles wrapped; ``varphi`` taken as
+    ``theta`` plus the wrapped difference, so that ``varphi - theta`` is right)."""
+    o = np.asarray(obs, dtype=np.float64)
+    theta = np.arctan2(o[0], o[1])
+    varphi = theta + np.arctan2(o[4], o[5])
+    q = np.array([theta, 0.1 + 0.05 * o[6], varphi, np.arctan2(o[7], o[8])])
+    return q, np.array([5.0 * o[9], 0.5 * o[10], 5.0 * o[11], 50.0 * o[12]])
+
+
+@dataclass
+class OnObservation:
+    """A state controller acting on an env's observation: ``"raw"`` read as ``(q, qd)``,
+    ``"encoded"`` decoded (:func:`decode`), ``"sensors"`` through ``estimator`` (a
+    :class:`butterfly_gym.estimation.RollingEstimator`). Never the true state."""
+
+    controller: Any
+    observation_mode: str = "encoded"
+    estimator: Any = None
+    _fresh: bool = True
+
+    def __post_init__(self) -> None:
+        if self.observation_mode not in ("encoded", "raw", "sensors"):
+            raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded', 'raw' or 'sensors'")
+        if self.observation_mode == "sensors" and self.estimator is None:
+            raise ValueError("the sensor observation needs an estimator (butterfly_gym.estimation.RollingEstimator)")
+
+    @classmethod
+    def for_env(cls, env: Any, controller: Any, **estimator_settings: Any) -> OnObservation:
+        """``controller`` on the observation of ``env`` (an env, wrapped or not, or its
+        ``RollConfig``), with an estimator of its nominal robot for the sensor observation."""
+        from butterfly_gym.estimation import RollingEstimator
+
+        config = getattr(getattr(env, "unwrapped", env), "config", env)
+        mode = config.observation_mode
+        estimator = RollingEstimator.for_env(config, **estimator_settings) if mode == "sensors" else None
+        return cls(controller, mode, estimator)
+
+    def reset(self, obs: Any, seed: int | None = None) -> None:
+        """Starts an episode at its first observation."""
+        self.controller.reset(seed)
+        if self.estimator is not None:
+            self.estimator.reset(obs)
+        self._fresh = True
+
+    def state(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The state the controller acts on at observation ``obs``."""
+        if self.observation_mode == "raw":
+            o = np.asarray(obs, dtype=np.float64)
+            return o[:4], o[4:]
+        if self.observation_mode == "encoded":
+            return decode(obs)
+        fresh, self._fresh = self._fresh, False
+        return self.estimator.state() if fresh else self.estimator.update(obs)
+
+    def __call__(self, obs: Any) -> float:
+        return float(self.controller(*self.state(obs)))

@@ -7,7 +7,7 @@ use crate::simulator::{PySimulator, State};
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
 use butterfly_core::hybrid::ContactMode;
 use butterfly_core::randomization::RobotRanges;
-use butterfly_core::sensors::{SENSORS_DIM, SENSORS_LIMITS};
+use butterfly_core::sensors::{AGE_SCALE, CAMERA_SCALE, SENSORS_DIM, SENSORS_LIMITS};
 use butterfly_core::task::{
     AsPrimitive, Episode, Observation, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, RAW_BOUND, RAW_DIM,
     TASK_NUMBERS,
@@ -112,7 +112,8 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 
 /// Exports the task's schema from the core: `TASK_DEFAULTS` (each real-valued setting's
 /// default, by name), `CONTACT_MODES` (the `mode` info column's names), `ENCODED_LIMITS` and
-/// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds) and `OBSERVATION_MODES`.
+/// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds), `CAMERA_SCALE` [m] and `AGE_SCALE` [s]
+/// (the sensor observation's units) and `OBSERVATION_MODES`.
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
     let config = TaskConfig::default();
@@ -124,6 +125,8 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ENCODED_LIMITS", ENCODED_LIMITS.to_vec())?;
     m.add("RAW_BOUND", RAW_BOUND)?;
     m.add("SENSORS_LIMITS", SENSORS_LIMITS.to_vec())?;
+    m.add("CAMERA_SCALE", CAMERA_SCALE)?;
+    m.add("AGE_SCALE", AGE_SCALE)?;
     m.add("OBSERVATION_MODES", Observation::NAMES.to_vec())?;
     Ok(())
 }

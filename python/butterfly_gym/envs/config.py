@@ -10,8 +10,17 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
-from butterfly_gym._native import (CONTACT_MODES, ENCODED_LIMITS, OBSERVATION_MODES, RAW_BOUND, SENSORS_LIMITS, TASK_DEFAULTS,
-                                   Batch, Params, Plate)
+from butterfly_gym._native import (
+    CONTACT_MODES,
+    ENCODED_LIMITS,
+    OBSERVATION_MODES,
+    RAW_BOUND,
+    SENSORS_LIMITS,
+    TASK_DEFAULTS,
+    Batch,
+    Params,
+    Plate,
+)
 from butterfly_gym.plates import Butterfly
 from butterfly_gym.randomization import robot_ranges
 from butterfly_gym.robot import as_robot

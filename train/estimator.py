@@ -1,0 +1,100 @@
+"""The state estimator on the sensor observation, measured against the true state.
+
+    python train/estimator.py [--robot ntnu-2021] [--distribution] [--episodes 20] [--seed 1000000]
+    python train/estimator.py --validate [--robot ntnu-2021]    # chooses the process noise
+
+Runs ``TransverseLQR`` (designed for the env's nominal robot) on ``observation_mode="sensors"``
+through :class:`butterfly_gym.estimation.RollingEstimator` (closed loop: the controller sees only
+the estimate) and reports the estimate's error against the simulator's true state while the
+ball rolls (contact mode stick, after the first 0.5 s): RMS and 90th percentile of theta,
+varphi, theta' and varphi', with the controller's success and mean |u|. ``--distribution`` draws
+the robot per episode (``domain_randomization="robot"``, the estimator keeps the nominal robot).
+``--validate`` runs the validation seeds (2_000_000 + i) for each process noise of a grid and
+prints one row each; the package default was chosen there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import butterfly_gym  # noqa: F401
+from butterfly_gym.controllers import OnObservation, TransverseLQR, transverse_design
+from butterfly_gym.estimation import PROCESS_NOISE
+from evaluation import TEST_SEED, VALIDATION_SEED
+
+NAMES = ("theta", "varphi", "theta_rate", "varphi_rate")
+#: Process noises [rad/s^2] (frame, ball) the validation tries.
+GRID = [(0.5, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, 8.0), (2.0, 16.0), (8.0, 16.0)]
+
+
+def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2000, **estimator: Any) -> dict[str, Any]:
+    """Closed-loop episodes seeded ``seed + i``; the estimate's errors while rolling and the gait."""
+    env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_steps, **env_kwargs)
+    config = env.unwrapped.config
+    design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
+    errors, success, torque = [], [], []
+    for i in range(episodes):
+        controller = OnObservation.for_env(env, TransverseLQR(design=design), **estimator)
+        obs, info = env.reset(seed=seed + i)
+        controller.reset(obs)
+        u, terminated, truncated, k = [], False, False, 0
+        while not (terminated or truncated):
+            action = controller(obs)
+            # the estimate the action came from, against the state of the observation
+            if info["mode"] == "stick" and k * config.control_period > 0.5:
+                x = controller.estimator.x
+                errors.append(x - np.array([info["q"][0], info["q"][2], info["qd"][0], info["qd"][2]]))
+            obs, _, terminated, truncated, info = env.step([action])
+            u.append(abs(info["torque"]))
+            k += 1
+        success.append(bool(info["laps"] >= 3 and not terminated))
+        torque.append(float(np.mean(u)))
+    e = np.abs(np.array(errors)) if errors else np.full((1, 4), np.nan)
+    return {"episodes": episodes, "success": float(np.mean(success)), "mean_abs_u": float(np.mean(torque)),
+            "rms": dict(zip(NAMES, np.sqrt((e**2).mean(axis=0)).tolist())),
+            "p90": dict(zip(NAMES, np.percentile(e, 90, axis=0).tolist()))}
+
+
+def row(label: str, r: dict[str, Any]) -> str:
+    """One markdown table row."""
+    rms, p90 = r["rms"], r["p90"]
+    return (f"| {label} | {r['episodes']} | {100 * r['success']:.0f}% | {r['mean_abs_u']:.4f} | "
+            + " | ".join(f"{rms[n]:.2g} / {p90[n]:.2g}" for n in NAMES) + " |")
+
+
+HEADER = ("| case | episodes | success | mean abs u [N m] | theta [rad] RMS / p90 | varphi [rad] | theta' [rad/s] "
+          "| varphi' [rad/s] |\n|---|---|---|---|---|---|---|---|")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--robot", default=None, help="a preset or robot file (default: the default robot)")
+    parser.add_argument("--distribution", action="store_true", help="draw the robot per episode")
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=TEST_SEED)
+    parser.add_argument("--validate", action="store_true", help="the process-noise grid on the validation seeds")
+    parser.add_argument("--json", action="store_true", help="print the results as JSON")
+    args = parser.parse_args(argv)
+    kwargs: dict[str, Any] = {"robot": args.robot} if args.robot else {}
+    if args.distribution:
+        kwargs["domain_randomization"] = "robot"
+    print(HEADER)
+    if args.validate:
+        for noise in GRID:
+            for dist in ({}, {"domain_randomization": "robot"}):
+                r = run({**kwargs, **dist}, args.episodes, VALIDATION_SEED, process_noise=noise)
+                print(row(f"process noise {noise}{', distribution' if dist else ''}", r), flush=True)
+        return
+    r = run(kwargs, args.episodes, args.seed)
+    print(row(f"{args.robot or 'default robot'}{', distribution' if args.distribution else ''}, noise {PROCESS_NOISE}", r))
+    if args.json:
+        print(json.dumps(r, indent=2))
+
+
+if __name__ == "__main__":
+    main()
