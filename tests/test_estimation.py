@@ -23,7 +23,7 @@ def estimate_along(steps: int = 250, seed: int = 2, **settings):
         assert not terminated
         estimator.update(obs)
         if info["mode"] == "stick":
-            estimates.append(estimator.x)
+            estimates.append(estimator.x[:4])
             truth.append([info["q"][0], info["q"][2], info["qd"][0], info["qd"][2]])
     return np.array(estimates)[50:], np.array(truth)[50:]
 

@@ -5,12 +5,14 @@
 
 Runs ``TransverseLQR`` (designed for the env's nominal robot) on ``observation_mode="sensors"``
 through :class:`butterfly_gym.estimation.RollingEstimator` (closed loop: the controller sees only
-the estimate) and reports the estimate's error against the simulator's true state while the
-ball rolls (contact mode stick, after the first 0.5 s): RMS and 90th percentile of theta,
-varphi, theta' and varphi', with the controller's success and mean |u|. ``--distribution`` draws
-the robot per episode (``domain_randomization="robot"``, the estimator keeps the nominal robot).
-``--validate`` runs the validation seeds (2_000_000 + i) for each process noise of a grid and
-prints one row each; the package default was chosen there.
+the estimate; ``--open-loop``: the controller reads the true state and the estimator runs beside
+it, which measures the estimator apart from what its errors do to the controller) and reports
+the estimate's error against the simulator's true state while the ball rolls (contact mode
+stick, after the first 0.5 s): RMS and 90th percentile of theta, varphi, theta' and varphi',
+with the controller's success and mean |u|. ``--distribution`` draws the robot per episode
+(``domain_randomization="robot"``, the estimator keeps the nominal robot). ``--validate`` runs
+the validation seeds (2_000_000 + i) for each process noise of a grid and prints one row each;
+the package default was chosen there.
 """
 
 from __future__ import annotations
@@ -28,12 +30,15 @@ from butterfly_gym.estimation import PROCESS_NOISE
 from evaluation import TEST_SEED, VALIDATION_SEED
 
 NAMES = ("theta", "varphi", "theta_rate", "varphi_rate")
-#: Process noises [rad/s^2] (frame, ball) the validation tries.
-GRID = [(0.5, 1.0), (1.0, 2.0), (2.0, 4.0), (4.0, 8.0), (2.0, 16.0), (8.0, 16.0)]
+#: Process noises (the frame's jerk [rad/s^3], the ball's acceleration [rad/s^2]) the validation tries.
+GRID = [(30.0, 1.0), (100.0, 1.0), (100.0, 4.0), (300.0, 1.0), (300.0, 4.0), (1000.0, 2.0)]
 
 
-def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2000, **estimator: Any) -> dict[str, Any]:
-    """Closed-loop episodes seeded ``seed + i``; the estimate's errors while rolling and the gait."""
+def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2000, open_loop: bool = False,
+        **estimator: Any) -> dict[str, Any]:
+    """Episodes seeded ``seed + i``, the controller on the estimate (closed loop) or, with
+    ``open_loop``, on the true state with the estimator beside it; the estimate's errors while
+    rolling and the gait."""
     env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_steps, **env_kwargs)
     config = env.unwrapped.config
     design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
@@ -45,9 +50,11 @@ def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2
         u, terminated, truncated, k = [], False, False, 0
         while not (terminated or truncated):
             action = controller(obs)
+            if open_loop:
+                action = controller.controller(info["q"], info["qd"])
             # the estimate the action came from, against the state of the observation
             if info["mode"] == "stick" and k * config.control_period > 0.5:
-                x = controller.estimator.x
+                x = controller.estimator.x[:4]
                 errors.append(x - np.array([info["q"][0], info["q"][2], info["qd"][0], info["qd"][2]]))
             obs, _, terminated, truncated, info = env.step([action])
             u.append(abs(info["torque"]))
@@ -78,6 +85,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=TEST_SEED)
     parser.add_argument("--validate", action="store_true", help="the process-noise grid on the validation seeds")
+    parser.add_argument("--open-loop", action="store_true", help="the controller on the true state, the estimator beside")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     args = parser.parse_args(argv)
     kwargs: dict[str, Any] = {"robot": args.robot} if args.robot else {}
@@ -87,11 +95,12 @@ def main(argv: list[str] | None = None) -> None:
     if args.validate:
         for noise in GRID:
             for dist in ({}, {"domain_randomization": "robot"}):
-                r = run({**kwargs, **dist}, args.episodes, VALIDATION_SEED, process_noise=noise)
+                r = run({**kwargs, **dist}, args.episodes, VALIDATION_SEED, open_loop=args.open_loop, process_noise=noise)
                 print(row(f"process noise {noise}{', distribution' if dist else ''}", r), flush=True)
         return
-    r = run(kwargs, args.episodes, args.seed)
-    print(row(f"{args.robot or 'default robot'}{', distribution' if args.distribution else ''}, noise {PROCESS_NOISE}", r))
+    r = run(kwargs, args.episodes, args.seed, open_loop=args.open_loop)
+    label = f"{args.robot or 'default robot'}{', distribution' if args.distribution else ''}{', open loop' if args.open_loop else ''}"
+    print(row(f"{label}, process noise {PROCESS_NOISE}", r))
     if args.json:
         print(json.dumps(r, indent=2))
 

@@ -5,6 +5,7 @@
     python train/evaluate.py --policy models/ppo_default --corners      # the table of physics corners
     python train/evaluate.py --policy models/ppo_default --joint-corners [--seed 2000000]  # 24 joint corners
     python train/evaluate.py --policy models/ppo_default --curves       # robustness curves (PNG)
+    python train/evaluate.py --controller transverse_lqr --corners --sensors [--calibrated ntnu-2021]
 
 Runs episodes on seeds 1_000_000 + i (never used in training or validation), prints one markdown
 table row (success, laps, half-lap time, drops, torques, time slipping and in flight, impacts per
@@ -16,7 +17,10 @@ in varphi) within the episode and no drop. ``--robot`` evaluates under the robot
 (``domain_randomization="robot"``); ``--corners`` and ``--curves`` vary one physical quantity at
 a time (``corners.json``, ``curves.json`` and ``curve_<name>.png``), ``--joint-corners`` holds the
 hardest ones at their ends together (``joint_corners.json``); ``--seed`` moves their episodes to
-other seeds (the validation seeds 2_000_000 + i to choose between models).
+other seeds (the validation seeds 2_000_000 + i to choose between models). ``--sensors`` runs
+every table on the sensor observation (controllers through the estimator), ``--calibrated ROBOT``
+on a calibrated robot (a preset or robot file; with ``--corners`` its own corners,
+:func:`calibrated_corners`). Controllers act on the env's observation, never on the true state.
 """
 
 from __future__ import annotations
@@ -29,6 +33,8 @@ from typing import Any
 import numpy as np
 
 from butterfly_gym import Params, plates
+from butterfly_gym.randomization import CALIBRATED_SPREAD, ROBOT_RANGES
+from butterfly_gym.robot import as_robot
 from evaluation import (
     ROBOT_ENVELOPE,
     STRESS,
@@ -83,6 +89,23 @@ def joint_corners() -> list[tuple[str, dict[str, Any]]]:
                     corners.append((f"inertia {inertia:.1e}, friction {static} / {kinetic}, delay {latency}, noise {noise:g}",
                                     {"domain_randomization": "robot", "robot_ranges": ranges}))
     return corners
+
+
+def calibrated_corners(robot: str) -> list[tuple[str, dict[str, Any]]]:
+    """A calibrated robot (a preset or robot file), its distribution, and the distribution with
+    one quantity held at an end of its range (``randomization.CALIBRATED_SPREAD`` and the
+    camera's factors), the rest drawn."""
+    spread, inertia = CALIBRATED_SPREAD, as_robot(robot).params.frame_inertia
+    base = {"robot": robot}
+    dist = {**base, "domain_randomization": "robot"}
+    ends: list[tuple[str, dict[str, Any]]] = [
+        (f"frame inertia x{f}", {"frame_inertia": (f * inertia, f * inertia)}) for f in spread["frame_inertia"]]
+    ends += [(f"ball mass x{f}", {"ball_mass": (f, f)}) for f in spread["ball_mass"]]
+    ends += [(f"{name.replace('_', ' ')} x{ROBOT_RANGES[name][1]}", {name: (ROBOT_RANGES[name][1],) * 2})
+             for name in ("camera_latency", "camera_noise")]
+    ends += [("friction 0.2-0.4 / 0.2-0.3", {"friction_static": (0.2, 0.4), "friction_kinetic": (0.2, 0.3)})]
+    return [("calibrated robot", base), ("its distribution", dist)] + [
+        (f"distribution, {label}", {**dist, "robot_ranges": ranges}) for label, ranges in ends]
 
 
 def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]]]]]:
@@ -211,16 +234,16 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
 
 def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000,
             cases: list[tuple[str, dict[str, Any]]] | None = None, seed: int = TEST_SEED,
-            name: str = "corners") -> list[dict[str, Any]]:
+            name: str = "corners", extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """One row per physics corner (``cases``, by default :data:`CORNERS`), episodes seeded
-    ``seed + i``; prints the table (and, over all rows, the mean and the worst success), writes
-    ``<name>.json``."""
+    ``seed + i``, each with the env arguments ``extra`` besides; prints the table (and, over all
+    rows, the mean and the worst success), writes ``<name>.json``."""
     brain = make_agent(agent, policy)
     rows = []
     print(HEADER.replace("| agent |", "| physics |"))
     print("|---" * 12 + "|")
     for label, kwargs in CORNERS if cases is None else cases:
-        row = summarize(label, run_episodes(brain, episodes, kwargs, seed=seed, max_steps=max_steps))
+        row = summarize(label, run_episodes(brain, episodes, {**kwargs, **(extra or {})}, seed=seed, max_steps=max_steps))
         print(table_row(row))
         rows.append(row)
     success = [r["success"] for r in rows]
@@ -230,7 +253,8 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     return rows
 
 
-def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000) -> dict[str, Any]:
+def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000,
+           extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """Success and mean laps against each quantity of :func:`curve_cases`: one PNG each."""
     import matplotlib
 
@@ -241,7 +265,8 @@ def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max
     out.mkdir(parents=True, exist_ok=True)
     data: dict[str, Any] = {}
     for name, (label, points) in curve_cases().items():
-        rows = [summarize(str(v), run_episodes(brain, episodes, kwargs, max_steps=max_steps)) for v, kwargs in points]
+        rows = [summarize(str(v), run_episodes(brain, episodes, {**kwargs, **(extra or {})}, max_steps=max_steps))
+                for v, kwargs in points]
         values = [v for v, _ in points]
         data[name] = [{"value": v if isinstance(v, str) else float(v), "success": r["success"], "laps": r["laps"]}
                       for v, r in zip(values, rows)]
@@ -287,8 +312,23 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--domain-randomization", action="store_true", help="evaluate under the factor ranges")
     parser.add_argument("--observation-noise", type=float, default=0.0, help="observation noise scale")
     parser.add_argument("--latency", type=int, default=0, help="sensing delay [control steps]")
+    parser.add_argument("--sensors", action="store_true",
+                        help="every table on the sensor observation (observation_mode='sensors'; controllers through the estimator)")
+    parser.add_argument("--calibrated", metavar="ROBOT",
+                        help="every table on a calibrated robot (a preset such as ntnu-2021, or a robot file)")
     args = parser.parse_args(argv)
-    kwargs: dict[str, Any] = {}
+    extra: dict[str, Any] = {}
+    if args.sensors:
+        extra["observation_mode"] = "sensors"
+    if args.calibrated:
+        extra["robot"] = args.calibrated
+    kwargs: dict[str, Any] = dict(extra)
+    cases = None
+    if args.calibrated:
+        if args.curves or args.joint_corners:
+            parser.error("--calibrated goes with a single evaluation or --corners (its own corners)")
+        extra.pop("robot")
+        cases = calibrated_corners(args.calibrated)
     if args.robot:
         kwargs["domain_randomization"] = "robot"
     elif args.domain_randomization:
@@ -300,11 +340,12 @@ def main(argv: list[str] | None = None) -> None:
     agent = "ppo" if args.policy else args.controller
     out = args.out or Path("eval") / (args.policy.name if args.policy else args.controller)
     if args.corners:
-        corners(agent, args.episodes, out, policy=args.policy, seed=args.seed)
+        corners(agent, args.episodes, out, policy=args.policy, seed=args.seed, extra=extra, cases=cases)
     elif args.joint_corners:
-        corners(agent, args.episodes, out, policy=args.policy, cases=joint_corners(), seed=args.seed, name="joint_corners")
+        corners(agent, args.episodes, out, policy=args.policy, cases=joint_corners(), seed=args.seed, name="joint_corners",
+                extra=extra)
     elif args.curves:
-        curves(agent, args.episodes, out, policy=args.policy)
+        curves(agent, args.episodes, out, policy=args.policy, extra=extra)
     else:
         evaluate(agent, args.episodes, out, policy=args.policy, env_kwargs=kwargs)
 

@@ -120,8 +120,9 @@ class TransverseLQR:
     An episode starts with a launch from rest: the frame is tilted off the constraint by
     ``launch_tilt`` times ``1 - s`` (``s``: the ball's speed in the commanded direction over the
     orbit's speed there; ``y`` tracked with ``y'' = -launch_kp (y - y_launch) - launch_kd y'``,
-    with the sign that rolls the ball in the commanded direction) until ``s`` reaches
-    ``launch_fraction``; then the transverse controller takes over.
+    with the sign that rolls the ball in the commanded direction) until ``s`` has been at
+    ``launch_fraction`` for ``launch_hold`` control steps; then the transverse controller takes
+    over.
     """
 
     half_lap: float = 1.75  #: [s] commanded time of half a lap
@@ -130,9 +131,11 @@ class TransverseLQR:
     launch_kp: float = 100.0  #: [1/s^2]
     launch_kd: float = 20.0  #: [1/s]
     launch_fraction: float = 0.9  #: [-]
+    launch_hold: int = 1  #: control steps ``s`` must stay at ``launch_fraction`` before the hand-over
     max_torque: float = 0.1  #: [N m] torque of action 1
     design: object = None  #: a TransverseDesign (default: the default robot's)
     launched: bool = False
+    _held: int = 0
 
     def __post_init__(self) -> None:
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
@@ -142,14 +145,15 @@ class TransverseLQR:
 
     def reset(self, seed: int | None = None) -> None:
         """Starts the launch phase again."""
-        self.launched = False
+        self.launched, self._held = False, 0
 
     def torque(self, q: np.ndarray, qd: np.ndarray) -> float:
         """Motor torque [N m] at state ``(q, qd)``."""
         d = self.design
         theta, phi, dtheta, dphi = q[0], q[2], qd[0], qd[2]
         progress = self.direction * dphi / abs(float(d.orbit.speed(phi)))
-        self.launched = self.launched or progress >= self.launch_fraction
+        self._held = self._held + 1 if progress >= self.launch_fraction else 0
+        self.launched = self.launched or self._held >= self.launch_hold
         if self.launched:
             return d.torque(theta, phi, dtheta, dphi)
         _, y, dy = d.transverse(theta, phi, dtheta, dphi)

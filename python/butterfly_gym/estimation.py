@@ -1,21 +1,26 @@
-"""The state from what the robot measures: an extended Kalman filter on the rolling model.
+"""The state from what the robot measures: an extended Kalman filter on the rolling ball.
 
 :class:`RollingEstimator` reads the sensor observation of ``ButterflyRoll-v0``
-(``observation_mode="sensors"``: the encoder's frame angle, the camera's late frames of the ball,
-the last actions) and estimates ``x = (theta, varphi, theta', varphi')``, the ball rolling
-without slip on the plate. Its process model is the simulator itself on the robot it is given
-(one control step of the rolling state under the applied torque; its Jacobian by finite
-differences, once per step), so rolling resistance, the bearing's friction and the outline are modelled as the
-env models them. A camera frame shows the ball ``camera_latency`` before it arrived: the filter
-keeps the last steps and, at each new frame, goes back to the step before the time the frame
-shows, predicts to that time, updates, and predicts forward again through the encoder readings
-since (the exact delayed update, not an extrapolation of the measurement).
+(``observation_mode="sensors"``: the encoder's frame angle, the camera's late frames of the ball)
+and estimates ``x = (theta, varphi, theta', varphi', theta'')``, the ball rolling without slip on
+the plate. The frame is modelled by its kinematics, its acceleration a random walk the encoder
+pins down; the ball by the simulator itself on the robot it is given, the frame driven along
+that motion (``frame_drive="velocity"``: constant acceleration over an interval). So the ball's
+model needs only the ball, the plate and the rolling resistance: the frame's inertia, bearing
+friction and torque limit, which a robot distribution varies most and the torque would need,
+do not enter. The Jacobian is taken by finite differences once per control step.
+
+A camera frame shows the ball ``camera_latency`` before it arrived: the filter keeps the last
+steps and, at each new frame, goes back to the step before the time the frame shows, predicts to
+that time, updates, and predicts forward again through the encoder readings since (the exact
+delayed update, not an extrapolation of the measurement).
 
 Measurements: the encoder's angle (noise of a uniform quantization step, ``res^2 / 12``) and the
 ball's inertial angle ``varphi - theta`` from the frame's position (noise ``camera_noise / R_c``).
-Process noise: white accelerations of ``process_noise`` rad/s^2 on the frame and the ball, for
-what the model does not know (a robot drawn from a distribution, slips, impacts). Defaults were
-chosen on validation seeds (``python train/estimator.py --validate``, docs/sensors.md).
+Process noise: a white jerk of the frame and a white acceleration of the ball, ``process_noise``
+[rad/s^3, rad/s^2], for what the model does not know (slips, impacts, a drawn ball and plate).
+The defaults were chosen on validation seeds (``python train/estimator.py --validate``,
+docs/sensors.md).
 """
 
 from __future__ import annotations
@@ -30,10 +35,11 @@ from butterfly_gym.robot import Robot, as_robot
 
 __all__ = ["RollingEstimator", "PROCESS_NOISE"]
 
-#: Default process noise [rad/s^2]: white accelerations of the frame and of the ball.
-PROCESS_NOISE = (2.0, 4.0)
-#: Finite-difference steps of the Jacobian: angles [rad], rates [rad/s].
-_STEPS = np.array([1e-6, 1e-6, 1e-4, 1e-4])
+#: Default process noise: the frame's white jerk [rad/s^3] and the ball's white acceleration [rad/s^2].
+PROCESS_NOISE = (300.0, 2.0)
+#: Finite-difference steps of the Jacobian: angles [rad], rates [rad/s], acceleration [rad/s^2].
+_STEPS = np.array([1e-6, 1e-6, 1e-4, 1e-4, 1e-2])
+_DIM = 5
 
 
 def _wrap(angle: float) -> float:
@@ -42,14 +48,13 @@ def _wrap(angle: float) -> float:
 
 @dataclass
 class _Record:
-    """One control step of the filter: the posterior at its start, the torque held until the
-    next step, the camera measurements inside it, the encoder's reading at its end and the
-    step's Jacobian (taken once, at the first posterior)."""
+    """One control step of the filter: the posterior at its start, the camera measurements
+    inside it, the encoder's reading at its end and the step's Jacobian (taken once, at the
+    first posterior)."""
 
     time: float
     x: np.ndarray
     p: np.ndarray
-    torque: float = 0.0
     frames: list[tuple[float, float, float]] = field(default_factory=list)
     encoder: float | None = None
     jacobian: np.ndarray | None = None
@@ -58,36 +63,37 @@ class _Record:
 class RollingEstimator:
     """An extended Kalman filter on the rolling model for the sensor observation (module docstring).
 
-    ``RollingEstimator(params, plate)`` models that robot (default: the default robot,
-    ``Params()`` on the nominal plate), :meth:`for_robot` a :class:`butterfly_gym.robot.Robot`
+    ``RollingEstimator(params, plate)`` models that robot's ball and plate (default: the default
+    robot, ``Params()`` on the nominal plate), :meth:`for_robot` a :class:`butterfly_gym.robot.Robot`
     (its sensors with it), :meth:`for_env` the nominal robot of an env (the robot it was given,
     not an episode's draw of a distribution). The settings are the env's: ``control_period`` [s],
-    ``max_torque`` [N m], ``camera_latency`` [s], ``camera_noise`` [m], ``encoder_resolution``
-    [rad] (defaults ``butterfly_gym.TASK_DEFAULTS``); ``process_noise`` [rad/s^2] the frame's and
-    the ball's. Use::
+    ``camera_latency`` [s], ``camera_noise`` [m], ``encoder_resolution`` [rad] (defaults
+    ``butterfly_gym.TASK_DEFAULTS``); ``process_noise`` as the module docstring says. Use::
 
         estimator.reset(obs)             # after env.reset
         q, qd = estimator.update(obs)    # after each env.step
 
     ``q``, ``qd`` are the rolling state the estimate stands for (``R_c`` and ``psi`` from the no-slip
-    condition); ``estimator.x`` is ``(theta, varphi, theta', varphi')``, ``estimator.covariance``
-    its covariance.
+    condition); ``estimator.x`` is ``(theta, varphi, theta', varphi', theta'')``,
+    ``estimator.covariance`` its covariance.
     """
 
     def __init__(self, params: Params | None = None, plate: Plate | None = None, *,
-                 control_period: float = TASK_DEFAULTS["control_period"], max_torque: float = TASK_DEFAULTS["max_torque"],
-                 camera_latency: float = TASK_DEFAULTS["camera_latency"], camera_noise: float = TASK_DEFAULTS["camera_noise"],
+                 control_period: float = TASK_DEFAULTS["control_period"],
+                 camera_latency: float = TASK_DEFAULTS["camera_latency"],
+                 camera_noise: float = TASK_DEFAULTS["camera_noise"],
                  encoder_resolution: float = TASK_DEFAULTS["encoder_resolution"],
                  process_noise: tuple[float, float] = PROCESS_NOISE) -> None:
-        self.sim = Simulator(params, plate) if plate is not None else Simulator(params)
+        driven = (params or Params()).replace(frame_drive="velocity")
+        self.sim = Simulator(driven, plate) if plate is not None else Simulator(driven)
         self.control_period = self._number("control_period", control_period, positive=True)
-        self.max_torque = self._number("max_torque", max_torque, positive=True)
         self.camera_latency = self._number("camera_latency", camera_latency)
         self.camera_noise = self._number("camera_noise", camera_noise)
         self.encoder_resolution = self._number("encoder_resolution", encoder_resolution)
         noise = np.asarray(process_noise, dtype=np.float64)
         if noise.shape != (2,) or not np.isfinite(noise).all() or (noise <= 0).any():
-            raise ValueError(f"process_noise = {process_noise!r} is invalid: must be two accelerations > 0 [rad/s^2]")
+            raise ValueError(f"process_noise = {process_noise!r} is invalid: must be the frame's jerk [rad/s^3] and the "
+                             "ball's acceleration [rad/s^2], both > 0")
         self.process_noise = noise
         self._records: list[_Record] = []
         self._age = 0.0
@@ -107,7 +113,7 @@ class RollingEstimator:
         config = getattr(getattr(env, "unwrapped", env), "config", env)
         if getattr(config, "observation_mode", None) != "sensors":
             raise ValueError("the estimator reads the sensor observation: make the env with observation_mode='sensors'")
-        names = ("control_period", "max_torque", "camera_latency", "camera_noise", "encoder_resolution")
+        names = ("control_period", "camera_latency", "camera_noise", "encoder_resolution")
         return cls(config.params, config.plate, **{**{n: getattr(config, n) for n in names}, **settings})
 
     @staticmethod
@@ -119,17 +125,18 @@ class RollingEstimator:
 
     @property
     def x(self) -> np.ndarray:
-        """The estimate ``(theta [rad], varphi [rad], theta' [rad/s], varphi' [rad/s])`` now."""
+        """The estimate ``(theta [rad], varphi [rad], theta' [rad/s], varphi' [rad/s], theta''
+        [rad/s^2])`` now."""
         return self._records[-1].x.copy()
 
     @property
     def covariance(self) -> np.ndarray:
-        """The estimate's covariance (4 x 4, units of ``x`` squared)."""
+        """The estimate's covariance (5 x 5, units of ``x`` squared)."""
         return self._records[-1].p.copy()
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """The rolling state ``(q, qd)`` of the estimate."""
-        theta, varphi, dtheta, dvarphi = self._records[-1].x
+        theta, varphi, dtheta, dvarphi, _ = self._records[-1].x
         return self.sim.rolling_state(varphi, theta, dvarphi, dtheta)
 
     def _check(self, obs: Any) -> np.ndarray:
@@ -146,9 +153,9 @@ class RollingEstimator:
         inertial = float(np.arctan2(obs[2], obs[3]))
         rc = float(np.hypot(obs[2], obs[3])) * CAMERA_SCALE
         angle_sd = max(self.camera_noise / max(rc, 1e-3), 1e-4)
-        p = np.diag([self.encoder_resolution**2 / 12 + 1e-8, angle_sd**2 + 1e-6, 0.1**2, 0.1**2])
+        p = np.diag([self.encoder_resolution**2 / 12 + 1e-8, angle_sd**2 + 1e-6, 0.1**2, 0.1**2, 10.0**2])
         self._time, self._age = 0.0, obs[4] * AGE_SCALE
-        self._records = [_Record(0.0, np.array([theta, inertial + theta, 0.0, 0.0]), p)]
+        self._records = [_Record(0.0, np.array([theta, inertial + theta, 0.0, 0.0, 0.0]), p)]
         return self.state()
 
     def update(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -158,9 +165,8 @@ class RollingEstimator:
         obs = self._check(obs)
         dt = self.control_period
         last = self._records[-1]
-        last.torque = float(np.clip(obs[5], -1.0, 1.0)) * self.max_torque
         self._time += dt
-        predicted = last.x[0] + dt * last.x[2]
+        predicted = last.x[0] + dt * last.x[2] + 0.5 * dt * dt * last.x[4]
         last.encoder = predicted + _wrap(float(np.arctan2(obs[0], obs[1])) - predicted)
         self._records.append(_Record(self._time, last.x, last.p))
         age = obs[4] * AGE_SCALE
@@ -188,7 +194,7 @@ class RollingEstimator:
         for i in range(start, len(self._records) - 1):
             record = self._records[i]
             if record.jacobian is None:
-                record.jacobian = self._jacobian(record.x, record.torque)
+                record.jacobian = self._jacobian(record.x)
             x, p, done = record.x, record.p, 0.0
             for offset, angle, variance in sorted(record.frames):
                 x, p = self._predict(x, p, record, offset - done)
@@ -206,51 +212,53 @@ class RollingEstimator:
         while len(self._records) > 2 and self._records[1].time < self._time - horizon:
             self._records.pop(0)
 
-    def _flow(self, x: np.ndarray, torque: float, duration: float) -> np.ndarray:
-        """The rolling model's state after ``duration`` [s] under ``torque`` [N m] from ``x``."""
-        theta, varphi, dtheta, dvarphi = x
+    def _flow(self, x: np.ndarray, duration: float) -> np.ndarray:
+        """The state after ``duration`` [s] from ``x``: the frame at constant acceleration, the
+        ball rolling on it by the simulator."""
+        theta, varphi, dtheta, dvarphi, accel = x
+        end_rate = dtheta + accel * duration
+        frame = [theta + duration * (dtheta + 0.5 * duration * accel), end_rate]
         try:
             self.sim.set_state(*self.sim.rolling_state(varphi, theta, dvarphi, dtheta))
-            self.sim.step(torque, duration)
+            self.sim.step(end_rate, duration)
         except (SimulationError, ValueError):
-            return np.array([theta + duration * dtheta, varphi + duration * dvarphi, dtheta, dvarphi])
+            return np.array([frame[0], varphi + duration * dvarphi, frame[1], dvarphi, accel])
         q, qd = self.sim.get_state()
-        return np.array([q[0], q[2], qd[0], qd[2]])
+        return np.array([frame[0], q[2], frame[1], qd[2], accel])
 
-    def _jacobian(self, x: np.ndarray, torque: float) -> np.ndarray:
+    def _jacobian(self, x: np.ndarray) -> np.ndarray:
         """The Jacobian of one control step's flow at ``x`` (forward differences)."""
-        mean = self._flow(x, torque, self.control_period)
-        jacobian = np.empty((4, 4))
+        mean = self._flow(x, self.control_period)
+        jacobian = np.empty((_DIM, _DIM))
         for j, h in enumerate(_STEPS):
             shifted = x.copy()
             shifted[j] += h
-            jacobian[:, j] = (self._flow(shifted, torque, self.control_period) - mean) / h
+            jacobian[:, j] = (self._flow(shifted, self.control_period) - mean) / h
         return jacobian
 
     def _predict(self, x: np.ndarray, p: np.ndarray, record: _Record, duration: float) -> tuple[np.ndarray, np.ndarray]:
-        """The mean by the model's flow over ``duration`` [s] of ``record``'s step; the covariance
-        by that step's Jacobian, taken in proportion to the duration."""
+        """The mean by the flow over ``duration`` [s] of ``record``'s step; the covariance by
+        that step's Jacobian, taken in proportion to the duration."""
         if duration <= 1e-12:
             return x, p
-        mean = self._flow(x, record.torque, duration)
-        jacobian = np.eye(4) + (record.jacobian - np.eye(4)) * (duration / self.control_period)
-        # white acceleration noise on the frame and the ball over the interval
-        q = np.zeros((4, 4))
-        for pos, rate, a in ((0, 2, self.process_noise[0]), (1, 3, self.process_noise[1])):
-            s = a**2
-            q[pos, pos] = s * duration**3 / 3
-            q[pos, rate] = q[rate, pos] = s * duration**2 / 2
-            q[rate, rate] = s * duration
+        mean = self._flow(x, duration)
+        eye = np.eye(_DIM)
+        jacobian = eye + (record.jacobian - eye) * (duration / self.control_period)
+        t, (jerk, ball) = duration, self.process_noise
+        q = np.zeros((_DIM, _DIM))
+        frame = jerk**2 * np.array([[t**5 / 20, t**4 / 8, t**3 / 6], [t**4 / 8, t**3 / 3, t**2 / 2], [t**3 / 6, t**2 / 2, t]])
+        q[np.ix_([0, 2, 4], [0, 2, 4])] = frame
+        q[np.ix_([1, 3], [1, 3])] = ball**2 * np.array([[t**3 / 3, t**2 / 2], [t**2 / 2, t]])
         return mean, jacobian @ p @ jacobian.T + q
 
     @staticmethod
     def _update(x: np.ndarray, p: np.ndarray, z: float, variance: float, inertial: bool) -> tuple[np.ndarray, np.ndarray]:
-        h = np.array([-1.0, 1.0, 0.0, 0.0]) if inertial else np.array([1.0, 0.0, 0.0, 0.0])
+        h = np.array([-1.0, 1.0, 0.0, 0.0, 0.0]) if inertial else np.array([1.0, 0.0, 0.0, 0.0, 0.0])
         innovation = _wrap(z - float(h @ x)) if inertial else z - float(h @ x)
         ph = p @ h
         gain = ph / (float(h @ ph) + variance)
         x = x + gain * innovation
-        identity_less = np.eye(4) - np.outer(gain, h)
+        identity_less = np.eye(_DIM) - np.outer(gain, h)
         # Joseph form: stays symmetric and positive
         p = identity_less @ p @ identity_less.T + variance * np.outer(gain, gain)
         return x, p
