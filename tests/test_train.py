@@ -218,3 +218,39 @@ def test_policy_agent_sees_what_the_training_wrappers_give():
         if dones.any():
             break
     assert venv.observation_space.shape == (3 * (13 + 2),)
+
+
+@pytest.mark.parametrize("mode", ["encoded", "sensors"])
+def test_evaluated_controllers_act_on_the_observation_alone(mode):
+    """The evaluation's controllers get the observation, never the true state: given a state
+    accessor that fails, they still act; and their gait statistics come out."""
+    from evaluation import ControllerAgent, run_episodes
+
+    agent = ControllerAgent("classical")
+    original = agent.act
+    agent.act = lambda obs, states: original(obs, None)
+    episodes = run_episodes(agent, 2, {"observation_mode": mode}, seed=60, max_steps=60)
+    assert len(episodes) == 2 and all(np.isfinite(e["mean_abs_u"]) and e["mean_abs_u"] > 0 for e in episodes)
+
+
+def test_calibrated_corners_hold_one_quantity_at_an_end():
+    from butterfly_gym.randomization import CALIBRATED_SPREAD
+    from butterfly_gym.robot import Robot
+
+    cases = dict(evaluate.calibrated_corners("ntnu-2021"))
+    assert cases["calibrated robot"] == {"robot": "ntnu-2021"}
+    inertia = Robot.preset("ntnu-2021").params.frame_inertia
+    low = CALIBRATED_SPREAD["frame_inertia"][0]
+    ranges = cases[f"distribution, frame inertia x{low}"]["robot_ranges"]
+    assert ranges["frame_inertia"] == pytest.approx((low * inertia, low * inertia))
+    assert cases["distribution, camera latency x1.5"]["robot_ranges"] == {"camera_latency": (1.5, 1.5)}
+
+
+def test_sensor_corners_move_delay_and_noise_to_the_camera():
+    cases = evaluate.sensor_corners()
+    assert len(cases) == len(evaluate.CORNERS)
+    for label, kwargs in cases:
+        assert "latency" not in kwargs and "observation_noise" not in kwargs
+        assert "latency" not in kwargs.get("robot_ranges", {})
+    late = dict(cases)["camera latency 40 ms"]
+    assert late == {"camera_latency": pytest.approx(1.5 * evaluate.TASK_DEFAULTS["camera_latency"])}

@@ -20,19 +20,21 @@ hardest ones at their ends together (``joint_corners.json``); ``--seed`` moves t
 other seeds (the validation seeds 2_000_000 + i to choose between models). ``--sensors`` runs
 every table on the sensor observation (controllers through the estimator), ``--calibrated ROBOT``
 on a calibrated robot (a preset or robot file; with ``--corners`` its own corners,
-:func:`calibrated_corners`). Controllers act on the env's observation, never on the true state.
+:func:`calibrated_corners`); with ``--sensors`` the corners' delay and noise are the camera's
+(:func:`sensor_corners`). Controllers act on the env's observation, never on the true state.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from butterfly_gym import Params, plates
+from butterfly_gym import TASK_DEFAULTS, Params, plates
 from butterfly_gym.randomization import CALIBRATED_SPREAD, ROBOT_RANGES
 from butterfly_gym.robot import as_robot
 from evaluation import (
@@ -72,6 +74,30 @@ CORNERS = [
     ("robot distribution", {"domain_randomization": "robot"}),
     ("stress: robot distribution, latency 2, friction 0.2-0.4 / 0.2-0.3", STRESS),
 ]
+
+
+def sensor_corners() -> list[tuple[str, dict[str, Any]]]:
+    """:data:`CORNERS` for the sensor observation: a sensing delay of ``k`` steps becomes a camera
+    ``1 + 0.25 k`` times as late (34 and 40 ms), observation noise the camera's noise at 0.2 mm
+    (the exact-state observation's delay and noise do not reach the sensors)."""
+    late = TASK_DEFAULTS["camera_latency"]
+    cases = []
+    for label, kwargs in CORNERS:
+        kwargs = dict(kwargs)
+        steps = kwargs.pop("latency", 0)
+        if steps:
+            kwargs["camera_latency"] = late * (1 + 0.25 * steps)
+            label = re.sub(rf"latency {steps}( steps?)?", f"camera latency {1000 * kwargs['camera_latency']:.0f} ms", label)
+        if kwargs.pop("observation_noise", 0.0):
+            kwargs["camera_noise"] = 2e-4
+            label = "camera noise 0.2 mm"
+        ranges = dict(kwargs.get("robot_ranges", {}))
+        if ranges.pop("latency", None) is not None:
+            ranges["camera_latency"] = (1.5, 1.5)
+            kwargs["robot_ranges"] = ranges
+            label = label.replace("latency 2", "camera latency x1.5")
+        cases.append((label, kwargs))
+    return cases
 
 
 def joint_corners() -> list[tuple[str, dict[str, Any]]]:
@@ -323,7 +349,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.calibrated:
         extra["robot"] = args.calibrated
     kwargs: dict[str, Any] = dict(extra)
-    cases = None
+    cases = sensor_corners() if args.sensors else None
     if args.calibrated:
         if args.curves or args.joint_corners:
             parser.error("--calibrated goes with a single evaluation or --corners (its own corners)")

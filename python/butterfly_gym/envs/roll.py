@@ -164,7 +164,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       where it reaches zero) where it took one direction from the plastic impulse; physics bugs
       are not kept as versions.
       New arguments (``domain_randomization="robot"``, ``robot_ranges``, ``flight_cost``,
-      ``slip_cost``) leave the results of the old ones unchanged. In the current release the
+      ``slip_cost``, ``robot``, ``observation_mode="sensors"`` and the sensor settings, whose camera
+      draws from a generator stream of its own) leave the results of the old ones unchanged. In the current release the
       integrator's stages take the integrated contact angle as their contact point (no search
       inside a sub-step): trajectories differ from the release before within the integration
       tolerance (as close or closer to the reference solutions), while the model, reward,
