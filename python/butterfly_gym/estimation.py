@@ -36,7 +36,7 @@ from butterfly_gym.robot import Robot, as_robot
 __all__ = ["RollingEstimator", "PROCESS_NOISE"]
 
 #: Default process noise: the frame's white jerk [rad/s^3] and the ball's white acceleration [rad/s^2].
-PROCESS_NOISE = (30.0, 1.0)
+PROCESS_NOISE = (30.0, 0.25)
 #: Finite-difference steps of the Jacobian: angles [rad], rates [rad/s], acceleration [rad/s^2].
 _STEPS = np.array([1e-6, 1e-6, 1e-4, 1e-4, 1e-2])
 _DIM = 5
