@@ -31,7 +31,8 @@ from evaluation import TEST_SEED, VALIDATION_SEED
 
 NAMES = ("theta", "varphi", "theta_rate", "varphi_rate")
 #: Process noises (the frame's jerk [rad/s^3], the ball's acceleration [rad/s^2]) the validation tries.
-GRID = [(30.0, 1.0), (100.0, 1.0), (100.0, 4.0), (300.0, 1.0), (300.0, 4.0), (1000.0, 2.0)]
+GRID = [(10.0, 1.0), (10.0, 0.5), (30.0, 1.0), (30.0, 0.5), (30.0, 0.25), (30.0, 0.1), (50.0, 0.5), (100.0, 1.0),
+        (100.0, 4.0), (300.0, 1.0), (300.0, 4.0), (1000.0, 2.0)]
 
 
 def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2000, open_loop: bool = False,
