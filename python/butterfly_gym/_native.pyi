@@ -14,6 +14,10 @@ TASK_DEFAULTS: dict[str, float]
 CONTACT_MODES: list[str]
 #: Largest magnitude of each encoded observation entry.
 ENCODED_LIMITS: list[float]
+#: The encoded R_c entry is ``(R_c - ENCODED_RC[0]) / ENCODED_RC[1]`` [m]; its rates
+#: ``(theta', R_c', varphi', psi')`` are over ENCODED_RATES [rad/s, m/s, rad/s, rad/s].
+ENCODED_RC: list[float]
+ENCODED_RATES: list[float]
 #: Raw observations are clipped to ``[-RAW_BOUND, RAW_BOUND]``.
 RAW_BOUND: float
 #: Largest magnitude of each sensor observation entry.

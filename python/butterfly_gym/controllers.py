@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from butterfly_gym._native import Params, Plate
+from butterfly_gym._native import ENCODED_RATES, ENCODED_RC, OBSERVATION_MODES, Params, Plate
 
 
 @dataclass
@@ -102,11 +102,8 @@ def transverse_design(half_lap: float = 1.75, direction: float = 1.0, params: Pa
 
     key = (float(half_lap), float(direction), repr(params.to_dict()) if params else "", repr(plate) if plate else "")
     if key not in _DESIGNS:
-        if params is None and plate is None:
-            _DESIGNS[key] = TransverseDesign(half_lap=half_lap, direction=direction)
-        else:
-            model = RollingModel(params, plate)
-            _DESIGNS[key] = TransverseDesign(model, UprightConstraint(plate, model.params), half_lap=half_lap, direction=direction)
+        model = RollingModel(params, plate)
+        _DESIGNS[key] = TransverseDesign(model, UprightConstraint(plate, model.params), half_lap=half_lap, direction=direction)
     return _DESIGNS[key]
 
 
@@ -120,9 +117,8 @@ class TransverseLQR:
     An episode starts with a launch from rest: the frame is tilted off the constraint by
     ``launch_tilt`` times ``1 - s`` (``s``: the ball's speed in the commanded direction over the
     orbit's speed there; ``y`` tracked with ``y'' = -launch_kp (y - y_launch) - launch_kd y'``,
-    with the sign that rolls the ball in the commanded direction) until ``s`` has been at
-    ``launch_fraction`` for ``launch_hold`` control steps; then the transverse controller takes
-    over.
+    with the sign that rolls the ball in the commanded direction) until ``s`` reaches
+    ``launch_fraction``; then the transverse controller takes over.
     """
 
     half_lap: float = 1.75  #: [s] commanded time of half a lap
@@ -131,11 +127,9 @@ class TransverseLQR:
     launch_kp: float = 100.0  #: [1/s^2]
     launch_kd: float = 20.0  #: [1/s]
     launch_fraction: float = 0.9  #: [-]
-    launch_hold: int = 1  #: control steps ``s`` must stay at ``launch_fraction`` before the hand-over
     max_torque: float = 0.1  #: [N m] torque of action 1
     design: object = None  #: a TransverseDesign (default: the default robot's)
     launched: bool = False
-    _held: int = 0
 
     def __post_init__(self) -> None:
         if self.direction not in (1, -1) or isinstance(self.direction, bool):
@@ -145,15 +139,14 @@ class TransverseLQR:
 
     def reset(self, seed: int | None = None) -> None:
         """Starts the launch phase again."""
-        self.launched, self._held = False, 0
+        self.launched = False
 
     def torque(self, q: np.ndarray, qd: np.ndarray) -> float:
         """Motor torque [N m] at state ``(q, qd)``."""
         d = self.design
         theta, phi, dtheta, dphi = q[0], q[2], qd[0], qd[2]
         progress = self.direction * dphi / abs(float(d.orbit.speed(phi)))
-        self._held = self._held + 1 if progress >= self.launch_fraction else 0
-        self.launched = self.launched or self._held >= self.launch_hold
+        self.launched = self.launched or progress >= self.launch_fraction
         if self.launched:
             return d.torque(theta, phi, dtheta, dphi)
         _, y, dy = d.transverse(theta, phi, dtheta, dphi)
@@ -171,8 +164,8 @@ def decode(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     o = np.asarray(obs, dtype=np.float64)
     theta = np.arctan2(o[0], o[1])
     varphi = theta + np.arctan2(o[4], o[5])
-    q = np.array([theta, 0.1 + 0.05 * o[6], varphi, np.arctan2(o[7], o[8])])
-    return q, np.array([5.0 * o[9], 0.5 * o[10], 5.0 * o[11], 50.0 * o[12]])
+    q = np.array([theta, ENCODED_RC[0] + ENCODED_RC[1] * o[6], varphi, np.arctan2(o[7], o[8])])
+    return q, np.array(ENCODED_RATES) * o[9:13]
 
 
 @dataclass
@@ -187,8 +180,8 @@ class OnObservation:
     _fresh: bool = True
 
     def __post_init__(self) -> None:
-        if self.observation_mode not in ("encoded", "raw", "sensors"):
-            raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be 'encoded', 'raw' or 'sensors'")
+        if self.observation_mode not in OBSERVATION_MODES:
+            raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be one of {list(OBSERVATION_MODES)}")
         if self.observation_mode == "sensors" and self.estimator is None:
             raise ValueError("the sensor observation needs an estimator (butterfly_gym.estimation.RollingEstimator)")
 

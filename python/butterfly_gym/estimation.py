@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from butterfly_gym._native import AGE_SCALE, CAMERA_SCALE, TASK_DEFAULTS, Params, Plate, SimulationError, Simulator
+from butterfly_gym._native import AGE_SCALE, CAMERA_SCALE, SENSORS_LIMITS, TASK_DEFAULTS, Params, Plate, SimulationError, Simulator
 from butterfly_gym.robot import Robot, as_robot
 
 __all__ = ["RollingEstimator", "PROCESS_NOISE"]
@@ -97,7 +97,6 @@ class RollingEstimator:
         self.process_noise = noise
         self._records: list[_Record] = []
         self._age = 0.0
-        self._time = 0.0
 
     @classmethod
     def for_robot(cls, robot: Robot | str, **settings: Any) -> RollingEstimator:
@@ -141,8 +140,9 @@ class RollingEstimator:
 
     def _check(self, obs: Any) -> np.ndarray:
         obs = np.asarray(obs, dtype=np.float64)
-        if obs.shape != (8,) or not np.isfinite(obs).all():
-            raise ValueError(f"obs must be one finite sensor observation of shape (8,) (observation_mode='sensors'), "
+        dim = len(SENSORS_LIMITS)
+        if obs.shape != (dim,) or not np.isfinite(obs).all():
+            raise ValueError(f"obs must be one finite sensor observation of shape ({dim},) (observation_mode='sensors'), "
                              f"got shape {obs.shape}")
         return obs
 
@@ -154,7 +154,7 @@ class RollingEstimator:
         rc = float(np.hypot(obs[2], obs[3])) * CAMERA_SCALE
         angle_sd = max(self.camera_noise / max(rc, 1e-3), 1e-4)
         p = np.diag([self.encoder_resolution**2 / 12 + 1e-8, angle_sd**2 + 1e-6, 0.1**2, 0.1**2, 10.0**2])
-        self._time, self._age = 0.0, obs[4] * AGE_SCALE
+        self._age = obs[4] * AGE_SCALE
         self._records = [_Record(0.0, np.array([theta, inertial + theta, 0.0, 0.0, 0.0]), p)]
         return self.state()
 
@@ -165,14 +165,14 @@ class RollingEstimator:
         obs = self._check(obs)
         dt = self.control_period
         last = self._records[-1]
-        self._time += dt
+        now = last.time + dt
         predicted = last.x[0] + dt * last.x[2] + 0.5 * dt * dt * last.x[4]
         last.encoder = predicted + _wrap(float(np.arctan2(obs[0], obs[1])) - predicted)
-        self._records.append(_Record(self._time, last.x, last.p))
+        self._records.append(_Record(now, last.x, last.p))
         age = obs[4] * AGE_SCALE
         start = len(self._records) - 2
         if age < self._age + dt - 1e-6:
-            shown = self._time - age - self.camera_latency
+            shown = now - age - self.camera_latency
             start = self._place_frame(shown, obs)
         self._age = age
         self._refilter(start)
@@ -209,7 +209,7 @@ class RollingEstimator:
     def _forget(self) -> None:
         """Keeps the steps a late frame can still fall into."""
         horizon = self.camera_latency + 2.0 * self.control_period + 0.05
-        while len(self._records) > 2 and self._records[1].time < self._time - horizon:
+        while len(self._records) > 2 and self._records[1].time < self._records[-1].time - horizon:
             self._records.pop(0)
 
     def _flow(self, x: np.ndarray, duration: float) -> np.ndarray:

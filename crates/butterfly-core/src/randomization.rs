@@ -201,16 +201,15 @@ impl RobotRanges {
         RobotDraw { params: p, outline, max_torque: torque, observation_noise, latency }
     }
 
-    /// One episode's sensors around `nominal`, drawn from `rng` (the sensors' own generator);
-    /// the drawn values are kept within the task's ranges.
+    /// One episode's sensors around `nominal`, drawn from `rng` (the sensors' own generator).
     pub fn draw_sensors(&self, rng: &mut ChaCha8Rng, nominal: SensorSpec) -> SensorSpec {
         let s = self.scale;
         let mut factor = |[lo, hi]: [f64; 2]| uniform(rng, [1.0 + s * (lo - 1.0), 1.0 + s * (hi - 1.0)]);
         SensorSpec {
             encoder_resolution: nominal.encoder_resolution,
-            camera_latency: (nominal.camera_latency * factor(self.camera_latency)).min(0.2),
-            camera_rate: (nominal.camera_rate * factor(self.camera_rate)).clamp(1.0, 1e4),
-            camera_noise: (nominal.camera_noise * factor(self.camera_noise)).min(0.01),
+            camera_latency: nominal.camera_latency * factor(self.camera_latency),
+            camera_rate: nominal.camera_rate * factor(self.camera_rate),
+            camera_noise: nominal.camera_noise * factor(self.camera_noise),
         }
     }
 

@@ -89,12 +89,9 @@ impl Sensors {
     }
 
     /// Starts an episode at time `time` [s] in state `(q, v)` (the first three coordinates are
-    /// used) with sensors `spec`: reseeds the generator if `seed` is given, draws the camera's
-    /// phase; the ball is taken to have been at its start before.
-    pub fn reset(&mut self, spec: SensorSpec, seed: Option<u64>, time: f64, q: &[f64], v: &[f64]) {
-        if let Some(seed) = seed {
-            self.rng = Self::generator(seed);
-        }
+    /// used) with sensors `spec`: draws the camera's phase; the ball is taken to have been at its
+    /// start before.
+    pub fn reset(&mut self, spec: SensorSpec, time: f64, q: &[f64], v: &[f64]) {
         self.spec = spec;
         self.phase = self.rng.random_range(0.0..1.0) / spec.camera_rate;
         self.history.clear();
@@ -120,13 +117,9 @@ impl Sensors {
 
     /// The ball's centre in the inertial frame (x right, y up) [m] at time `time` [s].
     fn ball_at(&self, time: f64) -> [f64; 2] {
-        let first = self.history[0];
-        let (q, _) = match self.history.iter().position(|s| s.time >= time) {
-            Some(0) => (first.q, first.v),
-            None => {
-                let last = self.history[self.history.len() - 1];
-                (last.q, last.v)
-            }
+        let q = match self.history.iter().position(|s| s.time >= time) {
+            Some(0) => self.history[0].q,
+            None => self.history[self.history.len() - 1].q,
             Some(i) => hermite(&self.history[i - 1], &self.history[i], time),
         };
         let angle = q[2] - q[0];
@@ -141,14 +134,22 @@ impl Sensors {
         let s = self.spec;
         let k = ((time - self.phase) * s.camera_rate).floor() as i64;
         let arrived = self.phase + k as f64 / s.camera_rate;
-        if self.frame.map(|(index, _)| index) != Some(k) {
-            let [x, y] = self.ball_at(arrived - s.camera_latency);
-            let mut noise =
-                || if s.camera_noise > 0.0 { s.camera_noise * self.rng.sample::<f64, _>(StandardNormal) } else { 0.0 };
-            let xy = [x + noise(), y + noise()];
-            self.frame = Some((k, xy));
-        }
-        let [x, y] = self.frame.map(|(_, xy)| xy).unwrap_or([0.0; 2]);
+        let [x, y] = match self.frame {
+            Some((index, xy)) if index == k => xy,
+            _ => {
+                let [x, y] = self.ball_at(arrived - s.camera_latency);
+                let mut noise = || {
+                    if s.camera_noise > 0.0 {
+                        s.camera_noise * self.rng.sample::<f64, _>(StandardNormal)
+                    } else {
+                        0.0
+                    }
+                };
+                let xy = [x + noise(), y + noise()];
+                self.frame = Some((k, xy));
+                xy
+            }
+        };
         let encoder = if s.encoder_resolution > 0.0 {
             (theta / s.encoder_resolution).round() * s.encoder_resolution
         } else {
@@ -169,19 +170,16 @@ impl Sensors {
     }
 }
 
-/// Positions and rates at `time` between samples `a` and `b`, by cubic Hermite interpolation.
-fn hermite(a: &Sample, b: &Sample, time: f64) -> ([f64; 3], [f64; 3]) {
+/// Positions at `time` between samples `a` and `b`, by cubic Hermite interpolation.
+fn hermite(a: &Sample, b: &Sample, time: f64) -> [f64; 3] {
     let h = b.time - a.time;
     if h <= 0.0 {
-        return (b.q, b.v);
+        return b.q;
     }
     let t = (time - a.time) / h;
     let (t2, t3) = (t * t, t * t * t);
     let (h00, h10, h01, h11) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + t, -2.0 * t3 + 3.0 * t2, t3 - t2);
-    let (d00, d10, d01, d11) = (6.0 * (t2 - t) / h, 3.0 * t2 - 4.0 * t + 1.0, 6.0 * (t - t2) / h, 3.0 * t2 - 2.0 * t);
-    let q = std::array::from_fn(|i| h00 * a.q[i] + h10 * h * a.v[i] + h01 * b.q[i] + h11 * h * b.v[i]);
-    let v = std::array::from_fn(|i| d00 * a.q[i] + d10 * a.v[i] + d01 * b.q[i] + d11 * b.v[i]);
-    (q, v)
+    std::array::from_fn(|i| h00 * a.q[i] + h10 * h * a.v[i] + h01 * b.q[i] + h11 * h * b.v[i])
 }
 
 #[cfg(test)]
@@ -199,7 +197,7 @@ mod tests {
     fn frames_show_the_ball_latency_earlier() {
         let w = 3.0;
         let mut sensors = Sensors::new(spec(), 7);
-        sensors.reset(spec(), Some(7), 0.0, &[0.0, 0.1, 0.0], &[0.0, 0.0, 0.0]);
+        sensors.reset(spec(), 0.0, &[0.0, 0.1, 0.0], &[0.0, 0.0, 0.0]);
         let period = 1.0 / 150.0;
         for k in 1..200 {
             let t = k as f64 * 0.01;
@@ -222,7 +220,7 @@ mod tests {
     #[test]
     fn encoder_is_quantized_and_frames_are_held() {
         let mut sensors = Sensors::new(spec(), 1);
-        sensors.reset(spec(), Some(1), 0.0, &[0.0, 0.1, 0.3], &[0.0; 3]);
+        sensors.reset(spec(), 0.0, &[0.0, 0.1, 0.3], &[0.0; 3]);
         let a = sensors.observe(0.0, 0.12345);
         assert!((a[0].atan2(a[1]) - 0.123).abs() < 1e-12);
         let b = sensors.observe(0.0, 0.12345);
@@ -233,7 +231,7 @@ mod tests {
     fn noise_has_the_spec_standard_deviation() {
         let noisy = SensorSpec { camera_noise: 1e-3, ..spec() };
         let mut sensors = Sensors::new(noisy, 3);
-        sensors.reset(noisy, Some(3), 0.0, &[0.0, 0.1, 0.0], &[0.0; 3]);
+        sensors.reset(noisy, 0.0, &[0.0, 0.1, 0.0], &[0.0; 3]);
         let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
         for k in 1..20000 {
             let t = k as f64 * 0.01;

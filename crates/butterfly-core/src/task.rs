@@ -34,6 +34,12 @@ pub const ENCODED_LIMITS: [f64; ENCODED_DIM] = {
     [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, B, 1.0, 1.0, B, B, B, B]
 };
 
+/// The encoded observation's `R_c` entry is `(R_c - ENCODED_RC[0]) / ENCODED_RC[1]` [m, m].
+pub const ENCODED_RC: [f64; 2] = [0.1, 0.05];
+/// The encoded observation's rates are `(theta', R_c', varphi', psi')` over these
+/// [rad/s, m/s, rad/s, rad/s].
+pub const ENCODED_RATES: [f64; 4] = [5.0, 0.5, 5.0, 50.0];
+
 /// What an episode's observation is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Observation {
@@ -383,19 +389,15 @@ impl Episode {
         };
         self.sim.reset_time();
         self.sim.set_state(q, v)?;
-        self.start_varphi = self.sim.state().0[2];
-        self.sensors.reset(sensors, None, self.sim.time(), q.as_slice(), v.as_slice());
+        let (q, v) = self.sim.state();
+        self.start_varphi = q[2];
+        self.sensors.reset(sensors, self.sim.time(), q.as_slice(), v.as_slice());
         self.history.clear();
-        let raw = self.raw();
+        let raw = raw(q, v);
         for _ in 0..=self.latency {
             self.history.push_back(raw);
         }
         Ok(())
-    }
-
-    fn raw(&self) -> [f64; RAW_DIM] {
-        let (q, v) = self.sim.state();
-        [q[0], q[1], q[2], q[3], v[0], v[1], v[2], v[3]]
     }
 
     /// Laps of progress in the task's direction since the episode started.
@@ -451,7 +453,7 @@ impl Episode {
         }
         let (q, v) = self.sim.state();
         self.sensors.step(self.sim.time(), q.as_slice(), v.as_slice(), a);
-        self.history.push_back(self.raw());
+        self.history.push_back(raw(q, v));
         while self.history.len() > self.latency + 1 {
             self.history.pop_front();
         }
@@ -508,18 +510,23 @@ impl Episode {
             varphi.cos(),
             (varphi - theta).sin(),
             (varphi - theta).cos(),
-            (rc - 0.1) / 0.05,
+            (rc - ENCODED_RC[0]) / ENCODED_RC[1],
             psi.sin(),
             psi.cos(),
-            dtheta / 5.0,
-            drc / 0.5,
-            dvarphi / 5.0,
-            dpsi / 50.0,
+            dtheta / ENCODED_RATES[0],
+            drc / ENCODED_RATES[1],
+            dvarphi / ENCODED_RATES[2],
+            dpsi / ENCODED_RATES[3],
         ];
         for (o, e) in out.iter_mut().zip(enc) {
             *o = e.clamp(-ENCODED_BOUND, ENCODED_BOUND).as_();
         }
     }
+}
+
+/// The raw observation `(q, q')` of a state.
+fn raw(q: Coords, v: Coords) -> [f64; RAW_DIM] {
+    [q[0], q[1], q[2], q[3], v[0], v[1], v[2], v[3]]
 }
 
 /// Conversion of an observation value to the output element type.

@@ -9,8 +9,8 @@ use butterfly_core::hybrid::ContactMode;
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::sensors::{AGE_SCALE, CAMERA_SCALE, SENSORS_DIM, SENSORS_LIMITS};
 use butterfly_core::task::{
-    AsPrimitive, Episode, Observation, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, RAW_BOUND, RAW_DIM,
-    TASK_NUMBERS,
+    AsPrimitive, Episode, Observation, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, ENCODED_RATES,
+    ENCODED_RC, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
 };
 use numpy::{
     Element, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
@@ -112,7 +112,8 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 
 /// Exports the task's schema from the core: `TASK_DEFAULTS` (each real-valued setting's
 /// default, by name), `CONTACT_MODES` (the `mode` info column's names), `ENCODED_LIMITS` and
-/// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds), `CAMERA_SCALE` [m] and `AGE_SCALE` [s]
+/// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds), `ENCODED_RC` and `ENCODED_RATES` (the
+/// encoded observation's scales), `CAMERA_SCALE` [m] and `AGE_SCALE` [s]
 /// (the sensor observation's units) and `OBSERVATION_MODES`.
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
@@ -123,6 +124,8 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("TASK_DEFAULTS", defaults)?;
     m.add("CONTACT_MODES", ContactMode::NAMES.to_vec())?;
     m.add("ENCODED_LIMITS", ENCODED_LIMITS.to_vec())?;
+    m.add("ENCODED_RC", ENCODED_RC.to_vec())?;
+    m.add("ENCODED_RATES", ENCODED_RATES.to_vec())?;
     m.add("RAW_BOUND", RAW_BOUND)?;
     m.add("SENSORS_LIMITS", SENSORS_LIMITS.to_vec())?;
     m.add("CAMERA_SCALE", CAMERA_SCALE)?;
