@@ -122,6 +122,6 @@ def test_transverse_lqr_launches_from_the_env_start_and_rolls_in_the_commanded_d
         q, qd = env.unwrapped.simulator().get_state()
         _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
         assert not terminated
-        assert info["mode"] != "flight"
+        assert bg.CONTACT_MODES[info["mode"]] != "flight"
     assert info["laps"] > 2.0
     assert sign * (env.unwrapped.simulator().get_state()[0][2] - start) > 4 * np.pi

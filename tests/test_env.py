@@ -16,6 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import butterfly_gym  # noqa: F401  (registers the env)
+from butterfly_gym import CONTACT_MODES
 from butterfly_gym.envs import ButterflyRollEnv
 
 ENV_ID = "ButterflyRoll-v0"
@@ -103,7 +104,7 @@ def test_same_seed_same_trajectory_across_processes():
 def test_reset_starts_rolling_near_the_waist_and_accepts_an_exact_state():
     env = make(observation_mode="raw")
     obs, info = env.reset(seed=0)
-    assert info["mode"] == "stick" and abs(obs[2]) <= 0.05 and abs(obs[0]) <= 0.05
+    assert CONTACT_MODES[info["mode"]] == "stick" and abs(obs[2]) <= 0.05 and abs(obs[0]) <= 0.05
     sim = env.unwrapped.simulator()
     q, qd = sim.rest_state(0.1, 0.2)
     obs, info = env.reset(options={"state": (q, qd)})
@@ -145,7 +146,7 @@ def test_dropping_the_ball_terminates_with_the_penalty():
         if terminated:
             break
     assert terminated and not truncated
-    assert info["mode"] == "flight" and info["gap"] > 0.02
+    assert CONTACT_MODES[info["mode"]] == "flight" and info["gap"] > 0.02
     assert reward < -9.0
 
 
@@ -405,9 +406,9 @@ def test_bench_ppo_time_split_adds_up_and_busy_envs_take_their_time():
 def test_sim_error_is_reported_by_every_env():
     env = make()
     _, info = env.reset(seed=0)
-    assert info["sim_error"] is False
+    assert isinstance(info["sim_error"], np.bool_) and not info["sim_error"]
     _, _, _, _, info = env.step(np.zeros(1, dtype=np.float32))
-    assert info["sim_error"] is False
+    assert isinstance(info["sim_error"], np.bool_) and not info["sim_error"]
     venv = gym.make_vec(ENV_ID, num_envs=2)
     venv.reset(seed=0)
     infos = venv.step(np.zeros((2, 1), dtype=np.float32))[4]

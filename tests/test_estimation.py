@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import butterfly_gym  # noqa: F401
+from butterfly_gym import CONTACT_MODES
 from butterfly_gym.controllers import OnObservation, TransverseLQR, VirtualConstraint, decode
 from butterfly_gym.estimation import RollingEstimator
 
@@ -22,7 +23,7 @@ def estimate_along(steps: int = 250, seed: int = 2, **settings):
         obs, _, terminated, _, info = env.step([controller(info["q"], info["qd"])])
         assert not terminated
         estimator.update(obs)
-        if info["mode"] == "stick":
+        if CONTACT_MODES[info["mode"]] == "stick":
             estimates.append(estimator.x[:4])
             truth.append([info["q"][0], info["q"][2], info["qd"][0], info["qd"][2]])
     return np.array(estimates)[50:], np.array(truth)[50:]

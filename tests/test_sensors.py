@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import butterfly_gym  # noqa: F401
-from butterfly_gym import TASK_DEFAULTS
+from butterfly_gym import CONTACT_MODES, TASK_DEFAULTS
 from butterfly_gym.robot import Robot
 
 
@@ -19,7 +19,7 @@ def rolled(steps: int = 300, seed: int = 3, amplitude: float = 0.1, **kwargs):
         obs, _, terminated, _, info = env.step([amplitude * np.sin(0.02 * k)])
         observations.append(obs)
         states.append(np.concatenate([info["q"], info["qd"]]))
-        if terminated or info["mode"] == "flight":
+        if terminated or CONTACT_MODES[info["mode"]] == "flight":
             break
     return env, np.array(observations, dtype=np.float64), np.array(states)
 

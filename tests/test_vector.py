@@ -19,6 +19,17 @@ def singles(seeds, **kwargs):
     return envs, obs
 
 
+def assert_same_info(infos, i, info, where):
+    """The vector env's info of sub-env ``i`` has the single env's ``info``: the same keys, the
+    same kinds of number, the same values bit for bit."""
+    keys = {k for k in infos if not k.startswith("_") and k not in ("final_obs", "final_info")}
+    assert keys == set(info), where
+    for k, v in info.items():
+        expected = np.asarray(v)
+        assert infos[k][i].dtype.kind == expected.dtype.kind, (where, k)
+        assert infos[k][i].tobytes() == expected.astype(infos[k].dtype).tobytes(), (where, k)
+
+
 def actions(t):
     return np.random.default_rng(t).uniform(-0.6, 0.6, size=(N, 1)).astype(np.float32)
 
@@ -28,9 +39,11 @@ def test_next_step_autoreset_matches_single_envs(threads):
     seeds = list(range(100, 100 + N))
     venv = gym.make_vec("ButterflyRoll-v0", num_envs=N, max_episode_steps=LIMIT, num_threads=threads)
     assert venv.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
-    obs, _ = venv.reset(seed=seeds)
+    obs, infos = venv.reset(seed=seeds)
     envs, single_obs = singles(seeds)
     np.testing.assert_array_equal(obs, single_obs)
+    for i, s in enumerate(seeds):
+        assert_same_info(infos, i, gym.make("ButterflyRoll-v0").reset(seed=s)[1], "reset")
     pending = np.zeros(N, dtype=bool)
     resets = 0
     for t in range(STEPS):
@@ -38,12 +51,13 @@ def test_next_step_autoreset_matches_single_envs(threads):
         obs, rew, term, trunc, info = venv.step(a)
         for i, env in enumerate(envs):
             if pending[i]:
-                o, _ = env.reset()
+                o, single_info = env.reset()
                 r, te, tr = 0.0, False, False
                 resets += 1
             else:
-                o, r, te, tr, _ = env.step(a[i])
+                o, r, te, tr, single_info = env.step(a[i])
             np.testing.assert_array_equal(obs[i], o, err_msg=f"step {t} env {i}")
+            assert_same_info(info, i, single_info, (t, i))
             assert rew[i] == r and term[i] == te and trunc[i] == tr, (t, i)
             pending[i] = te or tr
     assert resets > N // 2, f"only {resets} resets exercised"
@@ -63,14 +77,17 @@ def test_same_step_autoreset_matches_single_envs(threads):
         a = actions(t)
         obs, rew, term, trunc, info = venv.step(a)
         for i, env in enumerate(envs):
-            o, r, te, tr, _ = env.step(a[i])
+            o, r, te, tr, single_info = env.step(a[i])
             assert rew[i] == r and term[i] == te and trunc[i] == tr, (t, i)
+            assert info.get("_final_obs", np.zeros(N, bool))[i] == (te or tr)
             if te or tr:
                 ended += 1
                 np.testing.assert_array_equal(info["final_obs"][i], o)
-                assert info["_final_obs"][i]
-                o, _ = env.reset()
+                assert info["final_info"]["_mode"][i]
+                assert_same_info(info["final_info"], i, single_info, ("final", t, i))
+                o, single_info = env.reset()
             np.testing.assert_array_equal(obs[i], o, err_msg=f"step {t} env {i}")
+            assert_same_info(info, i, single_info, (t, i))
     assert ended > N // 2
 
 
@@ -119,6 +136,9 @@ def test_sb3_vecenv_matches_dummy_vecenv_over_single_envs(threads):
         np.testing.assert_array_equal(ra, rb)
         np.testing.assert_array_equal(da, db)
         for x, y in zip(ia, ib):
+            assert x.keys() == y.keys()
+            for k in y.keys() - {"terminal_observation", "TimeLimit.truncated"}:
+                assert type(x[k]) is type(y[k]) and np.asarray(x[k]).tobytes() == np.asarray(y[k]).tobytes(), (t, k)
             if "terminal_observation" in y:
                 ended += 1
                 np.testing.assert_array_equal(x["terminal_observation"], y["terminal_observation"])

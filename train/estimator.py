@@ -25,6 +25,7 @@ import gymnasium as gym
 import numpy as np
 
 import butterfly_gym  # noqa: F401
+from butterfly_gym import CONTACT_MODES
 from butterfly_gym.controllers import OnObservation, TransverseLQR, transverse_design
 from butterfly_gym.estimation import PROCESS_NOISE
 from evaluation import TEST_SEED, VALIDATION_SEED
@@ -54,7 +55,7 @@ def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2
             if open_loop:
                 action = controller.controller(info["q"], info["qd"])
             # the estimate the action came from, against the state of the observation
-            if info["mode"] == "stick" and k * config.control_period > 0.5:
+            if CONTACT_MODES[info["mode"]] == "stick" and k * config.control_period > 0.5:
                 x = controller.estimator.x[:4]
                 errors.append(x - np.array([info["q"][0], info["q"][2], info["qd"][0], info["qd"][2]]))
             obs, _, terminated, truncated, info = env.step([action])

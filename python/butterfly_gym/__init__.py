@@ -3,14 +3,15 @@
 The physics is the Rust crate ``butterfly-core``; this package exposes it as
 :class:`Simulator` (with :class:`Params` and the outlines in :mod:`butterfly_gym.plates`) and
 registers the environment ``ButterflyRoll-v0`` (single and natively vectorized) on import.
+``CONTACT_MODES`` names the values of the envs' ``info["mode"]`` (0 flight, 1 stick, 2 slip).
 """
 
 import gymnasium
 
 from butterfly_gym import plates
-from butterfly_gym._native import TASK_DEFAULTS, Linearization, Params, Plate, SimulationError, Simulator
+from butterfly_gym._native import CONTACT_MODES, TASK_DEFAULTS, Linearization, Params, Plate, SimulationError, Simulator
 
-__all__ = ["TASK_DEFAULTS", "Linearization", "Params", "Plate", "SimulationError", "Simulator", "plates"]
+__all__ = ["CONTACT_MODES", "TASK_DEFAULTS", "Linearization", "Params", "Plate", "SimulationError", "Simulator", "plates"]
 __version__ = "0.1.0"
 
 if "ButterflyRoll-v0" not in gymnasium.registry:

@@ -19,7 +19,19 @@ from typing import Any
 
 import numpy as np
 
-from butterfly_gym._native import ENCODED_RATES, ENCODED_RC, OBSERVATION_MODES, Params, Plate
+from butterfly_gym import checks
+from butterfly_gym._native import ENCODED_RATES, ENCODED_RC, MAX_TORQUE, OBSERVATION_MODES, Params, Plate
+
+#: Largest magnitude of a controller's gains and settings (in their own units): far beyond any
+#: that rolls, and small enough that torques stay finite.
+GAIN_LIMIT = 1e6
+
+
+def direction_of(value: Any) -> float:
+    """A rolling direction: +1 (forward, varphi increasing) or -1 (backward)."""
+    if not checks.is_real(value) or value not in (1, -1):
+        raise ValueError(f"direction = {value!r} is invalid: must be +1 (forward) or -1 (backward)")
+    return float(value)
 
 
 @dataclass
@@ -70,6 +82,13 @@ class VirtualConstraint:
     direction: float = 1.0  #: +1 forward (varphi increasing), -1 backward
     max_torque: float = 0.1  #: [N m] torque of action 1
     launched: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("shape", "kp", "kd", "launch_gain", "launch_speed"):
+            setattr(self, name, checks.real(name, getattr(self, name), -GAIN_LIMIT, GAIN_LIMIT))
+        self.direction = direction_of(self.direction)
+        self.max_torque = checks.real("max_torque", self.max_torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
+        self.launched = checks.flag("launched", self.launched)
 
     def reset(self, seed: int | None = None) -> None:
         """Starts the launch phase again."""
@@ -132,8 +151,14 @@ class TransverseLQR:
     launched: bool = False
 
     def __post_init__(self) -> None:
-        if self.direction not in (1, -1) or isinstance(self.direction, bool):
-            raise ValueError(f"direction = {self.direction!r} is invalid: must be +1 (forward) or -1 (backward)")
+        self.half_lap = checks.real("half_lap", self.half_lap, 0.0, 100.0, low_open=True, unit="s")
+        self.direction = direction_of(self.direction)
+        self.launch_tilt = checks.real("launch_tilt", self.launch_tilt, -1.5, 1.5, unit="rad")
+        self.launch_kp = checks.real("launch_kp", self.launch_kp, 0.0, GAIN_LIMIT, unit="1/s^2")
+        self.launch_kd = checks.real("launch_kd", self.launch_kd, 0.0, GAIN_LIMIT, unit="1/s")
+        self.launch_fraction = checks.real("launch_fraction", self.launch_fraction, 0.0, 1.0, low_open=True)
+        self.max_torque = checks.real("max_torque", self.max_torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
+        self.launched = checks.flag("launched", self.launched)
         if self.design is None:
             self.design = transverse_design(float(self.half_lap), float(self.direction))
 

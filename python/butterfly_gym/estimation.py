@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from butterfly_gym import checks
 from butterfly_gym._native import AGE_SCALE, CAMERA_SCALE, SENSORS_LIMITS, TASK_DEFAULTS, Params, Plate, SimulationError, Simulator
 from butterfly_gym.robot import Robot, as_robot
 
@@ -86,12 +87,12 @@ class RollingEstimator:
                  process_noise: tuple[float, float] = PROCESS_NOISE) -> None:
         driven = (params or Params()).replace(frame_drive="velocity")
         self.sim = Simulator(driven, plate) if plate is not None else Simulator(driven)
-        self.control_period = self._number("control_period", control_period, positive=True)
-        self.camera_latency = self._number("camera_latency", camera_latency)
-        self.camera_noise = self._number("camera_noise", camera_noise)
-        self.encoder_resolution = self._number("encoder_resolution", encoder_resolution)
-        noise = np.asarray(process_noise, dtype=np.float64)
-        if noise.shape != (2,) or not np.isfinite(noise).all() or (noise <= 0).any():
+        self.control_period = checks.real("control_period", control_period, 0.0, 1.0, low_open=True, unit="s")
+        self.camera_latency = checks.real("camera_latency", camera_latency, 0.0, 1.0, unit="s")
+        self.camera_noise = checks.real("camera_noise", camera_noise, 0.0, 1.0, unit="m")
+        self.encoder_resolution = checks.real("encoder_resolution", encoder_resolution, 0.0, 1.0, unit="rad")
+        noise = np.array(checks.reals("process_noise", process_noise, 2))
+        if (noise <= 0).any():
             raise ValueError(f"process_noise = {process_noise!r} is invalid: must be the frame's jerk [rad/s^3] and the "
                              "ball's acceleration [rad/s^2], both > 0")
         self.process_noise = noise
@@ -114,13 +115,6 @@ class RollingEstimator:
             raise ValueError("the estimator reads the sensor observation: make the env with observation_mode='sensors'")
         names = ("control_period", "camera_latency", "camera_noise", "encoder_resolution")
         return cls(config.params, config.plate, **{**{n: getattr(config, n) for n in names}, **settings})
-
-    @staticmethod
-    def _number(name: str, value: Any, positive: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) or not np.isfinite(value) \
-                or value < 0 or (positive and value == 0):
-            raise ValueError(f"{name} = {value!r} is invalid: must be a finite number {'> 0' if positive else '>= 0'}")
-        return float(value)
 
     @property
     def x(self) -> np.ndarray:

@@ -7,6 +7,7 @@ refused when a :class:`butterfly_gym.Simulator` is built with it.
 
 from collections.abc import Sequence
 
+from butterfly_gym import checks
 from butterfly_gym._native import BUTTERFLY_A, BUTTERFLY_B, Plate
 
 __all__ = ["Butterfly", "Circle", "Ellipse", "Fourier", "Measured", "MEASURED_COS"]
@@ -34,7 +35,7 @@ def Ellipse(a: float, b: float) -> Plate:  # noqa: N802
 
 def Fourier(cos: Sequence[float], sin: Sequence[float] = ()) -> Plate:  # noqa: N802
     """``delta = sum_k cos[k] cos(k phi_p) + sin[k] sin(k phi_p)`` [m]; ``sin[0]`` is ignored."""
-    return Plate.fourier(list(cos), list(sin))
+    return Plate.fourier(checks.reals("cos", cos), checks.reals("sin", sin))
 
 
 def Measured() -> Plate:  # noqa: N802

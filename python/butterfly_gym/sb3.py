@@ -4,8 +4,8 @@
 envs made with the same arguments and wrapped in a ``TimeLimit`` of ``max_episode_steps`` (the
 same seeds give the same trajectories bit for bit), but steps all of them in Rust in parallel.
 Finished episodes reset in the same step; their last observation is in
-``infos[i]["terminal_observation"]`` and ``infos[i]["TimeLimit.truncated"]`` tells a time-out
-from a drop, which PPO needs to bootstrap.
+``infos[i]["terminal_observation"]``, and ``infos[i]["TimeLimit.truncated"]`` tells a time-out
+from a drop, which PPO needs to bootstrap. Each info has the single env's keys and types besides.
 """
 
 from __future__ import annotations
@@ -64,11 +64,11 @@ class ButterflyVecEnv(VecEnv):
         b = self._buffers
         b.step(self._actions)
         dones = b.terminated | b.truncated
-        names = b.names
-        infos: list[dict[str, Any]] = [dict(zip(names, row)) for row in b.info.tolist()]
+        infos = b.info_dicts()
+        for info, time_out in zip(infos, (b.truncated & ~b.terminated).tolist()):
+            info["TimeLimit.truncated"] = time_out
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = b.final_obs[i].copy()
-            infos[i]["TimeLimit.truncated"] = bool(b.truncated[i] and not b.terminated[i])
         return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
 
     def set_robot_scale(self, scale: float) -> None:

@@ -10,10 +10,8 @@ use crate::task::{AsPrimitive, Episode, Observation, StepInfo, TaskConfig};
 use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
-/// Number of diagnostic values per episode written by [`Batch::step`].
-pub const INFO_DIM: usize = 14;
-/// Names of the diagnostic values, in order.
-pub const INFO_NAMES: [&str; INFO_DIM] = [
+/// Names of the scalar diagnostics of an info row, in order.
+pub const INFO_NAMES: [&str; 14] = [
     "mode",
     "gap",
     "contact_angle",
@@ -29,6 +27,11 @@ pub const INFO_NAMES: [&str; INFO_DIM] = [
     "frictionless_impacts",
     "sim_error",
 ];
+/// Where an info row's state begins: the values of [`INFO_NAMES`], then `q` (4 values: theta
+/// [rad], R_c [m], varphi [rad], psi [rad]) and `qd` (their rates).
+pub const INFO_STATE: usize = INFO_NAMES.len();
+/// Number of diagnostic values per episode written by [`Batch::step`]: the scalars, `q`, `qd`.
+pub const INFO_DIM: usize = INFO_STATE + 8;
 /// Batches smaller than this are stepped on the calling thread.
 const PARALLEL_FROM: usize = 64;
 /// Chunks per thread a parallel step is cut into, taken by whichever thread is free.
@@ -41,7 +44,7 @@ pub enum Autoreset {
     NextStep,
     /// At once; the last observation goes to `final_obs`.
     SameStep,
-    /// Never; the caller resets.
+    /// Never; the caller resets, and stepping a finished episode is an error.
     Disabled,
 }
 
@@ -82,7 +85,7 @@ pub struct Buffers<'a, T> {
     pub truncated: &'a mut [bool],
     /// This episode was reset during the step.
     pub reset: &'a mut [bool],
-    /// Diagnostics, `num_envs x INFO_DIM` (see [`INFO_NAMES`]).
+    /// Diagnostics, `num_envs x INFO_DIM` (see [`INFO_NAMES`], [`INFO_STATE`]).
     pub info: &'a mut [f64],
 }
 
@@ -342,6 +345,13 @@ impl Batch {
         ] {
             check_len(name, len, want)?;
         }
+        if self.state.autoreset == Autoreset::Disabled {
+            if let Some(i) = self.state.slots.iter().position(|s| s.done) {
+                return Err(Error::InvalidState(format!(
+                    "episode {i} has ended and autoreset is disabled: reset it before stepping again"
+                )));
+            }
+        }
         let settings = Settings {
             config: &self.state.config,
             dim: self.obs_dim(),
@@ -536,5 +546,8 @@ fn write_info(episode: &Episode, config: &TaskConfig, step: &StepInfo, info: &mu
         step.frictionless_impacts as f64,
         if step.failed { 1.0 } else { 0.0 },
     ];
-    info.copy_from_slice(&values);
+    info[..INFO_STATE].copy_from_slice(&values);
+    let (q, qd) = sim.state();
+    info[INFO_STATE..INFO_STATE + 4].copy_from_slice(q.as_slice());
+    info[INFO_STATE + 4..].copy_from_slice(qd.as_slice());
 }

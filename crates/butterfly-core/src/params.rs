@@ -40,7 +40,8 @@ pub struct Params {
     /// Coefficient of restitution of ball-plate impacts `e` [-] (default 0.5; chosen): Poisson's,
     /// the restitution impulse is `e` times the compression impulse.
     pub restitution: f64,
-    /// Viscous frame bearing friction [N m s/rad] (default 0).
+    /// Viscous frame bearing friction [N m s/rad] (default 0; at most [`MAX_FRAME_DAMPING_RATE`] times
+    /// `frame_inertia`).
     pub frame_viscous: f64,
     /// Coulomb frame bearing friction, also the stiction limit [N m] (default 0.002, thesis code).
     pub frame_coulomb: f64,
@@ -63,12 +64,13 @@ pub struct Params {
     pub rolling_damping: f64,
     /// How the command drives the frame (default torque).
     pub frame_drive: FrameDrive,
-    /// Largest integrator sub-step in contact [s] (default 1e-2): fifth-order Dormand-Prince,
+    /// Largest integrator sub-step in contact [s] (default 1e-2, at least [`MIN_TIME_STEP`]):
+    /// fifth-order Dormand-Prince,
     /// its length set by the error control, shortened to land on events and on the end of each
     /// call to `step`.
     pub time_step: f64,
-    /// Local error tolerance of each contact sub-step (default 1e-9): on every coordinate [m or
-    /// rad], and on every rate [m/s or rad/s] relative to `1 + |rate|`.
+    /// Local error tolerance of each contact sub-step (default 1e-9, at least [`MIN_TOLERANCE`]):
+    /// on every coordinate [m or rad], and on every rate [m/s or rad/s] relative to `1 + |rate|`.
     pub tolerance: f64,
     /// Event times are located to this width [s] (default 1e-14: an impact located to it meets the
     /// plate at a normal speed known to its normal acceleration times 1e-14 s).
@@ -80,6 +82,14 @@ pub struct Params {
 
 /// Largest magnitude of `frame_torque_bias` [N m] (a tenth of the motor's torque range).
 pub const MAX_TORQUE_BIAS: f64 = 1.0;
+/// Shortest `time_step` [s]: a control step of 1 s then takes at most 1e6 sub-steps.
+pub const MIN_TIME_STEP: f64 = 1e-6;
+/// Tightest `tolerance`: a few hundred times the round-off of the coordinates, which a step's
+/// error estimate cannot go below.
+pub const MIN_TOLERANCE: f64 = 1e-14;
+/// Largest `frame_viscous / frame_inertia` [1/s]: a viscous time constant under 1 ms would make
+/// the frame's equation stiff for the explicit integrator.
+pub const MAX_FRAME_DAMPING_RATE: f64 = 1e3;
 
 /// A bound as people write it: `0`, `0.1`, `1e-6`, `1e3`.
 fn short(v: f64) -> String {
@@ -155,8 +165,8 @@ impl Params {
             ("rolling_resistance", self.rolling_resistance, 0.0, true, 1e-2, "m"),
             ("rolling_resistance_rate", self.rolling_resistance_rate, 0.0, false, 1e3, "rad/s"),
             ("rolling_damping", self.rolling_damping, 0.0, true, 1e-3, "N m s/rad"),
-            ("time_step", self.time_step, 0.0, false, 0.1, "s"),
-            ("tolerance", self.tolerance, 0.0, false, 1e-3, ""),
+            ("time_step", self.time_step, MIN_TIME_STEP, true, 0.1, "s"),
+            ("tolerance", self.tolerance, MIN_TOLERANCE, true, 1e-3, ""),
             ("event_tolerance", self.event_tolerance, 0.0, false, 1e-6, "s"),
             ("capture_speed", self.capture_speed, 0.0, true, 1e3, "m/s"),
         ];
@@ -174,6 +184,18 @@ impl Params {
                 "plate_distance",
                 self.plate_distance,
                 &format!("< 2 ball_radius = {} m (the ball must reach between the plates)", 2.0 * self.ball_radius),
+            ));
+        }
+        if self.frame_viscous > MAX_FRAME_DAMPING_RATE * self.frame_inertia {
+            return Err(Error::parameter(
+                "frame_viscous",
+                self.frame_viscous,
+                &format!(
+                    "<= {MAX_FRAME_DAMPING_RATE} frame_inertia = {} N m s/rad (the frame's viscous time constant at \
+                     least {} ms)",
+                    MAX_FRAME_DAMPING_RATE * self.frame_inertia,
+                    1e3 / MAX_FRAME_DAMPING_RATE
+                ),
             ));
         }
         if self.friction_kinetic > self.friction_static {
@@ -213,7 +235,12 @@ mod tests {
             ("restitution", Box::new(|p| p.restitution = 1.5)),
             ("plate_distance", Box::new(|p| p.plate_distance = 0.04)),
             ("time_step", Box::new(|p| p.time_step = 0.0)),
+            // below the shortest: a 10 ms step would take more sub-steps than a step may
+            ("time_step", Box::new(|p| p.time_step = 0.5 * MIN_TIME_STEP)),
             ("tolerance", Box::new(|p| p.tolerance = 1e-2)),
+            ("tolerance", Box::new(|p| p.tolerance = 0.5 * MIN_TOLERANCE)),
+            // stiffer than the explicit integrator takes: the state went non-finite at 4e3
+            ("frame_viscous", Box::new(|p| p.frame_viscous = 1.01 * MAX_FRAME_DAMPING_RATE * p.frame_inertia)),
             ("capture_speed", Box::new(|p| p.capture_speed = f64::INFINITY)),
         ];
         for (name, mutate) in cases {

@@ -98,3 +98,31 @@ fn bad_indices_and_buffers_are_errors_not_panics() {
     step(&mut twin, &[0.0; 3]);
     assert_eq!(step(&mut b, &[0.3; 3]), step(&mut twin, &[0.3; 3]));
 }
+
+#[test]
+fn disabled_autoreset_refuses_to_step_a_finished_episode_until_it_is_reset() {
+    // a time limit of 40 steps ends every episode at step 40
+    let mut b = batch(2, 1, Autoreset::Disabled);
+    let mut scratch = vec![0.0; b.obs_dim()];
+    for _ in 0..40 {
+        step(&mut b, &[0.0, 0.0]);
+    }
+    let mut out = BufferSet::<f64>::new(2, b.obs_dim());
+    let err = b.step(&[0.0, 0.0], out.view()).unwrap_err().to_string();
+    assert!(err.contains("episode 0 has ended") && err.contains("reset it"), "{err}");
+    b.reset(0, None, None, &mut scratch).unwrap();
+    let err = b.step(&[0.0, 0.0], out.view()).unwrap_err().to_string();
+    assert!(err.contains("episode 1 has ended"), "{err}");
+    b.reset(1, None, None, &mut scratch).unwrap();
+    assert!(b.step(&[0.0, 0.0], out.view()).is_ok());
+}
+
+#[test]
+fn the_info_row_ends_with_the_state() {
+    use butterfly_core::batch::INFO_STATE;
+    let mut b = batch(1, 1, Autoreset::NextStep);
+    let o = step(&mut b, &[0.4]);
+    let (q, qd) = b.episode(0).unwrap().sim.state();
+    assert_eq!(&o.info[INFO_STATE..INFO_STATE + 4], q.as_slice());
+    assert_eq!(&o.info[INFO_STATE + 4..], qd.as_slice());
+}

@@ -1,10 +1,10 @@
 //! `Batch`: rolling-task episodes stepped in parallel into caller-owned numpy buffers.
 
-use crate::convert::{array4, to_py, vector4};
+use crate::convert::{array4, numpy_scalar, to_py, vector4};
 use crate::params::PyParams;
 use crate::plate::PyPlate;
 use crate::simulator::{PySimulator, State};
-use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES};
+use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES, INFO_STATE};
 use butterfly_core::hybrid::ContactMode;
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::sensors::{AGE_SCALE, CAMERA_SCALE, SENSORS_DIM, SENSORS_LIMITS};
@@ -194,11 +194,10 @@ pub struct PyBatch {
     plate: PyPlate,
 }
 
-/// The info dict's keys and mode names as Python strings, made once: a single env builds one
+/// The info dict's keys as Python strings, made once: a single env builds one
 /// dict per step, and making its keys anew cost more than filling it.
 struct InfoKeys {
     columns: Vec<Py<PyString>>,
-    modes: Vec<Py<PyString>>,
     q: Py<PyString>,
     qd: Py<PyString>,
 }
@@ -210,7 +209,6 @@ impl InfoKeys {
             let make = |names: &[&str]| names.iter().map(|n| PyString::intern(py, n).unbind()).collect();
             InfoKeys {
                 columns: make(&INFO_NAMES),
-                modes: make(&ContactMode::NAMES),
                 q: PyString::intern(py, "q").unbind(),
                 qd: PyString::intern(py, "qd").unbind(),
             }
@@ -367,7 +365,7 @@ impl PyBatch {
         self.batch.obs_dim()
     }
 
-    /// Names of the columns of the `info` buffer.
+    /// Names of the scalar columns of the `info` buffer; the state `q`, `qd` follows them.
     #[staticmethod]
     fn info_names() -> Vec<&'static str> {
         INFO_NAMES.to_vec()
@@ -451,7 +449,7 @@ impl PyBatch {
         } else {
             self.step_single::<f32>(py, action, &mut reward, &mut terminated, &mut info)?.into_any()
         };
-        let dict = self.info_dict(py, 0, &info)?;
+        let dict = self.info_dict(py, &info)?;
         Ok((obs, reward, terminated, false, dict))
     }
 
@@ -459,7 +457,7 @@ impl PyBatch {
     fn info<'py>(&self, py: Python<'py>, index: usize) -> PyResult<Bound<'py, PyDict>> {
         let mut row = [0.0; INFO_DIM];
         self.batch.info(index, &mut row).map_err(to_py)?;
-        self.info_dict(py, index, &row)
+        self.info_dict(py, &row)
     }
 
     /// State `(q, qd)` of episode `index`.
@@ -564,23 +562,23 @@ impl PyBatch {
 }
 
 impl PyBatch {
-    /// An info row of episode `index` as a dict: named values (mode as its name, event counts as
-    /// integers) and the state `q`, `qd`.
-    fn info_dict<'py>(&self, py: Python<'py>, index: usize, row: &[f64; INFO_DIM]) -> PyResult<Bound<'py, PyDict>> {
+    /// An info row as a dict of numpy scalars (the mode's index in `CONTACT_MODES` and the event
+    /// counts as int64, `sim_error` as bool, the rest float64) and the state `q`, `qd`.
+    fn info_dict<'py>(&self, py: Python<'py>, row: &[f64; INFO_DIM]) -> PyResult<Bound<'py, PyDict>> {
         let keys = InfoKeys::get(py);
         let dict = PyDict::new(py);
         for ((name, key), &value) in INFO_NAMES.iter().zip(&keys.columns).zip(row) {
             let key = key.bind(py);
             match *name {
-                "mode" => dict.set_item(key, keys.modes[value as usize].bind(py))?,
-                "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => dict.set_item(key, value as u64)?,
-                "sim_error" => dict.set_item(key, value != 0.0)?,
-                _ => dict.set_item(key, value)?,
+                "mode" | "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => {
+                    dict.set_item(key, numpy_scalar(py, value as i64)?)?
+                }
+                "sim_error" => dict.set_item(key, numpy_scalar(py, value != 0.0)?)?,
+                _ => dict.set_item(key, numpy_scalar(py, value)?)?,
             }
         }
-        let (q, v) = self.episode(index)?.sim.state();
-        dict.set_item(keys.q.bind(py), array4(py, &q))?;
-        dict.set_item(keys.qd.bind(py), array4(py, &v))?;
+        dict.set_item(keys.q.bind(py), PyArray1::from_slice(py, &row[INFO_STATE..INFO_STATE + 4]))?;
+        dict.set_item(keys.qd.bind(py), PyArray1::from_slice(py, &row[INFO_STATE + 4..]))?;
         Ok(dict)
     }
 

@@ -2,7 +2,8 @@
 
 use butterfly_core::Error;
 use nalgebra::{Dim, Matrix, RawStorage, Vector4};
-use numpy::{PyArray1, PyArray2};
+use numpy::npyffi::PY_ARRAY_API;
+use numpy::{Element, PyArray1, PyArray2, PyArrayDescrMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
@@ -53,5 +54,24 @@ pub fn finite(name: &str, value: f64) -> PyResult<f64> {
         Ok(value)
     } else {
         Err(PyValueError::new_err(format!("{name} must be a finite number, got {value}")))
+    }
+}
+
+/// `value` as a numpy scalar of its type (`numpy.float64`, `numpy.int64`, `numpy.bool_`): what
+/// Gymnasium's own envs put in an info dict, and what readers of infos that ask for a `dtype`
+/// (TorchRL's) take.
+pub fn numpy_scalar<'py, T: Element + Copy>(py: Python<'py>, value: T) -> PyResult<Bound<'py, PyAny>> {
+    let descr = numpy::dtype::<T>(py);
+    let mut data = value;
+    // SAFETY: `data` is a valid `T` that numpy copies into the new scalar during the call; the
+    // descriptor is `T`'s and outlives the call; numeric scalars need no base object.
+    unsafe {
+        let scalar = PY_ARRAY_API.PyArray_Scalar(
+            py,
+            (&mut data as *mut T).cast(),
+            descr.as_dtype_ptr(),
+            std::ptr::null_mut(),
+        );
+        Bound::from_owned_ptr_or_err(py, scalar)
     }
 }

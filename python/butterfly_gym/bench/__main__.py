@@ -11,7 +11,7 @@ from typing import Any
 
 from butterfly_gym.bench import envs
 
-SECTIONS = ("step", "single", "vector", "physics", "ppo")
+SECTIONS = ("step", "single", "vector", "physics", "ppo", "clients")
 
 
 def machine() -> str:
@@ -108,6 +108,16 @@ def ppo_section() -> tuple[dict[str, Any], list[str]]:
     return r, lines
 
 
+def clients_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
+    from butterfly_gym.bench import clients
+
+    rates = clients.table(seconds)
+    native = rates["Gymnasium make_vec (native batch)"]
+    lines = [f"| env interface ({clients.NUM_ENVS} envs, zero actions) | steps/s | / native make_vec |", "|---|---|---|"]
+    lines += [f"| {name} | {rate:,.0f} | {rate / native:.2f} |" for name, rate in rates.items()]
+    return rates, lines
+
+
 def goals(results: dict[str, Any]) -> list[str]:
     """The goals of the benchmark issue, each with what was measured (microseconds per step for
     the physics, ratios for the rest) and whether it is met."""
@@ -157,6 +167,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "vector": lambda: vector_section(args.seconds),
         "physics": physics_section,
         "ppo": ppo_section,
+        "clients": lambda: clients_section(args.seconds),
     }
     for name in sections:
         results[name], lines = runners[name]()

@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 
+from butterfly_gym import checks
 from butterfly_gym._native import (
     CONTACT_MODES,
     ENCODED_LIMITS,
@@ -27,6 +28,8 @@ from butterfly_gym.robot import as_robot
 
 #: Contact mode names, indexed by the ``mode`` info column (from the core).
 MODES = tuple(CONTACT_MODES)
+#: Integer info entries: the mode (an index into :data:`MODES`) and the event counts of the step.
+INTEGER_INFOS = ("mode", "impacts", "slip_starts", "lift_offs", "frictionless_impacts")
 #: The sensor settings: from a robot's :class:`butterfly_gym.robot.Camera` where it knows them.
 SENSOR_SETTINGS = ("encoder_resolution", "camera_rate", "camera_latency", "camera_noise")
 
@@ -63,9 +66,12 @@ class RollConfig:
     def __post_init__(self) -> None:
         known: dict[str, float] = {}
         if self.robot is not None:
-            if self.params != Params() or repr(self.plate) != repr(Butterfly()):
-                raise ValueError("robot sets params and plate: give robot or params/plate, not both")
             robot = as_robot(self.robot)
+            # the robot's own params and plate are what a copy of this config carries
+            defaults = self.params == Params() and repr(self.plate) == repr(Butterfly())
+            own = self.params == robot.params and repr(self.plate) == repr(robot.plate())
+            if not (defaults or own):
+                raise ValueError("robot sets params and plate: give robot or params/plate, not both")
             object.__setattr__(self, "params", robot.params)
             object.__setattr__(self, "plate", robot.plate())
             known = robot.camera.sensors()
@@ -132,34 +138,32 @@ class RollConfig:
         return spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
 
 
-def check_count(name: str, value: Any, lowest: int, none: bool = False) -> int | None:
-    """An integer argument at least ``lowest`` (or None where ``none``), else a ``TypeError`` or
-    ``ValueError`` naming it and its range."""
+def check_count(name: str, value: Any, lowest: int, none: bool = False, highest: int = 2**62) -> int | None:
+    """An integer argument in ``[lowest, highest]`` (or None where ``none``), else a
+    ``TypeError`` or ``ValueError`` naming it and its range."""
     if value is None and none:
         return None
+    allowed = f"an integer in [{lowest}, {highest}]" + (" or None" if none else "")
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        allowed = " or None" if none else ""
-        raise TypeError(f"{name} must be an integer >= {lowest}{allowed}, got {value!r}")
-    if value < lowest:
-        raise ValueError(f"{name} = {value} is invalid: must be an integer >= {lowest}" + (" or None" if none else ""))
+        raise TypeError(f"{name} must be {allowed}, got {value!r}")
+    if not lowest <= value <= highest:
+        raise ValueError(f"{name} = {value} is invalid: must be {allowed}")
     return int(value)
 
 
 def check_seeds(seed: Any, count: int) -> list[int | None]:
-    """The per-env seeds of a vector reset: an int (``seed + i``), None, or one seed (int or None)
-    per env; clear errors otherwise."""
+    """The per-env seeds of a vector reset: an int (``seed + i``), None, or one seed (an int
+    >= 0 or None) per env; clear errors otherwise."""
     if seed is None:
         return [None] * count
-    if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-        return [int(seed) + i for i in range(count)]
+    if checks.is_real(seed) and isinstance(seed, (int, np.integer)):
+        first = checks.seed("seed", seed)
+        return [first + i for i in range(count)]
     if not isinstance(seed, (list, tuple, np.ndarray)):
         raise TypeError(f"seed must be an int, None or a list of {count} ints, got {seed!r}")
     if len(seed) != count:
         raise ValueError(f"seed must be an int, None or a list of {count} seeds, got {len(seed)}")
-    for s in seed:
-        if s is not None and (isinstance(s, bool) or not isinstance(s, (int, np.integer))):
-            raise TypeError(f"seed must be an int, None or a list of {count} ints, got an element {s!r}")
-    return [None if s is None else int(s) for s in seed]
+    return [checks.seed(f"seed[{i}]", s) for i, s in enumerate(seed)]
 
 
 def check_actions(actions: Any, count: int) -> np.ndarray:
@@ -223,7 +227,8 @@ class BatchBuffers:
         self.truncated = np.zeros(n, dtype=bool)
         self.reset_flags = np.zeros(n, dtype=bool)
         self.names = batch.info_names()
-        self.info = np.zeros((n, len(self.names)))
+        # the scalar info columns, then q and qd (4 each)
+        self.info = np.zeros((n, len(self.names) + 8))
         self.rngs: list[np.random.Generator | None] = [None] * n
 
     def reset(self, index: int, seed: int | None, state: tuple[np.ndarray, np.ndarray] | None) -> np.random.Generator:
@@ -235,9 +240,31 @@ class BatchBuffers:
         rust_seed = int(rng.integers(0, 2**63)) if fresh else None
         q, qd = (None, None) if state is None else (state[0].tolist(), state[1].tolist())
         self.batch.reset(index, self.obs[index], seed=rust_seed, q=q, qd=qd)
-        self.info[index] = 0.0
+        start = self.batch.info(index)
+        self.info[index] = [*(start[name] for name in self.names), *start["q"], *start["qd"]]
         return rng
 
     def step(self, actions: np.ndarray) -> None:
         """Steps the batch under checked ``actions`` into the buffers."""
         self.batch.step(actions, self.obs, self.final_obs, self.rewards, self.terminated, self.truncated, self.reset_flags, self.info)
+
+    def infos(self) -> dict[str, np.ndarray]:
+        """The info of every episode as per-episode arrays (new ones), keyed as the single env's
+        info: the integer entries as int64, ``sim_error`` as bool, ``q`` and ``qd`` of shape
+        ``(num_envs, 4)``."""
+        out: dict[str, np.ndarray] = {}
+        for j, name in enumerate(self.names):
+            column = self.info[:, j]
+            if name == "sim_error":
+                out[name] = column != 0.0
+            else:
+                out[name] = column.astype(np.int64) if name in INTEGER_INFOS else column.copy()
+        k = len(self.names)
+        out["q"], out["qd"] = self.info[:, k:k + 4].copy(), self.info[:, k + 4:].copy()
+        return out
+
+    def info_dicts(self) -> list[dict[str, Any]]:
+        """The info of every episode as one dict each, with the single env's keys and types
+        (numpy scalars, ``q`` and ``qd`` arrays of 4)."""
+        columns = self.infos()
+        return [dict(zip(columns, row)) for row in zip(*(list(c) for c in columns.values()))]

@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.error import ResetNeeded
 
+from butterfly_gym import checks
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_action, check_state_option
 from butterfly_gym.render import HumanWindow, Renderer
 
@@ -148,7 +149,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       default 0. ``info`` always reports the current state.
     - ``render_mode``: "rgb_array" (uint8 H x W x 3) or "human" (pygame window).
 
-    ``info`` holds mode, gap [m], contact_angle [rad], normal_force [N], friction_force [N],
+    ``info`` holds mode (0 flight, 1 stick, 2 slip: an index into ``butterfly_gym.CONTACT_MODES``),
+    gap [m], contact_angle [rad], normal_force [N], friction_force [N],
     slip_velocity [m/s], energy [J], laps (progress / 2 pi), torque [N m], q, qd, the numbers of
     impacts, slip_starts, lift_offs and frictionless_impacts (impacts whose frictional impulse
     would have added energy and was replaced by the frictionless one) during the step, and
@@ -169,7 +171,10 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       integrator's stages take the integrated contact angle as their contact point (no search
       inside a sub-step): trajectories differ from the release before within the integration
       tolerance (as close or closer to the reference solutions), while the model, reward,
-      observation and termination are unchanged, so the id stays v0.
+      observation and termination are unchanged, so the id stays v0. ``info["mode"]`` is the
+      mode's index (an int) in the single, vector and SB3 envs alike, where the single env gave
+      its name before; the vector env's infos carry ``q`` and ``qd``, and its reset gives the
+      same keys as its step.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}
@@ -190,6 +195,7 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
         self._needs_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+        seed = checks.seed("seed", seed)
         super().reset(seed=seed)
         state = check_state_option(options)
         # np_random is the generator the Rust seed is drawn from (see BatchBuffers)

@@ -2,33 +2,51 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_count, check_seeds, check_state_option
 from butterfly_gym.render import Renderer
 
-#: Integer info columns: the mode and the event counts of the step.
-INTEGER_INFOS = ("mode", "impacts", "slip_starts", "lift_offs", "frictionless_impacts")
+#: How the native batch names Gymnasium's autoreset modes.
+AUTORESET_NAMES = {AutoresetMode.NEXT_STEP: "next_step", AutoresetMode.SAME_STEP: "same_step", AutoresetMode.DISABLED: "disabled"}
+#: The sub-envs' attributes ``call``/``get_attr`` read besides the settings of ``RollConfig``,
+#: and the methods it calls, per sub-env.
+SUB_ENV_METHODS = ("render", "simulator", "sensors", "episode_max_torque")
+#: The settings ``set_attr`` changes (the same value for every sub-env: the batch shares them).
+SETTABLE = ("target_speed", "robot_scale")
 
 
 class ButterflyRollVectorEnv(VectorEnv):
     """``num_envs`` copies of :class:`butterfly_gym.envs.ButterflyRollEnv` in one native batch.
 
     Same arguments as the single env, plus ``num_envs``, ``max_episode_steps`` (time limit,
-    default 2000; None for none), ``autoreset_mode`` (``AutoresetMode.NEXT_STEP`` by default, or
-    ``SAME_STEP``; strings "NextStep"/"SameStep" accepted) and ``num_threads`` (worker threads,
-    default one per core). Sub-env ``i`` seeded with ``s_i`` gives the same trajectory, bit for
-    bit, as a single env reset with ``seed=s_i``, whatever the thread count.
+    default 2000; None for none), ``autoreset_mode`` (``AutoresetMode.NEXT_STEP`` by default,
+    ``SAME_STEP`` or ``DISABLED``; strings "NextStep"/"SameStep"/"Disabled" accepted) and
+    ``num_threads`` (worker threads, default one per core). Sub-env ``i`` seeded with ``s_i``
+    gives the same trajectory, bit for bit, as a single env reset with ``seed=s_i``, whatever the
+    thread count.
 
-    ``infos`` holds per-env arrays ``mode`` (0 flight, 1 stick, 2 slip), ``gap``,
-    ``contact_angle``, ``normal_force``, ``friction_force``, ``slip_velocity``, ``energy``,
-    ``laps``, ``torque``, ``impacts``, ``slip_starts``, ``lift_offs``, ``frictionless_impacts``,
-    ``sim_error`` (each with its ``_name`` mask); with SAME_STEP also ``final_obs`` and
-    ``final_info`` for the envs that ended.
+    ``infos`` of ``reset`` and ``step`` hold the single env's info keys as per-env arrays, each
+    with its ``_name`` mask (the envs the call reset or stepped): ``mode`` (index into
+    ``butterfly_gym.CONTACT_MODES``), ``gap``, ``contact_angle``, ``normal_force``,
+    ``friction_force``, ``slip_velocity``, ``energy``, ``laps``, ``torque``, ``impacts``,
+    ``slip_starts``, ``lift_offs``, ``frictionless_impacts``, ``sim_error``, and ``q``, ``qd``
+    of shape ``(num_envs, 4)``; with SAME_STEP also ``final_obs`` and ``final_info`` for the
+    envs that ended. With DISABLED, envs that ended are restarted by
+    ``reset(options={"reset_mask": mask})``, and stepping one before that raises
+    ``gymnasium.error.ResetNeeded``, as does stepping before the first ``reset``.
+
+    ``call(name)`` and ``get_attr(name)`` give a tuple with one value per sub-env: the methods
+    ``render``, ``simulator``, ``sensors``, ``episode_max_torque``, and the settings
+    (``control_period``, ``observation_mode``, ...; ``render_mode``, ``metadata``, ``spec``,
+    ``observation_space`` and ``action_space`` of one env). ``set_attr`` sets ``target_speed``
+    or ``robot_scale`` (a curriculum), one value for all.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 100, "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -44,9 +62,7 @@ class ButterflyRollVectorEnv(VectorEnv):
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs = {num_envs!r} is invalid: must be an integer >= 1")
-        mode = AutoresetMode(autoreset_mode) if isinstance(autoreset_mode, str) else autoreset_mode
-        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
-            raise ValueError(f"autoreset_mode = {autoreset_mode!r} is invalid: must be NEXT_STEP or SAME_STEP")
+        mode = autoreset_mode_of(autoreset_mode)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode = {render_mode!r} is invalid: must be None or 'rgb_array'")
         self.config = RollConfig(**kwargs)
@@ -55,7 +71,7 @@ class ButterflyRollVectorEnv(VectorEnv):
         self._batch = self.config.batch(
             self.num_envs,
             max_episode_steps=check_count("max_episode_steps", max_episode_steps, 1, none=True),
-            autoreset="next_step" if mode == AutoresetMode.NEXT_STEP else "same_step",
+            autoreset=AUTORESET_NAMES[mode],
             num_threads=check_count("num_threads", num_threads, 1, none=True),
         )
         self.metadata = {**self.metadata, "autoreset_mode": mode, "render_fps": round(1.0 / self.config.control_period)}
@@ -65,46 +81,53 @@ class ButterflyRollVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._buffers = BatchBuffers(self._batch, self.single_observation_space.dtype)
         self._renderer: Renderer | None = None
+        # envs that need a reset before they step: all until the first reset; with DISABLED
+        # also those whose episode ended
+        self._needs_reset = np.ones(self.num_envs, dtype=bool)
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         state = check_state_option(options)
         seeds = check_seeds(seed, self.num_envs)
-        masked = options is not None and "reset_mask" in options
-        mask = np.asarray(options["reset_mask"], dtype=bool) if masked else np.ones(self.num_envs, dtype=bool)
-        if mask.shape != (self.num_envs,):
-            raise ValueError(f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}")
+        mask = reset_mask_of(options, self.num_envs)
         for i in np.flatnonzero(mask):
             self._buffers.reset(int(i), seeds[i], state)
+        self._needs_reset[mask] = False
         if self._renderer is not None:
             self._renderer.clear()
-        return self._buffers.obs.copy(), {}
+        return self._buffers.obs.copy(), self._infos(mask)
 
     def step(self, actions: Any):
+        if self._needs_reset.any():
+            waiting = np.flatnonzero(self._needs_reset).tolist()
+            raise ResetNeeded(f"sub-envs {waiting} need a reset before step(): call reset() first"
+                              + (", with options={'reset_mask': mask} for those whose episode ended"
+                                 if self.autoreset_mode == AutoresetMode.DISABLED else ""))
         a = check_actions(actions, self.num_envs)
         b = self._buffers
         b.step(a)
-        infos = self._infos()
-        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP and b.reset_flags.any():
-            ended = b.reset_flags.copy()
-            final_obs = np.empty(self.num_envs, dtype=object)
-            for i in np.flatnonzero(ended):
-                final_obs[i] = b.final_obs[i].copy()
-            infos["final_obs"], infos["_final_obs"] = final_obs, ended
-            infos["final_info"] = {k: v for k, v in infos.items() if k in b.names or k.lstrip("_") in b.names}
-            infos["_final_info"] = ended
+        columns = b.infos()
+        everyone = np.ones(self.num_envs, dtype=bool)
+        if self.autoreset_mode == AutoresetMode.DISABLED:
+            self._needs_reset |= b.terminated | b.truncated
+        if self.autoreset_mode != AutoresetMode.SAME_STEP or not b.reset_flags.any():
+            return b.obs.copy(), b.rewards.copy(), b.terminated.copy(), b.truncated.copy(), with_masks(columns, everyone)
+        # as Gymnasium's vector envs: an env that reset in this step reports its new episode's
+        # start; its last step's info and observation go to final_info and final_obs
+        ended = b.reset_flags.copy()
+        final_info = with_masks({k: v.copy() for k, v in columns.items()}, ended)
+        final_obs = np.empty(self.num_envs, dtype=object)
+        for i in np.flatnonzero(ended):
+            final_obs[i] = b.final_obs[i].copy()
+            start = self._batch.info(int(i))
+            for name, column in columns.items():
+                column[i] = start[name]
+        infos = with_masks(columns, everyone)
+        infos["final_obs"], infos["_final_obs"] = final_obs, ended
+        infos["final_info"], infos["_final_info"] = final_info, ended
         return b.obs.copy(), b.rewards.copy(), b.terminated.copy(), b.truncated.copy(), infos
 
-    def _infos(self) -> dict[str, Any]:
-        infos: dict[str, Any] = {}
-        ones = np.ones(self.num_envs, dtype=bool)
-        for j, name in enumerate(self._buffers.names):
-            column = self._buffers.info[:, j]
-            if name == "sim_error":
-                infos[name] = column != 0.0
-            else:
-                infos[name] = column.astype(np.int64) if name in INTEGER_INFOS else column.copy()
-            infos[f"_{name}"] = ones
-        return infos
+    def _infos(self, mask: np.ndarray) -> dict[str, Any]:
+        return with_masks(self._buffers.infos(), mask)
 
     @property
     def autoreset_mode(self) -> AutoresetMode:
@@ -114,6 +137,55 @@ class ButterflyRollVectorEnv(VectorEnv):
     def simulator(self, index: int):
         """A copy of sub-env ``index``'s simulator."""
         return self._batch.simulator(index)
+
+    def call(self, name: str, *args: Any, **kwargs: Any) -> tuple[Any, ...]:
+        """One result per sub-env of its method ``name`` (called with ``args``, ``kwargs``) or
+        its attribute ``name`` (see the class docstring for which there are)."""
+        n = self.num_envs
+        if name == "render":
+            frames = self.render()
+            return frames if frames is not None else (None,) * n
+        if name == "simulator":
+            return tuple(self._batch.simulator(i) for i in range(n))
+        if name == "sensors":
+            return tuple(self._batch.sensors(i) for i in range(n))
+        if name == "episode_max_torque":
+            return tuple(self._batch.max_torque(i) for i in range(n))
+        single = {"render_mode": self.render_mode, "metadata": self.metadata, "spec": self.spec,
+                  "observation_space": self.single_observation_space, "action_space": self.single_action_space,
+                  "robot_scale": self._batch.robot_scale()}
+        if name in single:
+            return (single[name],) * n
+        if name in {f.name for f in dataclasses.fields(RollConfig)}:
+            return (getattr(self.config, name),) * n
+        available = sorted([*SUB_ENV_METHODS, *single, *(f.name for f in dataclasses.fields(RollConfig))])
+        raise AttributeError(f"the sub-envs of ButterflyRollVectorEnv have no attribute {name!r}; available: {available}")
+
+    def get_attr(self, name: str) -> tuple[Any, ...]:
+        """One value per sub-env of the attribute ``name`` (as :meth:`call`)."""
+        return self.call(name)
+
+    def set_attr(self, name: str, values: Any) -> None:
+        """Sets ``target_speed`` [rad/s, or None] or ``robot_scale`` (in [0, 1]) of every sub-env
+        from the next step (``target_speed``) or episode (``robot_scale``) on: one value, or a
+        list or tuple of ``num_envs`` equal values (the batch shares its settings)."""
+        if name not in SETTABLE:
+            raise AttributeError(f"set_attr({name!r}): the settable attributes are {list(SETTABLE)}; "
+                                 "other settings are fixed when the env is made")
+        if isinstance(values, (list, tuple)):
+            if len(values) != self.num_envs:
+                raise ValueError(f"set_attr({name!r}, values): values must be one value or {self.num_envs}, got {len(values)}")
+            if any(v != values[0] for v in values):
+                raise ValueError(f"set_attr({name!r}, values): the sub-envs share {name}, so the values must be equal")
+            values = values[0]
+        if name == "robot_scale":
+            if isinstance(values, bool) or not isinstance(values, (int, float, np.integer, np.floating)):
+                raise TypeError(f"robot_scale must be a number in [0, 1], got {values!r}")
+            self._batch.set_robot_scale(float(values))
+            return
+        config = dataclasses.replace(self.config, target_speed=values)
+        self._batch.set_target_speed(None if values is None else float(values))
+        self.config = config
 
     def render(self) -> tuple[np.ndarray, ...] | None:
         if self.render_mode is None:
@@ -125,3 +197,35 @@ class ButterflyRollVectorEnv(VectorEnv):
     def close_extras(self, **kwargs: Any) -> None:
         self._renderer = None
 
+
+def with_masks(columns: dict[str, np.ndarray], mask: np.ndarray) -> dict[str, Any]:
+    """Gymnasium's vector info: each column beside its ``_name`` mask."""
+    infos: dict[str, Any] = {}
+    for name, column in columns.items():
+        infos[name], infos[f"_{name}"] = column, mask.copy()
+    return infos
+
+
+def autoreset_mode_of(value: Any) -> AutoresetMode:
+    """Gymnasium's ``AutoresetMode`` from itself or its value ("NextStep", "SameStep",
+    "Disabled"); a ``ValueError`` naming ``autoreset_mode`` otherwise."""
+    try:
+        return AutoresetMode(value)
+    except ValueError:
+        raise ValueError(f"autoreset_mode = {value!r} is invalid: must be an AutoresetMode or one of "
+                         f"{[m.value for m in AutoresetMode]}") from None
+
+
+def reset_mask_of(options: dict[str, Any] | None, count: int) -> np.ndarray:
+    """The envs a vector reset restarts: ``options["reset_mask"]`` (a bool array of ``count``
+    with at least one True), or all."""
+    if options is None or "reset_mask" not in options:
+        return np.ones(count, dtype=bool)
+    mask = options["reset_mask"]
+    if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+        raise TypeError(f"options['reset_mask'] must be a numpy bool array of shape ({count},), got {mask!r}")
+    if mask.shape != (count,):
+        raise ValueError(f"options['reset_mask'] must have shape ({count},), got {mask.shape}")
+    if not mask.any():
+        raise ValueError("options['reset_mask'] must have at least one True entry")
+    return mask.copy()

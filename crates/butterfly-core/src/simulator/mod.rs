@@ -278,7 +278,7 @@ impl Simulator {
         let t0 = self.time;
         let h_max = self.model.params.time_step;
         let mut elapsed = 0.0;
-        let max_substeps = EXTRA_SUBSTEPS_PER_STEP + (100.0 * (duration / h_max).ceil()) as u64;
+        let max_substeps = EXTRA_SUBSTEPS_PER_STEP.saturating_add((100.0 * (duration / h_max).ceil()) as u64);
         let mut substeps = 0u64;
         while elapsed < duration {
             substeps += 1;
