@@ -4,6 +4,7 @@ import copy
 import math
 import pickle
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -197,13 +198,30 @@ def test_corrupt_pickles_are_value_errors(sim):
 
 
 def test_step_releases_the_gil():
-    sims = [bg.Simulator() for _ in range(2)]
-    threads = [threading.Thread(target=lambda s=s: [s.step(0.0, 0.01) for _ in range(200)]) for s in sims]
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join(timeout=60)
-    assert all(s.time == pytest.approx(2.0) for s in sims)
+    # one long call of the physics (1e5 sub-steps of 10 ms at rest) while a pure-Python thread
+    # counts: with the GIL released the counter runs during the call, with it held it cannot
+    sim = bg.Simulator()
+    count, running = [0], [True]
+
+    def counter():
+        while running[0]:
+            count[0] += 1
+
+    thread = threading.Thread(target=counter)
+    thread.start()
+    try:
+        time.sleep(0.01)
+        before = count[0]
+        start = time.perf_counter()
+        sim.step(0.0, 1000.0)
+        seconds = time.perf_counter() - start
+        during = count[0] - before
+    finally:
+        running[0] = False
+        thread.join()
+    assert sim.time == pytest.approx(1000.0)
+    # the counter managed at least a million increments a second of the call (it does 1e7+)
+    assert seconds > 0.01 and during > 1e6 * seconds, (during, seconds)
 
 
 def _end_state(sim, q, qd, command, duration):

@@ -331,7 +331,10 @@ def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
     results = main(["--seconds", "0.05", "--sections", "single,vector", "--json", str(tmp_path / "b.json")])
     assert set(results) == set(json.loads((tmp_path / "b.json").read_text()))
     assert set(results["single"]) == {"ButterflyRoll-v0", "CartPole-v1", "Pendulum-v1", "InvertedPendulum-v5"}
-    assert all(rate > 0 for rate in [*results["single"].values(), *results["vector"].values()])
+    # a ratio against a peer in the same run: on one thread the native batch of 256 outsteps
+    # Gymnasium's SyncVectorEnv over 256 single envs (7x on the machine of docs/benchmarks.md)
+    vector = results["vector"]
+    assert vector["ButterflyRoll-v0 make_vec N=256 (1 thread)"] > 2 * vector["ButterflyRoll-v0 SyncVectorEnv N=256"], vector
     out = capsys.readouterr().out
     assert "| 256 |" in out and "| single env >= CartPole-v1 |" in out and "on 1 thread |" in out
     assert "ButterflyRoll-v0 make_vec N=256 (1 thread)" in results["vector"]
@@ -388,7 +391,9 @@ def test_bench_ppo_section_trains_on_both_envs():
     from butterfly_gym.bench import ppo
 
     rates = ppo.table(rollouts=1, repeats=1)
-    assert set(rates) == {"ButterflyVecEnv", "zero-cost VecEnv"} and all(r > 0 for r in rates.values())
+    assert set(rates) == {"ButterflyVecEnv", "zero-cost VecEnv"}
+    # the same PPO with physics behind it is not faster than with none (noise allowed for)
+    assert 0 < rates["ButterflyVecEnv"] < 1.5 * rates["zero-cost VecEnv"], rates
 
 
 def test_bench_ppo_time_split_adds_up_and_busy_envs_take_their_time():

@@ -48,15 +48,27 @@ def test_random_runs_stay_finite_and_out_of_the_plate(varphi, gap, rates, torque
             assert sim.energy() - energy - work < 1e-9 + 1e-6 * (abs(energy) + abs(work)), "energy rose above the work"
 
 
-@settings(max_examples=100, deadline=None)
-@given(value=finite, field=st.sampled_from(bg.Params.fields()[:-1]))
-def test_any_number_for_any_field_is_accepted_or_a_value_error(value, field):
+#: The relations between fields Params checks besides each field's range, by the field named.
+RELATIONS = {"plate_distance": "2 ball_radius", "ball_radius": "2 ball_radius", "friction_kinetic": "friction_static",
+             "friction_static": "friction_static", "frame_viscous": "frame_inertia", "frame_inertia": "frame_inertia"}
+
+
+@settings(max_examples=300, deadline=None)
+@given(value=finite, field=st.sampled_from(sorted(bg.Params.ranges())))
+def test_a_field_inside_its_range_is_accepted_and_outside_refused_by_name(value, field):
+    low, high, low_closed, _ = bg.Params.ranges()[field]
+    inside = (value >= low if low_closed else value > low) and value <= high
     try:
         params = bg.Params(**{field: value})
     except ValueError as err:
-        assert field in str(err)
+        message = str(err)
+        assert field in message and " is invalid: must be " in message, message
+        # inside its own range a value is refused only by a relation with another field
+        assert not inside or RELATIONS.get(field, "-") in message, message
         return
+    assert inside, f"{field} = {value} outside [{low}, {high}] was accepted"
     try:
         bg.Simulator(params)
     except ValueError as err:
-        assert "plate" in str(err) or field in str(err)
+        # a ball that no longer fits the waist is the plate's to refuse
+        assert "plate" in str(err) or "waist" in str(err), str(err)

@@ -39,7 +39,8 @@ def test_rllib_smoke_writes_a_checkpoint_an_export_and_a_test_row(trained):
     # the policy chosen on validation episodes among the exported checkpoints
     assert summary["selected"]["checkpoint"] == "checkpoint_final" and (trained / "checkpoint_final" / "policy.npz").exists()
     results = json.loads((trained / "results.json").read_text())
-    assert results["episodes"] == 2 and 0.0 <= results["success"] <= 1.0
+    # two iterations of training do not roll 3 laps without a drop
+    assert results["episodes"] == 2 and results["success"] == 0.0
     run("train/evaluate.py", "--policy", str(trained), "--episodes", "2", "--out", str(trained / "eval"))
     assert len(json.loads((trained / "eval" / "results.json").read_text())) == 2
 

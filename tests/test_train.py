@@ -26,7 +26,8 @@ def test_train_save_load_and_evaluate(tmp_path):
         assert (out / name).exists(), name
     assert list((out / "checkpoints").glob("*.zip")) and list((out / "tb").iterdir())
     row = evaluate.evaluate("ppo", 2, tmp_path / "eval", policy=out, env_kwargs={"max_episode_steps": 100})
-    assert row["episodes"] == 2 and 0.0 <= row["success"] <= 1.0
+    # success needs 3 laps: 19 rad/s over 1 s episodes, beyond any policy under the torque limit
+    assert row["episodes"] == 2 and row["success"] == 0.0 and abs(row["laps"]) < 1.0
     for name in ("results.json", "trajectory.png", "phase.png", "gait.png", "learning_curve.png", "episode.gif"):
         assert (tmp_path / "eval" / name).exists(), name
 
@@ -73,11 +74,12 @@ def test_rl_zoo3_hyperparameters_match_the_default_config():
                          "gamma": config["normalize"]["gamma"]}
 
 
-def test_committed_default_model_rolls_the_ball(tmp_path):
+@pytest.mark.parametrize("env_kwargs, least", [({}, 1.0), ({"domain_randomization": "robot"}, 0.9)])
+def test_committed_default_model_rolls_the_ball(tmp_path, env_kwargs, least):
+    # whole 20 s episodes on test seeds, stepped together: docs/training.md reports 100% on both
     folder = Path(__file__).resolve().parents[1] / "models" / "ppo_default"
-    row = evaluate.evaluate("ppo", 2, tmp_path, policy=folder, env_kwargs={"max_episode_steps": 300})
-    # 3 s per episode: no drop and well over a half lap (the policy does 1.04 s per half lap)
-    assert row["drop"] == 0.0 and row["laps"] > 0.75, row
+    row = evaluate.evaluate("ppo", 20, tmp_path, policy=folder, env_kwargs=env_kwargs)
+    assert row["success"] >= least and row["laps"] > 5.0, row
 
 
 def small_config():
@@ -181,7 +183,8 @@ def test_corners_and_curves_write_their_outputs(tmp_path):
     assert [r["agent"] for r in rows] == [label for label, _ in evaluate.CORNERS]
     data = evaluate.curves("zero", 2, tmp_path, max_steps=50)
     for name in ("frame_inertia", "friction", "restitution", "max_torque", "outline"):
-        assert (tmp_path / f"curve_{name}.png").exists() and all(0.0 <= p["success"] <= 1.0 for p in data[name])
+        # no torque rolls no laps: every point of every curve is 0% success
+        assert (tmp_path / f"curve_{name}.png").exists() and all(p["success"] == 0.0 for p in data[name])
     assert (tmp_path / "corners.json").exists() and (tmp_path / "curves.json").exists()
     joint = evaluate.corners("zero", 1, tmp_path, max_steps=20, cases=evaluate.joint_corners(), name="joint_corners")
     assert len(joint) == 24 == len({r["agent"] for r in joint}) and (tmp_path / "joint_corners.json").exists()

@@ -80,6 +80,39 @@ pub struct Params {
     pub capture_speed: f64,
 }
 
+/// The range of a numeric field of [`Params`]: `[low, high]`, or `(low, high]` where not
+/// `low_closed`, in `unit` (empty: dimensionless).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldRange {
+    /// The field's name.
+    pub name: &'static str,
+    /// Lowest value.
+    pub low: f64,
+    /// Whether `low` itself is allowed.
+    pub low_closed: bool,
+    /// Highest value (allowed).
+    pub high: f64,
+    /// Unit of the field.
+    pub unit: &'static str,
+}
+
+impl FieldRange {
+    /// Whether `value` is finite and in the range.
+    pub fn contains(&self, value: f64) -> bool {
+        let above = if self.low_closed { value >= self.low } else { value > self.low };
+        value.is_finite() && above && value <= self.high
+    }
+}
+
+impl std::fmt::Display for FieldRange {
+    /// As "[0, 1e3] kg" or "(0, 0.1] s".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let bracket = if self.low_closed { '[' } else { '(' };
+        let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
+        write!(f, "{bracket}{}, {}]{unit}", short(self.low), short(self.high))
+    }
+}
+
 /// Largest magnitude of `frame_torque_bias` [N m] (a tenth of the motor's torque range).
 pub const MAX_TORQUE_BIAS: f64 = 1.0;
 /// Shortest `time_step` [s]: a control step of 1 s then takes at most 1e6 sub-steps.
@@ -147,36 +180,43 @@ impl Params {
     /// Checks every field; the error names the field and its valid range. Upper bounds keep
     /// the numbers physical (the robot is 0.1 m and grams): beyond them floating point cannot
     /// resolve a step's motion, and such values are typos, not experiments.
+    /// The range of each validated numeric field (its own; [`Params::validate`] checks a few
+    /// relations between fields besides), in definition order, with the field's value.
+    fn ranges(&self) -> [(FieldRange, f64); 19] {
+        let range = |name, low, low_closed, high, unit| FieldRange { name, low, low_closed, high, unit };
+        [
+            (range("ball_mass", 1e-6, true, 1e3, "kg"), self.ball_mass),
+            (range("ball_radius", 1e-4, true, 10.0, "m"), self.ball_radius),
+            (range("plate_distance", 0.0, true, 20.0, "m"), self.plate_distance),
+            (range("ball_inertia", 1e-15, true, 1e3, "kg m^2"), self.ball_inertia),
+            (range("frame_inertia", 1e-6, true, 1e3, "kg m^2"), self.frame_inertia),
+            (range("gravity", 0.0, true, 1e3, "m/s^2"), self.gravity),
+            (range("friction_static", 0.0, true, 1e6, ""), self.friction_static),
+            (range("friction_kinetic", 0.0, true, 1e6, ""), self.friction_kinetic),
+            (range("restitution", 0.0, true, 1.0, ""), self.restitution),
+            (range("frame_viscous", 0.0, true, 1e6, "N m s/rad"), self.frame_viscous),
+            (range("frame_coulomb", 0.0, true, 1e6, "N m"), self.frame_coulomb),
+            (range("frame_torque_bias", -MAX_TORQUE_BIAS, true, MAX_TORQUE_BIAS, "N m"), self.frame_torque_bias),
+            (range("rolling_resistance", 0.0, true, 1e-2, "m"), self.rolling_resistance),
+            (range("rolling_resistance_rate", 0.0, false, 1e3, "rad/s"), self.rolling_resistance_rate),
+            (range("rolling_damping", 0.0, true, 1e-3, "N m s/rad"), self.rolling_damping),
+            (range("time_step", MIN_TIME_STEP, true, 0.1, "s"), self.time_step),
+            (range("tolerance", MIN_TOLERANCE, true, 1e-3, ""), self.tolerance),
+            (range("event_tolerance", 0.0, false, 1e-6, "s"), self.event_tolerance),
+            (range("capture_speed", 0.0, true, 1e3, "m/s"), self.capture_speed),
+        ]
+    }
+
+    /// The range of each validated numeric field, in definition order.
+    pub fn field_ranges() -> Vec<FieldRange> {
+        Params::default().ranges().into_iter().map(|(r, _)| r).collect()
+    }
+
+    /// Checks every field against its range and the relations between fields.
     pub fn validate(&self) -> Result<(), Error> {
-        // (name, value, lowest, lowest allowed itself, highest, unit)
-        let ranges = [
-            ("ball_mass", self.ball_mass, 1e-6, true, 1e3, "kg"),
-            ("ball_radius", self.ball_radius, 1e-4, true, 10.0, "m"),
-            ("plate_distance", self.plate_distance, 0.0, true, 20.0, "m"),
-            ("ball_inertia", self.ball_inertia, 1e-15, true, 1e3, "kg m^2"),
-            ("frame_inertia", self.frame_inertia, 1e-6, true, 1e3, "kg m^2"),
-            ("gravity", self.gravity, 0.0, true, 1e3, "m/s^2"),
-            ("friction_static", self.friction_static, 0.0, true, 1e6, ""),
-            ("friction_kinetic", self.friction_kinetic, 0.0, true, 1e6, ""),
-            ("restitution", self.restitution, 0.0, true, 1.0, ""),
-            ("frame_viscous", self.frame_viscous, 0.0, true, 1e6, "N m s/rad"),
-            ("frame_coulomb", self.frame_coulomb, 0.0, true, 1e6, "N m"),
-            ("frame_torque_bias", self.frame_torque_bias, -MAX_TORQUE_BIAS, true, MAX_TORQUE_BIAS, "N m"),
-            ("rolling_resistance", self.rolling_resistance, 0.0, true, 1e-2, "m"),
-            ("rolling_resistance_rate", self.rolling_resistance_rate, 0.0, false, 1e3, "rad/s"),
-            ("rolling_damping", self.rolling_damping, 0.0, true, 1e-3, "N m s/rad"),
-            ("time_step", self.time_step, MIN_TIME_STEP, true, 0.1, "s"),
-            ("tolerance", self.tolerance, MIN_TOLERANCE, true, 1e-3, ""),
-            ("event_tolerance", self.event_tolerance, 0.0, false, 1e-6, "s"),
-            ("capture_speed", self.capture_speed, 0.0, true, 1e3, "m/s"),
-        ];
-        for (name, v, lo, closed, hi, unit) in ranges {
-            let above = if closed { v >= lo } else { v > lo };
-            if !(v.is_finite() && above && v <= hi) {
-                let bracket = if closed { '[' } else { '(' };
-                let unit = if unit.is_empty() { String::new() } else { format!(" {unit}") };
-                let (lo, hi) = (short(lo), short(hi));
-                return Err(Error::parameter(name, v, &format!("in {bracket}{lo}, {hi}]{unit}")));
+        for (r, v) in self.ranges() {
+            if !r.contains(v) {
+                return Err(Error::parameter(r.name, v, &format!("in {r}")));
             }
         }
         if self.plate_distance >= 2.0 * self.ball_radius {

@@ -122,6 +122,19 @@ impl PyParams {
         Ok(d)
     }
 
+    /// The range of each validated numeric field: name -> `(low, high, low_closed, unit)`, the
+    /// field valid in `[low, high]` (`(low, high]` where not `low_closed`); a few relations
+    /// between fields are checked besides (`plate_distance < 2 ball_radius`, `friction_kinetic
+    /// <= friction_static`, `frame_viscous <= MAX_FRAME_DAMPING_RATE frame_inertia`).
+    #[staticmethod]
+    fn ranges(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = PyDict::new(py);
+        for r in Params::field_ranges() {
+            d.set_item(r.name, (r.low, r.high, r.low_closed, r.unit))?;
+        }
+        Ok(d)
+    }
+
     /// Names of all fields, in definition order.
     #[staticmethod]
     fn fields() -> Vec<&'static str> {
