@@ -8,6 +8,7 @@ from numpy.typing import ArrayLike, NDArray
 #: The robot's plate, ``delta = a - b cos(2 phi_p)``: a [m] (0.1095) and b [m] (0.0405).
 BUTTERFLY_A: float
 BUTTERFLY_B: float
+MEASURED_COS: list[float]  # cosine coefficients [m] of the outline measured on a real robot
 MAX_TORQUE: float  # largest motor torque a command may ask for [N m]
 #: Default of each real-valued task setting of ``Batch``, by name (the core's ``TaskConfig``).
 TASK_DEFAULTS: dict[str, float]

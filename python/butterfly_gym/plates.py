@@ -7,14 +7,14 @@ refused when a :class:`butterfly_gym.Simulator` is built with it.
 
 from collections.abc import Sequence
 
-from butterfly_gym import checks
+from butterfly_gym import _native, checks
 from butterfly_gym._native import BUTTERFLY_A, BUTTERFLY_B, Plate
 
 __all__ = ["Butterfly", "Circle", "Ellipse", "Fourier", "Measured", "MEASURED_COS"]
 
-#: Cosine coefficients [m] of the outline measured on a real robot:
+#: Cosine coefficients [m] of the outline measured on a real robot (from the core):
 #: 0.1148 - 0.04023 cos 2p - 0.001535 cos 4p + 0.001152 cos 6p + 0.0008215 cos 8p.
-MEASURED_COS = (0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215)
+MEASURED_COS = tuple(_native.MEASURED_COS)
 
 
 def Butterfly(a: float = BUTTERFLY_A, b: float = BUTTERFLY_B) -> Plate:  # noqa: N802 (reads as a shape)

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 fn outlines() -> Vec<Outline> {
     vec![
         Outline::robot(),
-        Outline::fourier(vec![0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215], vec![]).unwrap(),
+        Outline::measured(),
         Outline::ellipse(0.13, 0.09).unwrap(),
         Outline::circle(0.1).unwrap(),
     ]

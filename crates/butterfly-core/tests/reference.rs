@@ -1,6 +1,7 @@
-//! Rolling trajectories against an independent reduced model (tests/data/waist_*.csv, DOP853
-//! at rtol 1e-12): the error follows the local error tolerance, within 100 times it on the
-//! coordinates and 1000 times it on the rates over 3 s, at the default and at 1e-11.
+//! Rolling trajectories against an independent reduced model (tests/data/waist_*.csv, written by
+//! tests/data/generate_waist.py: DOP853 at rtol 1e-12): the error follows the local error
+//! tolerance, within 100 times it on the coordinates and 1000 times it on the rates over 3 s, at
+//! the default and at 1e-11.
 
 mod common;
 use butterfly_core::{ContactMode, FrameDrive, Params};

@@ -15,7 +15,7 @@ fn plate(which: usize) -> Outline {
         0 => Ok(Outline::robot()),
         1 => Outline::circle(0.1),
         2 => Outline::ellipse(0.13, 0.09),
-        _ => Outline::fourier(vec![0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215], vec![]),
+        _ => Ok(Outline::measured()),
     }
     .unwrap()
 }

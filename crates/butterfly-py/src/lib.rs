@@ -23,6 +23,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", m.py().get_type::<convert::SimulationError>())?;
     m.add("BUTTERFLY_A", butterfly_core::geometry::BUTTERFLY_A)?;
     m.add("BUTTERFLY_B", butterfly_core::geometry::BUTTERFLY_B)?;
+    m.add("MEASURED_COS", butterfly_core::geometry::MEASURED_COS.to_vec())?;
     m.add("MAX_TORQUE", butterfly_core::simulator::MAX_TORQUE)?;
     m.add_function(wrap_pyfunction!(workload::control_step_seconds, m)?)?;
     batch::add_task_schema(m)?;

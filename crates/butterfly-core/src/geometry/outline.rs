@@ -140,11 +140,19 @@ pub struct Outline {
 pub const BUTTERFLY_A: f64 = 0.1095;
 /// The robot's plate: its `b` [m].
 pub const BUTTERFLY_B: f64 = 0.0405;
+/// Cosine coefficients [m] of the outline measured on a real robot:
+/// 0.1148 - 0.04023 cos 2p - 0.001535 cos 4p + 0.001152 cos 6p + 0.0008215 cos 8p.
+pub const MEASURED_COS: [f64; 9] = [0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215];
 
 impl Outline {
     /// The robot's own plate: [`Outline::butterfly`] with [`BUTTERFLY_A`] and [`BUTTERFLY_B`].
     pub fn robot() -> Self {
         Self::butterfly(BUTTERFLY_A, BUTTERFLY_B).expect("the robot's plate is a valid outline")
+    }
+
+    /// The outline measured on a real robot ([`MEASURED_COS`]).
+    pub fn measured() -> Self {
+        Self::fourier(MEASURED_COS.to_vec(), vec![]).expect("the measured plate is a valid outline")
     }
 
     /// A butterfly outline `delta = a - b cos(2 phi_p)` [m] (the robot's: [`Outline::robot`]).
@@ -731,11 +739,7 @@ pub(crate) mod tests {
         let shapes = [
             Outline::robot(),
             Outline::ellipse(0.12, 0.08).unwrap(),
-            Outline::fourier(
-                vec![0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215],
-                vec![0.0, 0.003],
-            )
-            .unwrap(),
+            Outline::fourier(MEASURED_COS.to_vec(), vec![0.0, 0.003]).unwrap(),
         ];
         let h = 1e-5;
         for o in &shapes {
