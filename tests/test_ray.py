@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from butterfly_gym import policies
+
 pytest.importorskip("ray.rllib")
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -17,7 +19,6 @@ sys.path.insert(0, str(ROOT / "train"))
 from test_train import small_config  # noqa: E402
 
 import ppo  # noqa: E402
-from evaluation import ExportedAgent  # noqa: E402
 
 
 def run(*args: str) -> None:
@@ -54,7 +55,7 @@ def test_exported_policy_gives_the_rl_modules_actions(trained):
     obs = np.random.default_rng(0).uniform(-1.0, 1.0, (16, 13)).astype(np.float32)
     with torch.no_grad():
         expected = module.forward_inference({"obs": torch.as_tensor(obs)})["action_dist_inputs"].numpy()
-    ours = ExportedAgent(trained).actions(obs)
+    ours = policies.load(trained).net(obs)
     assert ours.shape == expected.shape
     assert np.allclose(ours, expected, rtol=1e-5, atol=1e-6)
 

@@ -194,6 +194,7 @@ def test_policy_agent_sees_what_the_training_wrappers_give():
     """Action history and frame stacking in evaluation equal VecActionHistory and VecFrameStack."""
     from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor
 
+    from butterfly_gym import policies
     from butterfly_gym.sb3 import ButterflyVecEnv, VecActionHistory
     from evaluation import PolicyAgent, run_episodes
 
@@ -201,23 +202,26 @@ def test_policy_agent_sees_what_the_training_wrappers_give():
         return np.array([0.3 * np.sin(0.1 * t), -0.2 * np.cos(0.07 * t)])
 
     class Recorder:
+        input_dim = 3 * (13 + 2)
+
         def __init__(self):
             self.seen = []
 
-        def predict(self, obs, deterministic):
+        def __call__(self, obs):
             self.seen.append(obs.copy())
-            return policy(len(self.seen) - 1).reshape(-1, 1), None
+            return policy(len(self.seen) - 1).reshape(-1, 1)
 
     agent = PolicyAgent.__new__(PolicyAgent)
-    agent.model, agent.stack, agent.history_length, agent.privileged, agent.name = Recorder(), 3, 2, 0, "recorder"
-    agent.norm = type("Identity", (), {"normalize_obs": staticmethod(lambda obs: obs)})()
+    recorder = Recorder()
+    agent.policy, agent.name = policies.Policy(recorder, action_history=2, frame_stack=3), "recorder"
     run_episodes(agent, 2, {}, seed=50, max_steps=40)
     venv = VecFrameStack(VecActionHistory(VecMonitor(ButterflyVecEnv(2, max_episode_steps=40)), 2), 3)
     venv.seed(50)
     obs = venv.reset()
     for t in range(40):
-        np.testing.assert_array_equal(agent.model.seen[t], obs, err_msg=f"step {t}")
-        obs, _, dones, _ = venv.step(policy(t).reshape(-1, 1))
+        np.testing.assert_array_equal(recorder.seen[t], obs, err_msg=f"step {t}")
+        # float32 actions, as the env's action space and SB3's predict have them
+        obs, _, dones, _ = venv.step(policy(t).astype(np.float32).reshape(-1, 1))
         if dones.any():
             break
     assert venv.observation_space.shape == (3 * (13 + 2),)

@@ -43,7 +43,6 @@ from evaluation import (
     TEST_SEED,
     VALIDATION_SEED,
     ControllerAgent,
-    ExportedAgent,
     PolicyAgent,
     run_episodes,
     summarize,
@@ -169,7 +168,7 @@ def make_agent(agent: str, policy: Path | None):
     if agent == "ppo":
         if policy is None:
             raise ValueError("--policy FOLDER is needed for a PPO evaluation")
-        return ExportedAgent(policy) if (policy / "policy.npz").exists() else PolicyAgent(policy)
+        return PolicyAgent(policy)
     return ControllerAgent(agent)
 
 

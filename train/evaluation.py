@@ -7,16 +7,14 @@ results equal a loop over ``gym.make(...).reset(seed=s)`` episodes and cost a fr
 
 from __future__ import annotations
 
-import pickle
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
+from butterfly_gym import policies
 from butterfly_gym.controllers import OnObservation, RandomTorque, TransverseLQR, VirtualConstraint, ZeroTorque, transverse_design
 from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig, check_count
-from butterfly_gym.sb3 import PHYSICS_NAMES
 
 #: Test episodes use seeds TEST_SEED + i, validation episodes VALIDATION_SEED + i; training never
 #: uses either range (its envs are seeded from the config's small seeds).
@@ -34,70 +32,23 @@ CONTROLLERS = {"classical": VirtualConstraint, "transverse_lqr": TransverseLQR, 
 
 
 class PolicyAgent:
-    """A saved PPO model with its observation normalization and frame stacking (from the
-    folder's ``config.yaml``), acting deterministically on a batch of encoded observations."""
+    """A saved policy through :func:`butterfly_gym.policies.load` (numpy; its normalization,
+    action history and frame stack as its ``config.yaml`` says), acting on a batch of
+    observations. An SB3 run without ``policy.npz`` is exported first (which needs SB3)."""
 
     def __init__(self, folder: Path) -> None:
-        from stable_baselines3 import PPO
-
-        self.model = PPO.load(folder / "model.zip", device="cpu")
-        with open(folder / "vecnormalize.pkl", "rb") as f:
-            self.norm = pickle.load(f)
-        config_file = folder / "config.yaml"
-        config = yaml.safe_load(config_file.read_text()) if config_file.exists() else {}
-        env = config.get("env", {})
-        self.stack, self.history_length = int(env.get("frame_stack", 1)), int(env.get("action_history", 0))
-        # the critic's physics columns: the actor never reads them, deployment has none to give
-        self.privileged = len(PHYSICS_NAMES) if env.get("privileged", False) else 0
-        self.name = f"ppo ({folder.name})"
-        self.frames = self.history = np.zeros((0, 0))
+        folder = Path(folder)
+        if not (folder / "policy.npz").exists() and (folder / "model.zip").exists():
+            policies.export_sb3(folder)
+        self.policy = policies.load(folder)
+        self.name = f"policy ({folder.name})"
 
     def start(self, obs: np.ndarray, config: RollConfig) -> None:
-        """New episodes in every env: empty action histories and stacks, as the training's
-        ``VecActionHistory`` and SB3's ``VecFrameStack`` have them."""
-        self.history = np.zeros((obs.shape[0], self.history_length), dtype=obs.dtype)
-        self.frames = np.zeros((obs.shape[0], self.stack * (obs.shape[1] + self.history_length)), dtype=obs.dtype)
+        """New episodes in every env: empty action histories and stacks."""
+        self.policy.reset()
 
     def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
-        full = np.concatenate([obs, self.history], axis=1)
-        dim = full.shape[1]
-        self.frames = np.roll(self.frames, -dim, axis=1)
-        self.frames[:, -dim:] = full
-        observed = self.frames
-        if self.privileged:
-            observed = np.concatenate([observed, np.zeros((obs.shape[0], self.privileged), obs.dtype)], axis=1)
-        action, _ = self.model.predict(self.norm.normalize_obs(observed), deterministic=True)
-        action = np.clip(np.asarray(action, dtype=np.float64).reshape(-1), -1.0, 1.0)
-        if self.history_length:
-            self.history = np.roll(self.history, -1, axis=1)
-            self.history[:, -1] = action
-        return action
-
-
-class ExportedAgent:
-    """A policy exported as arrays (``policy.npz``, as ``train/rllib_ppo.py`` writes it: linear
-    layers and their activations), acting on a batch of encoded observations."""
-
-    ACTIVATIONS = {"tanh": np.tanh, "relu": lambda x: np.maximum(x, 0.0), "none": lambda x: x}
-
-    def __init__(self, folder: Path) -> None:
-        with np.load(folder / "policy.npz") as data:
-            self.layers = [(data[f"weight_{i}"], data[f"bias_{i}"], self.ACTIVATIONS[str(data[f"activation_{i}"])])
-                           for i in range(int(data["layers"]))]
-        self.name = f"exported ({folder.name})"
-
-    def start(self, obs: np.ndarray, config: RollConfig) -> None:
-        """The exported policies keep no state."""
-
-    def actions(self, obs: np.ndarray) -> np.ndarray:
-        """The policy's output for a batch of observations (the Gaussian's mean first)."""
-        x = np.asarray(obs, dtype=np.float32)
-        for weight, bias, activation in self.layers:
-            x = activation(x @ weight.T + bias)
-        return x
-
-    def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
-        return np.clip(self.actions(obs)[:, 0].astype(np.float64), -1.0, 1.0)
+        return self.policy(obs)[:, 0].astype(np.float64)
 
 
 class ControllerAgent:

@@ -5,7 +5,8 @@
 Uses the native SB3 VecEnv (``butterfly_gym.sb3.ButterflyVecEnv``) with observation and reward
 normalization, logs to TensorBoard (``DIR/tb``), evaluates periodically on seeds the training
 never uses (``DIR/eval``), saves checkpoints, the normalization statistics
-(``DIR/vecnormalize.pkl``) and the final model (``DIR/model.zip``).
+(``DIR/vecnormalize.pkl``), the final model (``DIR/model.zip``) and its numpy export
+(``DIR/policy.npz``, :mod:`butterfly_gym.policies`).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
+from butterfly_gym import policies
 from butterfly_gym.sb3 import ButterflyVecEnv, PrivilegedCriticPolicy, VecActionHistory, VecPhysics
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo_default.yaml"
@@ -133,6 +135,7 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PP
     elapsed = time.perf_counter() - start
     model.save(output / "model.zip")
     env.save(str(output / "vecnormalize.pkl"))
+    policies.export_sb3(output)
     summary = {"timesteps": int(model.num_timesteps), "seconds": elapsed, "steps_per_second": model.num_timesteps / elapsed}
     (output / "summary.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps(summary))

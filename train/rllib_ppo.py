@@ -26,6 +26,8 @@ from typing import Any
 
 import yaml
 
+from butterfly_gym import policies
+
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "configs" / "rllib_ppo.yaml"
 
 
@@ -50,25 +52,9 @@ def algorithm_config(config: dict[str, Any]):
 
 def export_policy(module, path: Path) -> None:
     """The module's deterministic actor (its encoder, then its policy head; the action is the
-    mean of the Gaussian) as plain arrays: ``weight_i``, ``bias_i`` of each linear layer and the
-    activation after it (``tanh``, ``relu`` or ``none``), in an ``.npz`` that needs neither Ray
-    nor torch to run (``evaluation.ExportedAgent``)."""
-    import numpy as np
-    import torch
-
-    layers: list[list[Any]] = []
-    for part in (module.encoder, module.pi):
-        for leaf in (m for m in part.modules() if not list(m.children())):
-            if isinstance(leaf, torch.nn.Linear):
-                layers.append([leaf.weight.detach().numpy(), leaf.bias.detach().numpy(), "none"])
-            elif isinstance(leaf, (torch.nn.Tanh, torch.nn.ReLU)) and layers:
-                layers[-1][2] = "tanh" if isinstance(leaf, torch.nn.Tanh) else "relu"
-            else:
-                raise ValueError(f"cannot export a policy with a {type(leaf).__name__} layer")
-    arrays = {}
-    for i, (weight, bias, activation) in enumerate(layers):
-        arrays[f"weight_{i}"], arrays[f"bias_{i}"], arrays[f"activation_{i}"] = weight, bias, np.array(activation)
-    np.savez(path, layers=np.array(len(layers)), **arrays)
+    mean of the Gaussian) as ``policy.npz`` (:mod:`butterfly_gym.policies`), which needs neither
+    Ray nor torch to run."""
+    policies.save(path, policies.torch_layers([module.encoder, module.pi]))
 
 
 def select(output: Path, episodes: int, env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -76,10 +62,10 @@ def select(output: Path, episodes: int, env_kwargs: dict[str, Any]) -> dict[str,
     + i, ties to the later one), copied to ``output/policy.npz``; the scores."""
     import shutil
 
-    from evaluation import VALIDATION_SEED, ExportedAgent, run_episodes, summarize
+    from evaluation import VALIDATION_SEED, PolicyAgent, run_episodes, summarize
 
     folders = sorted(output.glob("checkpoint_[0-9]*")) + [output / "checkpoint_final"]
-    scores = [summarize("", run_episodes(ExportedAgent(f), episodes, env_kwargs, seed=VALIDATION_SEED))["success"] for f in folders]
+    scores = [summarize("", run_episodes(PolicyAgent(f), episodes, env_kwargs, seed=VALIDATION_SEED))["success"] for f in folders]
     best = max(range(len(folders)), key=lambda i: (scores[i], i))
     shutil.copy(folders[best] / "policy.npz", output / "policy.npz")
     return {"checkpoint": folders[best].name, "validation_success": {f.name: s for f, s in zip(folders, scores)}}
@@ -176,10 +162,10 @@ def main(argv: list[str] | None = None) -> None:
     output = args.output or Path(config["output"])
     train(config, output, args.address)
 
-    from evaluation import ExportedAgent, run_episodes, summarize
+    from evaluation import PolicyAgent, run_episodes, summarize
 
     episodes = args.episodes or int(config["eval"]["episodes"])
-    results = summarize("rllib ppo", run_episodes(ExportedAgent(output), episodes, dict(config["env"].get("kwargs", {}))))
+    results = summarize("rllib ppo", run_episodes(PolicyAgent(output), episodes, dict(config["env"].get("kwargs", {}))))
     (output / "results.json").write_text(json.dumps(results, indent=2))
     print(json.dumps(results))
 

@@ -83,7 +83,8 @@ def select(folder: Path, episodes: int) -> tuple[Path, list[dict[str, Any]]]:
     chosen = Path(scores[best]["candidate"])
     selected = folder / "selected"
     selected.mkdir(exist_ok=True)
-    for name in ("model.zip", "vecnormalize.pkl", "config.yaml"):
+    # policy.npz: the export PolicyAgent wrote of the chosen candidate
+    for name in ("model.zip", "vecnormalize.pkl", "config.yaml", "policy.npz"):
         shutil.copy(chosen / name, selected / name)
     if (folder / "eval").exists():
         shutil.copytree(folder / "eval", selected / "eval", dirs_exist_ok=True)
