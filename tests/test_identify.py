@@ -183,3 +183,33 @@ def test_mujoco_engine_maps_states_both_ways_and_replays_the_frame(frame_logs):
     segments = [s for p in frame_logs for s in load(p)]
     errors = frame_errors(segments, robot, MujocoRobot)
     assert max(e["rms_rate_error"] for e in errors) < 0.3
+
+
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_logged_gait_gives_the_ball_angle_rate_and_torque_the_log_shows(tmp_path, direction):
+    from butterfly_gym.validate import logged_gait
+
+    truth = Robot(camera=Camera(latency=0.012, encoder_offset=0.02, noise=1.3e-5))
+    recorded = []
+
+    def loop(t, q, qd):
+        # the frame led round slowly: the ball rolls along with it, the torque varies
+        u = -0.2 * (q[0] - direction * 0.5 * t) - 0.02 * (qd[0] - direction * 0.5)
+        recorded.append((t, q[2], qd[2], u))
+        return u
+
+    start = Simulator(truth.params, truth.plate()).rolling_state(0.0, 0.0, 0.0, 0.0)
+    write_log(tmp_path / "gait.csv", truth, loop, 3.0, start, Sensors(), seed=2)
+    gait = logged_gait(load(tmp_path / "gait.csv"), truth)
+    t, varphi, rate, torque = (np.array(c) for c in zip(*recorded))
+    assert len(gait["time"]) > 300 and abs(varphi[-1]) > 1.0, "the ball did not roll round"
+    # mirrored when rolling backward; the log's clock starts at its first row (the latency in)
+    shown = gait["time"] + t[np.searchsorted(t, truth.camera.latency)]
+    sign = np.sign(varphi[-1])
+    angle = sign * np.interp(shown, t, varphi)
+    np.testing.assert_allclose(np.angle(np.exp(1j * (gait["varphi"] - angle))), 0.0, atol=2e-3)
+    error = gait["varphi_rate"] - sign * np.interp(shown, t, rate)
+    assert np.sqrt(np.mean(error[5:-5] ** 2)) < 0.05, "rate off by more than 0.05 rad/s RMS"
+    # the torque of the row in force at the time shown, as the log's 9 significant digits hold it
+    held = torque[np.searchsorted(t, shown + 1e-12, side="right") - 1]
+    np.testing.assert_allclose(sign * gait["torque"], held, rtol=1e-8, atol=1e-12)

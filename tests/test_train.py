@@ -261,3 +261,16 @@ def test_sensor_corners_move_delay_and_noise_to_the_camera():
         assert "latency" not in kwargs.get("robot_ranges", {})
     late = dict(cases)["camera latency 40 ms"]
     assert late == {"camera_latency": pytest.approx(1.5 * evaluate.TASK_DEFAULTS["camera_latency"])}
+
+
+def test_gait_beside_a_robot_log_is_drawn(tmp_path):
+    from butterfly_gym import Simulator
+    from butterfly_gym.robot import Robot
+    from butterfly_gym.synthetic_logs import Sensors, write_log
+
+    robot = Robot.preset("ntnu-2021")
+    start = Simulator(robot.params, robot.plate()).rolling_state(0.0, 0.0, 1.0, 0.0)
+    log = tmp_path / "log.csv"
+    write_log(log, robot, lambda t, q, qd: -0.05 * (q[0] - 0.5 * t), 1.5, start, Sensors())
+    evaluate.evaluate("zero", 1, tmp_path / "eval", env_kwargs={"max_episode_steps": 100}, gait_logs=[log])
+    assert (tmp_path / "eval" / "gait_log.png").stat().st_size > 10_000

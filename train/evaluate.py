@@ -6,6 +6,7 @@
     python train/evaluate.py --policy models/ppo_default --joint-corners [--seed 2000000]  # 24 joint corners
     python train/evaluate.py --policy models/ppo_default --curves       # robustness curves (PNG)
     python train/evaluate.py --controller transverse_lqr --corners --sensors [--calibrated ntnu-2021]
+    python train/evaluate.py --policy models/ppo_default --gait-log LOG.csv   # the gait beside a robot log's
 
 Runs episodes on seeds 1_000_000 + i (never used in training or validation), prints one markdown
 table row (success, laps, half-lap time, drops, torques, time slipping and in flight, impacts per
@@ -21,7 +22,9 @@ other seeds (the validation seeds 2_000_000 + i to choose between models). ``--s
 every table on the sensor observation (controllers through the estimator), ``--calibrated ROBOT``
 on a calibrated robot (a preset or robot file; with ``--corners`` its own corners,
 :func:`calibrated_corners`); with ``--sensors`` the corners' delay and noise are the camera's
-(:func:`sensor_corners`). Controllers act on the env's observation, never on the true state.
+(:func:`sensor_corners`). ``--gait-log LOG...`` draws ``gait_log.png``: the ball's speed and
+the torque against varphi beside the real robot's in its logs. Controllers act on the env's
+observation, never on the true state.
 """
 
 from __future__ import annotations
@@ -236,15 +239,51 @@ def plots(episodes: list[dict[str, Any]], out: Path, policy: Path | None) -> Non
         images[0].save(out / "episode.gif", save_all=True, append_images=images[1:], duration=40, loop=0)
 
 
+def gait_against_log(episode: dict[str, Any], logs: list[Path], robot: str, out: Path) -> Path:
+    """``gait_log.png``: the ball's speed and the motor torque against varphi, the first
+    episode's beside the gait of the real robot's ``logs`` (read with ``robot``'s camera:
+    :func:`butterfly_gym.validate.logged_gait`), each mirrored to roll forward."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from butterfly_gym import robot_logs, validate
+    from butterfly_gym.robot import as_robot
+
+    logged = validate.logged_gait([s for path in logs for s in robot_logs.load(path)], as_robot(robot))
+    rows = episode["rows"]
+    t = np.array([r[0] for r in rows])
+    varphi = np.array([r[3] for r in rows])
+    torque = np.array([r[6] for r in rows])
+    rate = np.gradient(varphi, t) if len(t) > 1 else np.zeros(len(t))
+    sign = 1.0 if varphi[-1] >= varphi[0] else -1.0
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    for ax, ours, theirs, label in ((axes[0], sign * rate, logged["varphi_rate"], "varphi' [rad/s]"),
+                                    (axes[1], sign * torque, logged["torque"], "torque [N m]")):
+        ax.plot(logged["varphi"], theirs, ".", ms=1.5, color="tab:green", label=f"real robot ({', '.join(p.name for p in logs)})")
+        ax.plot(np.mod(sign * varphi, 2 * np.pi), ours, ".", ms=1.5, color="tab:blue", label="this agent, first episode")
+        ax.set_xlabel("varphi mod 2 pi [rad] (rolling forward)")
+        ax.set_ylabel(label)
+    axes[0].legend(fontsize=8, markerscale=6)
+    fig.tight_layout()
+    fig.savefig(out / "gait_log.png", dpi=100)
+    plt.close(fig)
+    return out / "gait_log.png"
+
+
 def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, env_kwargs: dict[str, Any] | None = None,
-             seed: int = TEST_SEED) -> dict[str, Any]:
-    """Runs the episodes, prints the table row, writes results and pictures into ``out``."""
+             seed: int = TEST_SEED, gait_logs: list[Path] | None = None, log_robot: str = "ntnu-2021") -> dict[str, Any]:
+    """Runs the episodes, prints the table row, writes results and pictures into ``out`` (with
+    ``gait_logs``, the gait beside the real robot's too: :func:`gait_against_log`)."""
     kwargs = dict(env_kwargs or {})
     max_steps = kwargs.pop("max_episode_steps", 2000)
     out.mkdir(parents=True, exist_ok=True)
     brain = make_agent(agent, policy)
     results = run_episodes(brain, episodes, kwargs, seed=seed, max_steps=max_steps, record=True)
     plots(results, out, policy)
+    if gait_logs:
+        gait_against_log(results[0], gait_logs, log_robot, out)
     row = summarize(brain.name, results)
     row["env_kwargs"] = {k: repr(v) for k, v in kwargs.items()}
     print(HEADER)
@@ -341,7 +380,12 @@ def main(argv: list[str] | None = None) -> None:
                         help="every table on the sensor observation (observation_mode='sensors'; controllers through the estimator)")
     parser.add_argument("--calibrated", metavar="ROBOT",
                         help="every table on a calibrated robot (a preset such as ntnu-2021, or a robot file)")
+    parser.add_argument("--gait-log", type=Path, nargs="+", metavar="LOG",
+                        help="with a single evaluation: gait_log.png, the gait beside these robot logs' "
+                             "(read with the --calibrated robot's camera, default ntnu-2021)")
     args = parser.parse_args(argv)
+    if args.gait_log and (args.corners or args.joint_corners or args.curves):
+        parser.error("--gait-log goes with a single evaluation")
     extra: dict[str, Any] = {}
     if args.sensors:
         extra["observation_mode"] = "sensors"
@@ -372,7 +416,8 @@ def main(argv: list[str] | None = None) -> None:
     elif args.curves:
         curves(agent, args.episodes, out, policy=args.policy, extra=extra)
     else:
-        evaluate(agent, args.episodes, out, policy=args.policy, env_kwargs=kwargs)
+        evaluate(agent, args.episodes, out, policy=args.policy, env_kwargs=kwargs, gait_logs=args.gait_log,
+                 log_robot=args.calibrated or "ntnu-2021")
 
 
 if __name__ == "__main__":

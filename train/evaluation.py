@@ -122,7 +122,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
                 renderer = Renderer()
             q = batch.state(0)[0]
             renderer.record(q)
-            rows.append((steps[0] * period, *q, MODES[int(mode[0])]))
+            rows.append((steps[0] * period, *q, MODES[int(mode[0])], float(info[0, col["torque"]])))
             if steps[0] % 4 == 0:
                 frames.append(renderer.frame(batch.simulator(0), float(actions[0])))
         done = live & (buffers.terminated | buffers.truncated)

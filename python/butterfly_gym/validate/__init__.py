@@ -23,7 +23,7 @@ from butterfly_gym.replay import BALL_FIT_HALF_WIDTH, FRAME_FIT_HALF_WIDTH, Engi
 from butterfly_gym.robot import Robot
 from butterfly_gym.robot_logs import LogSegment
 
-__all__ = ["HORIZONS", "frame_errors", "prediction_errors", "oscillation", "validate", "log_rate"]
+__all__ = ["HORIZONS", "frame_errors", "prediction_errors", "oscillation", "validate", "log_rate", "logged_gait"]
 
 #: Prediction horizons [s].
 HORIZONS = (0.05, 0.1, 0.2, 0.5)
@@ -40,6 +40,31 @@ MIN_SWING = 0.02
 def log_rate(t: np.ndarray, y: np.ndarray, half_width: float) -> np.ndarray:
     """The rate of ``y`` at each time of ``t`` by local quadratic fits (see :func:`local_fit`)."""
     return np.array([local_fit(t, y, t0, half_width)[1] for t0 in t])
+
+
+def logged_gait(segments: Sequence[LogSegment], robot: Robot) -> dict[str, np.ndarray]:
+    """The gait a log shows, at each camera frame of the segments with a ball: the ``time`` it
+    shows [s] (of its segment's clock), ``varphi`` [rad] (the ball's angle in the plate frame, mod
+    2 pi), its rate ``varphi_rate`` [rad/s] (local quadratic fits over
+    :data:`BALL_FIT_HALF_WIDTH`) and the ``torque`` [N m] logged at that time (frames that show
+    a time before the log's first row are left out). A ball rolling backward (varphi falling on the whole) is mirrored, so that
+    gaits in either direction compare: varphi, its rate and the torque change sign."""
+    parts: dict[str, list[np.ndarray]] = {"time": [], "varphi": [], "varphi_rate": [], "torque": []}
+    for s in segments:
+        if not s.has_ball or len(s.camera()[0]) < 5:
+            continue
+        shown, varphi, _ = robot.camera.ball_angle(s)
+        rate = log_rate(shown, varphi, BALL_FIT_HALF_WIDTH)
+        sign = 1.0 if varphi[-1] >= varphi[0] else -1.0
+        # frames showing a time before the log's first row have no torque logged
+        logged = shown >= s.time[0]
+        shown, varphi, rate = shown[logged], varphi[logged], rate[logged]
+        torque = s.torque[np.searchsorted(s.time, shown, side="right") - 1]
+        parts["time"].append(shown)
+        parts["varphi"].append(np.mod(sign * varphi, 2.0 * np.pi))
+        parts["varphi_rate"].append(sign * rate)
+        parts["torque"].append(sign * torque)
+    return {k: np.concatenate(v) if v else np.zeros(0) for k, v in parts.items()}
 
 
 def frame_errors(segments: Sequence[LogSegment], robot: Robot, engine: Engine = Simulator) -> list[dict]:
