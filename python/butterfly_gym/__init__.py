@@ -9,9 +9,9 @@ registers the environment ``ButterflyRoll-v0`` (single and natively vectorized) 
 import gymnasium
 
 from butterfly_gym import plates
-from butterfly_gym._native import CONTACT_MODES, TASK_DEFAULTS, Linearization, Params, Plate, SimulationError, Simulator
+from butterfly_gym._native import COMMAND_SCALE, CONTACT_MODES, TASK_DEFAULTS, Linearization, Params, Plate, SimulationError, Simulator
 
-__all__ = ["CONTACT_MODES", "TASK_DEFAULTS", "Linearization", "Params", "Plate", "SimulationError", "Simulator", "plates"]
+__all__ = ["COMMAND_SCALE", "CONTACT_MODES", "TASK_DEFAULTS", "Linearization", "Params", "Plate", "SimulationError", "Simulator", "plates"]
 __version__ = "0.1.0"
 
 if "ButterflyRoll-v0" not in gymnasium.registry:

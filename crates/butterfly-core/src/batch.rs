@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 /// Names of the scalar diagnostics of an info row, in order.
-pub const INFO_NAMES: [&str; 14] = [
+pub const INFO_NAMES: [&str; 15] = [
     "mode",
     "gap",
     "contact_angle",
@@ -21,6 +21,7 @@ pub const INFO_NAMES: [&str; 14] = [
     "energy",
     "laps",
     "torque",
+    "command",
     "impacts",
     "slip_starts",
     "lift_offs",
@@ -276,7 +277,7 @@ impl Batch {
 
     /// Length of one observation.
     pub fn obs_dim(&self) -> usize {
-        self.state.observation.dim()
+        self.state.config.obs_dim(self.state.observation)
     }
 
     /// What episodes observe.
@@ -540,6 +541,7 @@ fn write_info(episode: &Episode, config: &TaskConfig, step: &StepInfo, info: &mu
         sim.energy(),
         episode.laps(config),
         step.torque,
+        episode.commanded_speed(config),
         step.impacts as f64,
         step.slip_starts as f64,
         step.lift_offs as f64,

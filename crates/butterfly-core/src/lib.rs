@@ -8,6 +8,7 @@
 #![warn(missing_docs)]
 
 pub mod batch;
+pub mod command;
 pub mod contact;
 pub mod dynamics;
 pub mod error;

@@ -2,6 +2,7 @@
 //! end, with domain randomization, observation noise and latency. One episode is one
 //! simulator plus a seeded ChaCha generator, so a run depends only on its seeds.
 
+use crate::command::{Command, CommandSpec, COMMAND_SCALE};
 use crate::dynamics::Coords;
 use crate::error::Error;
 use crate::geometry::Outline;
@@ -143,7 +144,8 @@ pub struct TaskConfig {
     pub control_period: f64,
     /// Torque at action 1 [N m] (default 0.1).
     pub max_torque: f64,
-    /// +1 rolls towards increasing varphi (forward, default), -1 backwards.
+    /// +1 rolls towards increasing varphi (forward, default), -1 backwards (with `command`
+    /// drawing directions, the direction of each command instead).
     pub direction: f64,
     /// Reward per radian of progress in varphi (default 10).
     pub progress_weight: f64,
@@ -157,6 +159,9 @@ pub struct TaskConfig {
     pub slip_cost: f64,
     /// Rolling speed to track [rad/s] instead of maximal progress (default none).
     pub target_speed: Option<f64>,
+    /// A commanded speed drawn per episode (and every `period`), tracked instead of
+    /// `target_speed` and appended to the observation (default none).
+    pub command: Option<CommandSpec>,
     /// The ball is dropped once its gap exceeds this [m] (default 0.02, about twice R).
     pub drop_distance: f64,
     /// Half-width of the uniform reset perturbation of varphi and theta [rad] (default 0.05).
@@ -195,6 +200,7 @@ impl Default for TaskConfig {
             flight_cost: 0.0,
             slip_cost: 0.0,
             target_speed: None,
+            command: None,
             drop_distance: 0.02,
             reset_angle: 0.05,
             reset_rate: 0.05,
@@ -211,6 +217,11 @@ impl Default for TaskConfig {
 }
 
 impl TaskConfig {
+    /// Length of the observation of kind `kind`: its own, and the command where there is one.
+    pub fn obs_dim(&self, kind: Observation) -> usize {
+        kind.dim() + usize::from(self.command.is_some())
+    }
+
     /// The sensors as configured (before the robot distribution's draw).
     pub fn sensor_spec(&self) -> SensorSpec {
         SensorSpec {
@@ -235,6 +246,15 @@ impl TaskConfig {
         if let Some(v) = self.target_speed {
             if !(v.is_finite() && v > 0.0) {
                 return Err(Error::parameter("target_speed", v, "> 0 rad/s"));
+            }
+        }
+        if let Some(c) = &self.command {
+            c.validate()?;
+            if self.target_speed.is_some() {
+                return Err(Error::parameter_msg(
+                    "target_speed",
+                    "is either fixed or commanded (command_speeds), not both",
+                ));
             }
         }
         if self.latency > 100 {
@@ -313,6 +333,7 @@ pub struct Episode {
     start_varphi: f64,
     history: VecDeque<[f64; RAW_DIM]>,
     sensors: Sensors,
+    command: Command,
 }
 
 impl Episode {
@@ -331,6 +352,7 @@ impl Episode {
             start_varphi: 0.0,
             history: VecDeque::new(),
             sensors: Sensors::new(config.sensor_spec(), 0),
+            command: Command::new(0),
         };
         episode.reset(config, Some(0), None)?;
         Ok(episode)
@@ -347,6 +369,7 @@ impl Episode {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
             self.sensors = Sensors::new(config.sensor_spec(), seed);
+            self.command = Command::new(seed);
         }
         let mut sensors = config.sensor_spec();
         if let Some(r) = &config.robot {
@@ -392,6 +415,9 @@ impl Episode {
         let (q, v) = self.sim.state();
         self.start_varphi = q[2];
         self.sensors.reset(sensors, self.sim.time(), q.as_slice(), v.as_slice());
+        if let Some(c) = &config.command {
+            self.command.start(c, config.direction);
+        }
         self.history.clear();
         let raw = raw(q, v);
         for _ in 0..=self.latency {
@@ -400,9 +426,29 @@ impl Episode {
         Ok(())
     }
 
-    /// Laps of progress in the task's direction since the episode started.
+    /// Laps of progress in the task's direction (the command's, where there is one) since the
+    /// episode started.
     pub fn laps(&self, config: &TaskConfig) -> f64 {
-        config.direction * (self.sim.state().0[2] - self.start_varphi) / (2.0 * PI)
+        self.direction(config) * (self.sim.state().0[2] - self.start_varphi) / (2.0 * PI)
+    }
+
+    /// The direction rolled in now: the command's, or the task's.
+    fn direction(&self, config: &TaskConfig) -> f64 {
+        if config.command.is_some() {
+            self.command.speed().signum()
+        } else {
+            config.direction
+        }
+    }
+
+    /// The speed the reward tracks now, signed by its direction [rad/s]: the command, or the
+    /// task's `target_speed` in its direction, or 0 (maximal progress).
+    pub fn commanded_speed(&self, config: &TaskConfig) -> f64 {
+        match (&config.command, config.target_speed) {
+            (Some(_), _) => self.command.speed(),
+            (None, Some(v)) => config.direction * v,
+            (None, None) => 0.0,
+        }
     }
 
     /// Torque limit of this episode [N m] (randomized with domain randomization).
@@ -432,10 +478,12 @@ impl Episode {
         let c0 = counts(&self.sim);
         let failed = self.sim.step(torque, config.control_period).is_err();
         let c1 = counts(&self.sim);
-        let progress = config.direction * (self.sim.state().0[2] - before);
+        let progress = self.direction(config) * (self.sim.state().0[2] - before);
         let dropped =
             failed || (self.sim.modes().contact == ContactMode::Flight && self.sim.gap() > config.drop_distance);
-        let mut reward = match config.target_speed {
+        let target_speed =
+            if config.command.is_some() { Some(self.command.speed().abs()) } else { config.target_speed };
+        let mut reward = match target_speed {
             None => config.progress_weight * progress,
             Some(v) => {
                 let target = v * config.control_period;
@@ -450,6 +498,10 @@ impl Episode {
         }
         if dropped {
             reward -= config.drop_penalty;
+        }
+        if let Some(c) = &config.command {
+            // the command the next step tracks, which the observation shows
+            self.command.advance(c, config.direction, self.sim.time());
         }
         let (q, v) = self.sim.state();
         self.sensors.step(self.sim.time(), q.as_slice(), v.as_slice(), a);
@@ -476,8 +528,20 @@ impl Episode {
 
     /// Writes the observation of kind `kind`: the sensors' (see [`crate::sensors`]), or raw
     /// `(q, q')` or the encoded vector (see the env's docstring) of the state `latency` steps
-    /// ago, with observation noise.
+    /// ago, with observation noise; then, where the task commands a speed, the command over
+    /// [`COMMAND_SCALE`] (`out` holds [`TaskConfig::obs_dim`] values).
     pub fn observe<T: Copy>(&mut self, kind: Observation, out: &mut [T])
+    where
+        f64: AsPrimitive<T>,
+    {
+        let (state, rest) = out.split_at_mut(kind.dim());
+        self.observe_state(kind, state);
+        if let Some(o) = rest.first_mut() {
+            *o = (self.command.speed() / COMMAND_SCALE).as_();
+        }
+    }
+
+    fn observe_state<T: Copy>(&mut self, kind: Observation, out: &mut [T])
     where
         f64: AsPrimitive<T>,
     {

@@ -6,12 +6,7 @@ use proptest::prelude::*;
 use std::f64::consts::PI;
 
 fn outlines() -> Vec<Outline> {
-    vec![
-        Outline::robot(),
-        Outline::measured(),
-        Outline::ellipse(0.13, 0.09).unwrap(),
-        Outline::circle(0.1).unwrap(),
-    ]
+    vec![Outline::robot(), Outline::measured(), Outline::ellipse(0.13, 0.09).unwrap(), Outline::circle(0.1).unwrap()]
 }
 
 /// Squared distance from `(x, y)` to the outline point at `phi`.

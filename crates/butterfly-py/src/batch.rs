@@ -5,6 +5,7 @@ use crate::params::PyParams;
 use crate::plate::PyPlate;
 use crate::simulator::{PySimulator, State};
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES, INFO_STATE};
+use butterfly_core::command::{CommandSpec, COMMAND_SCALE, MAX_COMMAND_SPEED};
 use butterfly_core::hybrid::ContactMode;
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::sensors::{AGE_SCALE, CAMERA_SCALE, SENSORS_DIM, SENSORS_LIMITS};
@@ -114,7 +115,8 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 /// default, by name), `CONTACT_MODES` (the `mode` info column's names), `ENCODED_LIMITS` and
 /// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds), `ENCODED_RC` and `ENCODED_RATES` (the
 /// encoded observation's scales), `CAMERA_SCALE` [m] and `AGE_SCALE` [s]
-/// (the sensor observation's units) and `OBSERVATION_MODES`.
+/// (the sensor observation's units), `COMMAND_SCALE` and `MAX_COMMAND_SPEED` [rad/s] (the
+/// commanded speed's unit in the observation, and its limit) and `OBSERVATION_MODES`.
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
     let config = TaskConfig::default();
@@ -130,6 +132,8 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SENSORS_LIMITS", SENSORS_LIMITS.to_vec())?;
     m.add("CAMERA_SCALE", CAMERA_SCALE)?;
     m.add("AGE_SCALE", AGE_SCALE)?;
+    m.add("COMMAND_SCALE", COMMAND_SCALE)?;
+    m.add("MAX_COMMAND_SPEED", MAX_COMMAND_SPEED)?;
     m.add("OBSERVATION_MODES", Observation::NAMES.to_vec())?;
     Ok(())
 }
@@ -149,6 +153,17 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
         }
         match name.as_str() {
             "direction" => c.direction = number()?,
+            "command_speeds" => {
+                if !value.is_none() {
+                    let v: Vec<f64> = value.extract().ok().filter(|v: &Vec<f64>| v.len() == 2).ok_or_else(|| {
+                        PyTypeError::new_err("command_speeds must be a (low, high) pair of speeds [rad/s] or None")
+                    })?;
+                    let spec =
+                        c.command.get_or_insert(CommandSpec { speeds: [0.0; 2], both_directions: false, period: None });
+                    spec.speeds = [v[0], v[1]];
+                }
+            }
+            "command_period" | "command_both_directions" => {}
             "target_speed" => c.target_speed = if value.is_none() { None } else { Some(number()?) },
             "latency" => {
                 c.latency = value
@@ -176,6 +191,16 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
                 }
             }
             other => return Err(PyTypeError::new_err(format!("unexpected task argument {other:?}"))),
+        }
+    }
+    if let Some(spec) = c.command.as_mut() {
+        if let Some(p) = kwargs.get_item("command_period")?.filter(|p| !p.is_none()) {
+            spec.period =
+                Some(p.extract().map_err(|_| PyTypeError::new_err("command_period must be a number [s] or None"))?);
+        }
+        if let Some(b) = kwargs.get_item("command_both_directions")? {
+            spec.both_directions =
+                b.extract().map_err(|_| PyTypeError::new_err("command_both_directions must be True or False"))?;
         }
     }
     c.validate().map_err(to_py)?;
@@ -216,14 +241,10 @@ impl InfoKeys {
     }
 }
 
-/// Length of the longest observation.
+/// Length of the longest observation: the longest kind's and a command.
 const OBS_CAPACITY: usize = {
     let longest = if ENCODED_DIM > RAW_DIM { ENCODED_DIM } else { RAW_DIM };
-    if SENSORS_DIM > longest {
-        SENSORS_DIM
-    } else {
-        longest
-    }
+    1 + if SENSORS_DIM > longest { SENSORS_DIM } else { longest }
 };
 
 /// What `step_one` returns: observation, reward, terminated, truncated (always false: the time

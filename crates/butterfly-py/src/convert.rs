@@ -66,12 +66,8 @@ pub fn numpy_scalar<'py, T: Element + Copy>(py: Python<'py>, value: T) -> PyResu
     // SAFETY: `data` is a valid `T` that numpy copies into the new scalar during the call; the
     // descriptor is `T`'s and outlives the call; numeric scalars need no base object.
     unsafe {
-        let scalar = PY_ARRAY_API.PyArray_Scalar(
-            py,
-            (&mut data as *mut T).cast(),
-            descr.as_dtype_ptr(),
-            std::ptr::null_mut(),
-        );
+        let scalar =
+            PY_ARRAY_API.PyArray_Scalar(py, (&mut data as *mut T).cast(), descr.as_dtype_ptr(), std::ptr::null_mut());
         Bound::from_owned_ptr_or_err(py, scalar)
     }
 }

@@ -12,8 +12,10 @@ from gymnasium.utils import seeding
 
 from butterfly_gym import checks
 from butterfly_gym._native import (
+    COMMAND_SCALE,
     CONTACT_MODES,
     ENCODED_LIMITS,
+    MAX_COMMAND_SPEED,
     OBSERVATION_MODES,
     RAW_BOUND,
     SENSORS_LIMITS,
@@ -44,6 +46,8 @@ class RollConfig:
     max_torque: float = TASK_DEFAULTS["max_torque"]
     direction: str = "forward"
     target_speed: float | None = None
+    command_speeds: tuple[float, float] | None = None
+    command_period: float | None = None
     progress_weight: float = TASK_DEFAULTS["progress_weight"]
     torque_cost: float = TASK_DEFAULTS["torque_cost"]
     drop_penalty: float = TASK_DEFAULTS["drop_penalty"]
@@ -82,8 +86,20 @@ class RollConfig:
             raise TypeError(f"params must be a butterfly_gym.Params, got {type(self.params).__name__}")
         if not isinstance(self.plate, Plate):
             raise TypeError(f"plate must be a butterfly_gym.Plate (see butterfly_gym.plates), got {type(self.plate).__name__}")
-        if self.direction not in ("forward", "backward"):
-            raise ValueError(f"direction = {self.direction!r} is invalid: must be 'forward' or 'backward'")
+        if self.direction not in ("forward", "backward", "both"):
+            raise ValueError(f"direction = {self.direction!r} is invalid: must be 'forward', 'backward' or (with "
+                             "command_speeds) 'both'")
+        if self.command_speeds is None:
+            if self.direction == "both":
+                raise ValueError("direction = 'both' needs command_speeds: the directions are drawn with the commands")
+            if self.command_period is not None:
+                raise ValueError("command_period needs command_speeds")
+        else:
+            speeds = checks.reals("command_speeds", self.command_speeds, 2)
+            object.__setattr__(self, "command_speeds", (speeds[0], speeds[1]))
+            if self.command_period is not None:
+                object.__setattr__(self, "command_period", checks.real("command_period", self.command_period, 0.0,
+                                                                      low_open=True, unit="s"))
         if isinstance(self.domain_randomization, str) and self.domain_randomization != "robot":
             raise ValueError(f"domain_randomization = {self.domain_randomization!r} is invalid: must be None, True, a dict "
                              "of factor ranges or 'robot'")
@@ -115,7 +131,10 @@ class RollConfig:
             params=self.params,
             plate=self.plate,
             observation=self.observation_mode,
-            direction=1.0 if self.direction == "forward" else -1.0,
+            direction=-1.0 if self.direction == "backward" else 1.0,
+            command_speeds=self.command_speeds,
+            command_period=self.command_period,
+            command_both_directions=self.direction == "both",
             target_speed=None if self.target_speed is None else float(self.target_speed),
             domain_randomization=self.domain_randomization,
             robot_ranges=robot_ranges(self.plate, self.robot_ranges, self.params if self.robot is not None else None)
@@ -127,9 +146,10 @@ class RollConfig:
 
     def observation_space(self) -> spaces.Box:
         """The observation space of one env."""
+        command = [] if self.command_speeds is None else [MAX_COMMAND_SPEED / COMMAND_SCALE]
         if self.raw:
-            return spaces.Box(-RAW_BOUND, RAW_BOUND, shape=(8,), dtype=np.float64)
-        limits = np.array(SENSORS_LIMITS if self.observation_mode == "sensors" else ENCODED_LIMITS, dtype=np.float32)
+            return spaces.Box(-RAW_BOUND, RAW_BOUND, shape=(8 + len(command),), dtype=np.float64)
+        limits = np.array([*(SENSORS_LIMITS if self.observation_mode == "sensors" else ENCODED_LIMITS), *command], dtype=np.float32)
         return spaces.Box(-limits, limits, dtype=np.float32)
 
     @staticmethod

@@ -69,6 +69,9 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     calibrated :class:`butterfly_gym.robot.Camera` (encoder offset, tilt).
     ``observation_noise`` and ``latency`` (below) apply to the exact-state modes only.
 
+    With ``command_speeds`` (below) every mode appends one entry: the commanded speed over 5
+    rad/s, signed (positive forward), in [-10, 10].
+
     ``observation_mode="raw"``: ``Box(-1e6, 1e6, (8,), float64)``: ``(theta [rad], R_c [m],
     varphi [rad], psi [rad], theta' [rad/s], R_c' [m/s], varphi' [rad/s], psi' [rad/s])``, angles
     unwrapped (clipped to +-1e6).
@@ -119,7 +122,12 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       ``butterfly_gym.robot.Robot``; with ``domain_randomization="robot"`` the distribution is
       re-centred on it (``butterfly_gym.randomization.CALIBRATED_SPREAD``).
     - ``control_period`` [s] 0.01; ``max_torque`` [N m] 0.1 (up to 5); ``direction`` "forward" (varphi
-      increasing) or "backward".
+      increasing), "backward" or, with ``command_speeds``, "both".
+    - ``command_speeds`` [rad/s] None, or ``(low, high)``: a commanded speed drawn uniformly in
+      that range per episode (and, with ``command_period`` [s], again every ``command_period``
+      seconds of it), tracked by the reward as ``target_speed`` is and shown in the observation;
+      with ``direction="both"`` each command draws its direction too (even odds). From its own
+      generator stream: the episode's other draws are those without commands.
     - ``target_speed`` [rad/s] None; ``progress_weight`` 10; ``torque_cost`` 0.01;
       ``drop_penalty`` 10; ``drop_distance`` [m] 0.02; ``reset_angle`` [rad] 0.05;
       ``reset_rate`` [rad/s] 0.05.
@@ -151,7 +159,9 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ``info`` holds mode (0 flight, 1 stick, 2 slip: an index into ``butterfly_gym.CONTACT_MODES``),
     gap [m], contact_angle [rad], normal_force [N], friction_force [N],
-    slip_velocity [m/s], energy [J], laps (progress / 2 pi), torque [N m], q, qd, the numbers of
+    slip_velocity [m/s], energy [J], laps (progress / 2 pi, in the current command's direction
+    where there is one), torque [N m], command (the speed the reward tracks [rad/s], signed by
+    its direction; 0 for maximal progress), q, qd, the numbers of
     impacts, slip_starts, lift_offs and frictionless_impacts (impacts whose frictional impulse
     would have added energy and was replaced by the frictionless one) during the step, and
     sim_error (the simulation refused to go on, in contact or in flight; the episode then
@@ -167,7 +177,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       are not kept as versions.
       New arguments (``domain_randomization="robot"``, ``robot_ranges``, ``flight_cost``,
       ``slip_cost``, ``robot``, ``observation_mode="sensors"`` and the sensor settings, whose camera
-      draws from a generator stream of its own) leave the results of the old ones unchanged. In the current release the
+      draws from a generator stream of its own, ``command_speeds``, ``command_period`` and
+      ``direction="both"``, whose commands draw from another) leave the results of the old ones unchanged. In the current release the
       integrator's stages take the integrated contact angle as their contact point (no search
       inside a sub-step): trajectories differ from the release before within the integration
       tolerance (as close or closer to the reference solutions), while the model, reward,

@@ -35,7 +35,7 @@ class ButterflyRollVectorEnv(VectorEnv):
     ``infos`` of ``reset`` and ``step`` hold the single env's info keys as per-env arrays, each
     with its ``_name`` mask (the envs the call reset or stepped): ``mode`` (index into
     ``butterfly_gym.CONTACT_MODES``), ``gap``, ``contact_angle``, ``normal_force``,
-    ``friction_force``, ``slip_velocity``, ``energy``, ``laps``, ``torque``, ``impacts``,
+    ``friction_force``, ``slip_velocity``, ``energy``, ``laps``, ``torque``, ``command``, ``impacts``,
     ``slip_starts``, ``lift_offs``, ``frictionless_impacts``, ``sim_error``, and ``q``, ``qd``
     of shape ``(num_envs, 4)``; with SAME_STEP also ``final_obs`` and ``final_info`` for the
     envs that ended. With DISABLED, envs that ended are restarted by
