@@ -274,3 +274,13 @@ def test_gait_beside_a_robot_log_is_drawn(tmp_path):
     write_log(log, robot, lambda t, q, qd: -0.05 * (q[0] - 0.5 * t), 1.5, start, Sensors())
     evaluate.evaluate("zero", 1, tmp_path / "eval", env_kwargs={"max_episode_steps": 100}, gait_logs=[log])
     assert (tmp_path / "eval" / "gait_log.png").stat().st_size > 10_000
+
+
+def test_command_cases_hold_each_speed_both_ways_and_tabulate_the_speed(tmp_path):
+    cases = evaluate.command_cases((2.0, 4.0))
+    assert [kw for _, kw in cases] == [{"command_speeds": (v, v), "direction": d} for v in (2.0, 4.0)
+                                       for d in ("forward", "backward")]
+    rows = evaluate.corners("zero", 1, tmp_path, cases=cases[:2], max_steps=20, name="commands")
+    rows[0]["half_lap_s"], rows[1]["half_lap_s"] = np.pi / 1.8, np.pi / 2.2
+    lines = evaluate.command_speed_rows(rows, (2.0,))
+    assert lines[2].endswith("| 1.80 | 0.90 |") and lines[3].endswith("| 2.20 | 1.10 |")

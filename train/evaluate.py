@@ -7,6 +7,7 @@
     python train/evaluate.py --policy models/ppo_default --curves       # robustness curves (PNG)
     python train/evaluate.py --controller transverse_lqr --corners --sensors [--calibrated ntnu-2021]
     python train/evaluate.py --policy models/ppo_default --gait-log LOG.csv   # the gait beside a robot log's
+    python train/evaluate.py --policy runs/ppo_command --commands     # each commanded pace held
 
 Runs episodes on seeds 1_000_000 + i (never used in training or validation), prints one markdown
 table row (success, laps, half-lap time, drops, torques, time slipping and in flight, impacts per
@@ -134,6 +135,27 @@ def calibrated_corners(robot: str) -> list[tuple[str, dict[str, Any]]]:
     ends += [("friction 0.2-0.4 / 0.2-0.3", {"friction_static": (0.2, 0.4), "friction_kinetic": (0.2, 0.3)})]
     return [("calibrated robot", base), ("its distribution", dist)] + [
         (f"distribution, {label}", {**dist, "robot_ranges": ranges}) for label, ranges in ends]
+
+
+#: The commanded speeds the commanded-pace goals name [rad/s].
+COMMAND_SPEEDS = (1.5, 2.5, 4.0, 6.0)
+
+
+def command_cases(speeds: tuple[float, ...] = COMMAND_SPEEDS) -> list[tuple[str, dict[str, Any]]]:
+    """Each commanded speed held for the whole episode, forward and backward."""
+    return [(f"command {v:g} rad/s {d}", {"command_speeds": (v, v), "direction": d})
+            for v in speeds for d in ("forward", "backward")]
+
+
+def command_speed_rows(rows: list[dict[str, Any]], speeds: tuple[float, ...] = COMMAND_SPEEDS) -> list[str]:
+    """The table of :func:`command_cases`' rows: success, the ball's mean speed (pi over the
+    mean half-lap time) and its ratio to the command."""
+    lines = ["| command | success | mean speed [rad/s] | speed / command |", "|---|---|---|---|"]
+    commands = [v for v in speeds for _ in ("forward", "backward")]
+    for row, v in zip(rows, commands):
+        speed = np.pi / row["half_lap_s"] if row["half_lap_s"] > 0 else float("nan")
+        lines.append(f"| {row['agent']} | {100 * row['success']:.0f}% | {speed:.2f} | {speed / v:.2f} |")
+    return lines
 
 
 def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]]]]]:
@@ -367,6 +389,9 @@ def main(argv: list[str] | None = None) -> None:
     what = parser.add_mutually_exclusive_group()
     what.add_argument("--corners", action="store_true", help="one row per physics corner of the robust-learning goal")
     what.add_argument("--curves", action="store_true", help="robustness curves, one PNG per physical quantity")
+    what.add_argument("--commands", action="store_true",
+                      help=f"a policy on a commanded pace: each of {COMMAND_SPEEDS} rad/s held, forward and backward "
+                           "(commands.json), with the mean speed against the command")
     what.add_argument("--joint-corners", action="store_true",
                       help="the 24 corners of joint_corners(): the hardest quantities at their ends together")
     parser.add_argument("--seed", type=int, default=TEST_SEED,
@@ -415,6 +440,10 @@ def main(argv: list[str] | None = None) -> None:
                 extra=extra)
     elif args.curves:
         curves(agent, args.episodes, out, policy=args.policy, extra=extra)
+    elif args.commands:
+        rows = corners(agent, args.episodes, out, policy=args.policy, cases=command_cases(), seed=args.seed,
+                       name="commands", extra={**extra, **kwargs})
+        print("\n" + "\n".join(command_speed_rows(rows)))
     else:
         evaluate(agent, args.episodes, out, policy=args.policy, env_kwargs=kwargs, gait_logs=args.gait_log,
                  log_robot=args.calibrated or "ntnu-2021")
