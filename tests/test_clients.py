@@ -238,3 +238,15 @@ def test_pufferlib_emulation_keeps_observations_and_info():
     np.testing.assert_array_equal(obs[0], o)
     assert reward[0] == np.float32(r)
     venv.close()
+
+
+def test_the_clients_bench_times_every_installed_interface(tmp_path):
+    from butterfly_gym.bench.__main__ import main
+
+    pytest.importorskip("torchrl")
+    results = main(["--seconds", "0.1", "--sections", "clients", "--json", str(tmp_path / "b.json")])["clients"]
+    from butterfly_gym.bench.clients import CASES
+
+    assert list(results) == [label for label, _, _ in CASES]
+    # a ratio against a peer in the same run: the native batch outsteps a SyncVectorEnv of singles
+    assert results["Gymnasium make_vec (native batch)"] > 1.5 * results["Gymnasium SyncVectorEnv over single envs"], results

@@ -24,30 +24,31 @@ def _native(**kwargs) -> gym.vector.VectorEnv:
     return gym.make_vec(ID, num_envs=NUM_ENVS, vectorization_mode="vector_entry_point", **kwargs)
 
 
-def _gymnasium() -> Callable[[], int]:
-    env = _native()
-    env.reset(seed=0)
-    zeros = np.zeros((NUM_ENVS, 1), dtype=np.float32)
+def _stepping(step: Callable[[], object]) -> Callable[[], int]:
+    """A function that calls ``step`` (one step of all envs) 10 times and returns the env steps."""
 
     def run() -> int:
         for _ in range(10):
-            env.step(zeros)
+            step()
         return 10 * NUM_ENVS
 
     return run
+
+
+def _zeros() -> np.ndarray:
+    return np.zeros((NUM_ENVS, 1), dtype=np.float32)
+
+
+def _gymnasium() -> Callable[[], int]:
+    env = _native()
+    env.reset(seed=0)
+    return _stepping(lambda: env.step(_zeros()))
 
 
 def _sync() -> Callable[[], int]:
     env = gym.vector.SyncVectorEnv([lambda: gym.make(ID) for _ in range(NUM_ENVS)])
     env.reset(seed=0)
-    zeros = np.zeros((NUM_ENVS, 1), dtype=np.float32)
-
-    def run() -> int:
-        for _ in range(10):
-            env.step(zeros)
-        return 10 * NUM_ENVS
-
-    return run
+    return _stepping(lambda: env.step(_zeros()))
 
 
 def _torchrl() -> Callable[[], int]:
@@ -59,14 +60,12 @@ def _torchrl() -> Callable[[], int]:
     td = env.reset()
     td["action"] = torch.zeros(NUM_ENVS, 1)
 
-    def run() -> int:
+    def step() -> None:
         nonlocal td
-        for _ in range(10):
-            _, td = env.step_and_maybe_reset(td)
-            td["action"] = torch.zeros(NUM_ENVS, 1)
-        return 10 * NUM_ENVS
+        _, td = env.step_and_maybe_reset(td)
+        td["action"] = torch.zeros(NUM_ENVS, 1)
 
-    return run
+    return _stepping(step)
 
 
 def _skrl() -> Callable[[], int]:
@@ -76,13 +75,7 @@ def _skrl() -> Callable[[], int]:
     env = wrap_env(_native(), verbose=False)
     env.reset()
     zeros = torch.zeros((NUM_ENVS, 1))
-
-    def run() -> int:
-        for _ in range(10):
-            env.step(zeros)
-        return 10 * NUM_ENVS
-
-    return run
+    return _stepping(lambda: env.step(zeros))
 
 
 def _tianshou() -> Callable[[], int]:
@@ -91,17 +84,14 @@ def _tianshou() -> Callable[[], int]:
     env = DummyVectorEnv([lambda: gym.make(ID) for _ in range(NUM_ENVS)])
     env.seed(0)
     env.reset()
-    zeros = np.zeros((NUM_ENVS, 1), dtype=np.float32)
 
-    def run() -> int:
-        for _ in range(10):
-            _, _, terminated, truncated, _ = env.step(zeros)
-            done = np.flatnonzero(terminated | truncated)
-            if len(done):
-                env.reset(env_id=done)
-        return 10 * NUM_ENVS
+    def step() -> None:
+        _, _, terminated, truncated, _ = env.step(_zeros())
+        done = np.flatnonzero(terminated | truncated)
+        if len(done):
+            env.reset(env_id=done)
 
-    return run
+    return _stepping(step)
 
 
 def _pufferlib() -> Callable[[], int]:
@@ -113,14 +103,7 @@ def _pufferlib() -> Callable[[], int]:
 
     env = pufferlib.vector.make(make, backend=pufferlib.vector.Serial, num_envs=NUM_ENVS)
     env.reset(seed=0)
-    zeros = np.zeros((NUM_ENVS, 1), dtype=np.float32)
-
-    def run() -> int:
-        for _ in range(10):
-            env.step(zeros)
-        return 10 * NUM_ENVS
-
-    return run
+    return _stepping(lambda: env.step(_zeros()))
 
 
 def _sb3() -> Callable[[], int]:
@@ -129,14 +112,7 @@ def _sb3() -> Callable[[], int]:
     env = ButterflyVecEnv(NUM_ENVS)
     env.seed(0)
     env.reset()
-    zeros = np.zeros((NUM_ENVS, 1), dtype=np.float32)
-
-    def run() -> int:
-        for _ in range(10):
-            env.step(zeros)
-        return 10 * NUM_ENVS
-
-    return run
+    return _stepping(lambda: env.step(_zeros()))
 
 
 #: Each case: its label, the module it needs, and its stepping function's maker.
