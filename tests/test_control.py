@@ -125,3 +125,18 @@ def test_transverse_lqr_launches_from_the_env_start_and_rolls_in_the_commanded_d
         assert bg.CONTACT_MODES[info["mode"]] != "flight"
     assert info["laps"] > 2.0
     assert sign * (env.unwrapped.simulator().get_state()[0][2] - start) > 4 * np.pi
+
+
+def test_transverse_designs_are_cached_by_value_and_bounded(monkeypatch):
+    from collections import OrderedDict
+
+    from butterfly_gym import controllers
+
+    monkeypatch.setattr(controllers, "_DESIGNS", OrderedDict())
+    monkeypatch.setattr(controllers, "DESIGN_CACHE_SIZE", 2)
+    first = transverse_design(1.75, 1.0)
+    assert transverse_design(1.75, 1.0) is first
+    second, third = transverse_design(1.8, 1.0), transverse_design(1.85, 1.0)
+    # found by the bad-input property test: 10,000 half-lap times kept 23 GB of designs
+    assert list(controllers._DESIGNS.values()) == [second, third]
+    assert transverse_design(1.8, 1.0) is second and list(controllers._DESIGNS.values()) == [third, second]

@@ -14,6 +14,7 @@ raw observation (with its noise and delay) or the sensors through a
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -110,19 +111,25 @@ class VirtualConstraint:
         return float(np.clip(self.torque(q, qd) / self.max_torque, -1.0, 1.0))
 
 
-_DESIGNS: dict[tuple[float, float, str, str], Any] = {}
+#: Transverse designs kept (the most recently used): enough for an evaluation's robots and
+#: directions, bounded so that a program trying many half-lap times does not keep them all.
+DESIGN_CACHE_SIZE = 16
+_DESIGNS: OrderedDict[tuple[float, float, str, str], Any] = OrderedDict()
 
 
 def transverse_design(half_lap: float = 1.75, direction: float = 1.0, params: Params | None = None,
                       plate: Plate | None = None):
     """The :class:`butterfly_gym.control.TransverseDesign` of a robot (default: the default robot;
-    cached by value: a design takes a few seconds)."""
+    the last :data:`DESIGN_CACHE_SIZE` cached by value: a design takes a few seconds)."""
     from butterfly_gym.control import RollingModel, TransverseDesign, UprightConstraint
 
     key = (float(half_lap), float(direction), repr(params.to_dict()) if params else "", repr(plate) if plate else "")
     if key not in _DESIGNS:
         model = RollingModel(params, plate)
         _DESIGNS[key] = TransverseDesign(model, UprightConstraint(plate, model.params), half_lap=half_lap, direction=direction)
+        while len(_DESIGNS) > DESIGN_CACHE_SIZE:
+            _DESIGNS.popitem(last=False)
+    _DESIGNS.move_to_end(key)
     return _DESIGNS[key]
 
 
