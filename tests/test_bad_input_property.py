@@ -166,6 +166,7 @@ def test_on_observation(name, value):
 
 
 @given(length=ANYTHING, num_envs=ANYTHING)
+@example(length=2**32, num_envs=1).via("once a MemoryError: a history of 2^32 actions")
 def test_sb3_wrappers(length, num_envs):
     from butterfly_gym.sb3 import ButterflyVecEnv, VecActionHistory
 

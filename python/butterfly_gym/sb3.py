@@ -160,6 +160,10 @@ class VecExtraColumns(VecEnvWrapper):
         return self._with_columns(obs), rewards, dones, infos
 
 
+#: Longest action history :class:`VecActionHistory` keeps [control steps].
+MAX_HISTORY = 1000
+
+
 class VecActionHistory(VecExtraColumns):
     """Appends the last ``length`` actions (oldest first, zeros before an episode's first step)
     to every observation: under a sensing delay of ``d`` steps the policy observes a state from
@@ -167,10 +171,8 @@ class VecActionHistory(VecExtraColumns):
     ``infos`` get the finished episode's actions."""
 
     def __init__(self, venv: VecEnv, length: int) -> None:
-        if isinstance(length, bool) or not isinstance(length, (int, np.integer)) or length < 1:
-            raise ValueError(f"length = {length!r} is invalid: must be an integer >= 1")
-        super().__init__(venv, np.full(length, -1.0), np.full(length, 1.0))
-        self.length = int(length)
+        self.length = check_count("length", length, 1, highest=MAX_HISTORY)
+        super().__init__(venv, np.full(self.length, -1.0), np.full(self.length, 1.0))
 
     def restart(self, index: int) -> None:
         self.columns[index] = 0.0
