@@ -131,20 +131,18 @@ def test_plates(kind, a, b):
         finite(plate.radius(0.3))
 
 
-@given(name=st.sampled_from(["half_lap", "direction", "launch_tilt", "launch_kp", "launch_kd", "launch_fraction",
-                             "max_torque"]), value=ANYTHING)
-@example(name="half_lap", value=None)
-def test_transverse_lqr(name, value):
-    controller = named(controllers.TransverseLQR, [name], **{name: value})
-    if controller is not None:
-        q, qd = bg.Simulator().rolling_state(0.02, 0.0, 0.1)
-        finite(controller(q, qd))
+#: Each state controller's settings, by class.
+CONTROLLER_SETTINGS = [(controllers.TransverseLQR, n) for n in ("half_lap", "direction", "launch_tilt", "launch_kp",
+                                                                "launch_kd", "launch_fraction", "max_torque")]
+CONTROLLER_SETTINGS += [(controllers.VirtualConstraint, f.name) for f in dataclasses.fields(controllers.VirtualConstraint)]
 
 
-@given(name=st.sampled_from([f.name for f in dataclasses.fields(controllers.VirtualConstraint)]), value=ANYTHING)
-@example(name="max_torque", value=None)
-def test_virtual_constraint(name, value):
-    controller = named(controllers.VirtualConstraint, [name], **{name: value})
+@given(setting=st.sampled_from(CONTROLLER_SETTINGS), value=ANYTHING)
+@example(setting=(controllers.TransverseLQR, "half_lap"), value=None)
+@example(setting=(controllers.VirtualConstraint, "max_torque"), value=None)
+def test_controllers(setting, value):
+    kind, name = setting
+    controller = named(kind, [name], **{name: value})
     if controller is not None:
         q, qd = bg.Simulator().rolling_state(0.02, 0.0, 0.1)
         finite(controller(q, qd))

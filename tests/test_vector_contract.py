@@ -101,9 +101,9 @@ def test_set_attr_changes_the_shared_settings_and_refuses_the_rest():
         venv.set_attr("target_speed", [1.0, 2.0])
     with pytest.raises(ValueError, match="one value or 2"):
         venv.set_attr("target_speed", [1.0])
-    with pytest.raises(ValueError, match=r"scale = 2 is invalid"):
+    with pytest.raises(ValueError, match=r"robot_scale = 2.0 is invalid: must be a finite number in \[0, 1\]"):
         venv.set_attr("robot_scale", 2.0)
-    with pytest.raises(TypeError, match="robot_scale must be a number"):
+    with pytest.raises(TypeError, match="robot_scale must be a finite number"):
         venv.set_attr("robot_scale", "wide")
     with pytest.raises(AttributeError, match="settable attributes are"):
         venv.set_attr("control_period", 0.02)

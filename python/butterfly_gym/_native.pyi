@@ -9,6 +9,8 @@ from numpy.typing import ArrayLike, NDArray
 BUTTERFLY_A: float
 BUTTERFLY_B: float
 MEASURED_COS: list[float]  # cosine coefficients [m] of the outline measured on a real robot
+INTEGER_INFOS: list[str]  # the info columns given as integers
+BOOL_INFOS: list[str]  # the info columns given as bools
 COMMAND_SCALE: float  # [rad/s] the observation shows a commanded speed over this
 MAX_COMMAND_SPEED: float  # [rad/s] fastest commanded speed
 MAX_TORQUE: float  # largest motor torque a command may ask for [N m]

@@ -441,14 +441,19 @@ impl Episode {
         }
     }
 
-    /// The speed the reward tracks now, signed by its direction [rad/s]: the command, or the
-    /// task's `target_speed` in its direction, or 0 (maximal progress).
-    pub fn commanded_speed(&self, config: &TaskConfig) -> f64 {
-        match (&config.command, config.target_speed) {
-            (Some(_), _) => self.command.speed(),
-            (None, Some(v)) => config.direction * v,
-            (None, None) => 0.0,
+    /// The speed the reward tracks now [rad/s], in the direction rolled in: the command's, or
+    /// the task's `target_speed` (None: maximal progress).
+    fn target_speed(&self, config: &TaskConfig) -> Option<f64> {
+        if config.command.is_some() {
+            Some(self.command.speed().abs())
+        } else {
+            config.target_speed
         }
+    }
+
+    /// The speed the reward tracks now, signed by its direction [rad/s] (0: maximal progress).
+    pub fn commanded_speed(&self, config: &TaskConfig) -> f64 {
+        self.direction(config) * self.target_speed(config).unwrap_or(0.0)
     }
 
     /// Torque limit of this episode [N m] (randomized with domain randomization).
@@ -481,9 +486,7 @@ impl Episode {
         let progress = self.direction(config) * (self.sim.state().0[2] - before);
         let dropped =
             failed || (self.sim.modes().contact == ContactMode::Flight && self.sim.gap() > config.drop_distance);
-        let target_speed =
-            if config.command.is_some() { Some(self.command.speed().abs()) } else { config.target_speed };
-        let mut reward = match target_speed {
+        let mut reward = match self.target_speed(config) {
             None => config.progress_weight * progress,
             Some(v) => {
                 let target = v * config.control_period;

@@ -116,7 +116,8 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 /// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds), `ENCODED_RC` and `ENCODED_RATES` (the
 /// encoded observation's scales), `CAMERA_SCALE` [m] and `AGE_SCALE` [s]
 /// (the sensor observation's units), `COMMAND_SCALE` and `MAX_COMMAND_SPEED` [rad/s] (the
-/// commanded speed's unit in the observation, and its limit) and `OBSERVATION_MODES`.
+/// commanded speed's unit in the observation, and its limit), `OBSERVATION_MODES`, and
+/// `INTEGER_INFOS`, `BOOL_INFOS` (the info columns given as integers and as bools).
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
     let config = TaskConfig::default();
@@ -135,6 +136,8 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("COMMAND_SCALE", COMMAND_SCALE)?;
     m.add("MAX_COMMAND_SPEED", MAX_COMMAND_SPEED)?;
     m.add("OBSERVATION_MODES", Observation::NAMES.to_vec())?;
+    m.add("INTEGER_INFOS", INTEGER_INFOS.to_vec())?;
+    m.add("BOOL_INFOS", BOOL_INFOS.to_vec())?;
     Ok(())
 }
 
@@ -206,6 +209,12 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
     c.validate().map_err(to_py)?;
     Ok(c)
 }
+
+/// The info columns given as integers: the mode (an index into `CONTACT_MODES`) and the step's
+/// event counts; the rest are floats but for those of [`BOOL_INFOS`].
+const INTEGER_INFOS: [&str; 5] = ["mode", "impacts", "slip_starts", "lift_offs", "frictionless_impacts"];
+/// The info columns given as bools.
+const BOOL_INFOS: [&str; 1] = ["sim_error"];
 
 /// The per-episode buffers besides the observations: rewards, terminated, truncated, reset, info.
 type Scalars<'a> = (&'a mut [f64], &'a mut [bool], &'a mut [bool], &'a mut [bool], &'a mut [f64]);
@@ -591,10 +600,8 @@ impl PyBatch {
         for ((name, key), &value) in INFO_NAMES.iter().zip(&keys.columns).zip(row) {
             let key = key.bind(py);
             match *name {
-                "mode" | "impacts" | "slip_starts" | "lift_offs" | "frictionless_impacts" => {
-                    dict.set_item(key, numpy_scalar(py, value as i64)?)?
-                }
-                "sim_error" => dict.set_item(key, numpy_scalar(py, value != 0.0)?)?,
+                name if INTEGER_INFOS.contains(&name) => dict.set_item(key, numpy_scalar(py, value as i64)?)?,
+                name if BOOL_INFOS.contains(&name) => dict.set_item(key, numpy_scalar(py, value != 0.0)?)?,
                 _ => dict.set_item(key, numpy_scalar(py, value)?)?,
             }
         }

@@ -12,9 +12,11 @@ from gymnasium.utils import seeding
 
 from butterfly_gym import checks
 from butterfly_gym._native import (
+    BOOL_INFOS,
     COMMAND_SCALE,
     CONTACT_MODES,
     ENCODED_LIMITS,
+    INTEGER_INFOS,
     MAX_COMMAND_SPEED,
     OBSERVATION_MODES,
     RAW_BOUND,
@@ -30,8 +32,6 @@ from butterfly_gym.robot import as_robot
 
 #: Contact mode names, indexed by the ``mode`` info column (from the core).
 MODES = tuple(CONTACT_MODES)
-#: Integer info entries: the mode (an index into :data:`MODES`) and the event counts of the step.
-INTEGER_INFOS = ("mode", "impacts", "slip_starts", "lift_offs", "frictionless_impacts")
 #: The sensor settings: from a robot's :class:`butterfly_gym.robot.Camera` where it knows them.
 SENSOR_SETTINGS = ("encoder_resolution", "camera_rate", "camera_latency", "camera_noise")
 
@@ -270,12 +270,12 @@ class BatchBuffers:
 
     def infos(self) -> dict[str, np.ndarray]:
         """The info of every episode as per-episode arrays (new ones), keyed as the single env's
-        info: the integer entries as int64, ``sim_error`` as bool, ``q`` and ``qd`` of shape
+        info: the core's ``INTEGER_INFOS`` as int64, its ``BOOL_INFOS`` as bool, ``q`` and ``qd`` of shape
         ``(num_envs, 4)``."""
         out: dict[str, np.ndarray] = {}
         for j, name in enumerate(self.names):
             column = self.info[:, j]
-            if name == "sim_error":
+            if name in BOOL_INFOS:
                 out[name] = column != 0.0
             else:
                 out[name] = column.astype(np.int64) if name in INTEGER_INFOS else column.copy()

@@ -10,14 +10,12 @@ from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from butterfly_gym import checks
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_count, check_seeds, check_state_option
 from butterfly_gym.render import Renderer
 
 #: How the native batch names Gymnasium's autoreset modes.
 AUTORESET_NAMES = {AutoresetMode.NEXT_STEP: "next_step", AutoresetMode.SAME_STEP: "same_step", AutoresetMode.DISABLED: "disabled"}
-#: The sub-envs' attributes ``call``/``get_attr`` read besides the settings of ``RollConfig``,
-#: and the methods it calls, per sub-env.
-SUB_ENV_METHODS = ("render", "simulator", "sensors", "episode_max_torque")
 #: The settings ``set_attr`` changes (the same value for every sub-env: the batch shares them).
 SETTABLE = ("target_speed", "robot_scale")
 
@@ -145,20 +143,19 @@ class ButterflyRollVectorEnv(VectorEnv):
         if name == "render":
             frames = self.render()
             return frames if frames is not None else (None,) * n
-        if name == "simulator":
-            return tuple(self._batch.simulator(i) for i in range(n))
-        if name == "sensors":
-            return tuple(self._batch.sensors(i) for i in range(n))
-        if name == "episode_max_torque":
-            return tuple(self._batch.max_torque(i) for i in range(n))
+        per_env = {"simulator": self._batch.simulator, "sensors": self._batch.sensors,
+                   "episode_max_torque": self._batch.max_torque}
+        if name in per_env:
+            return tuple(per_env[name](i) for i in range(n))
         single = {"render_mode": self.render_mode, "metadata": self.metadata, "spec": self.spec,
                   "observation_space": self.single_observation_space, "action_space": self.single_action_space,
                   "robot_scale": self._batch.robot_scale()}
+        settings = {f.name for f in dataclasses.fields(RollConfig)}
         if name in single:
             return (single[name],) * n
-        if name in {f.name for f in dataclasses.fields(RollConfig)}:
+        if name in settings:
             return (getattr(self.config, name),) * n
-        available = sorted([*SUB_ENV_METHODS, *single, *(f.name for f in dataclasses.fields(RollConfig))])
+        available = sorted(["render", *per_env, *single, *settings])
         raise AttributeError(f"the sub-envs of ButterflyRollVectorEnv have no attribute {name!r}; available: {available}")
 
     def get_attr(self, name: str) -> tuple[Any, ...]:
@@ -179,9 +176,7 @@ class ButterflyRollVectorEnv(VectorEnv):
                 raise ValueError(f"set_attr({name!r}, values): the sub-envs share {name}, so the values must be equal")
             values = values[0]
         if name == "robot_scale":
-            if isinstance(values, bool) or not isinstance(values, (int, float, np.integer, np.floating)):
-                raise TypeError(f"robot_scale must be a number in [0, 1], got {values!r}")
-            self._batch.set_robot_scale(float(values))
+            self._batch.set_robot_scale(checks.real("robot_scale", values, 0.0, 1.0))
             return
         config = dataclasses.replace(self.config, target_speed=values)
         self._batch.set_target_speed(None if values is None else float(values))
