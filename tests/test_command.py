@@ -1,6 +1,7 @@
 """A commanded rolling speed (``command_speeds``, ``command_period``, ``direction="both"``):
 drawn per episode and on schedule, shown in the observation and the info, tracked by the reward
-exactly as a fixed ``target_speed``, from a generator stream of its own."""
+as a fixed ``target_speed`` is, its progress term scaled by ``COMMAND_SCALE / |command|``, from a
+generator stream of its own."""
 
 import gymnasium as gym
 import numpy as np
@@ -29,9 +30,13 @@ def test_a_constant_command_is_a_target_speed_in_the_observation(direction):
     fixed = run(gym.make(ID, target_speed=2.5, direction=direction, domain_randomization="robot"), 4, 300, 0.03)
     sign = 1.0 if direction == "forward" else -1.0
     assert len(commanded) == len(fixed) > 100
-    for (o, r, i), (p, s, j) in zip(commanded, fixed):
-        # the same physics, noise and reward bit for bit; one more entry: the command
-        assert o[:-1].tobytes() == p.tobytes() and r == s and i["laps"] == j["laps"]
+    torque_cost = 0.01 * float(np.float32(0.03)) ** 2
+    for step, ((o, r, i), (p, s, j)) in enumerate(zip(commanded, fixed)):
+        # the same physics and noise bit for bit; one more entry: the command
+        assert o[:-1].tobytes() == p.tobytes() and i["laps"] == j["laps"]
+        if step > 0:
+            # the progress term (the fixed target's reward less its torque cost) times 5 / 2.5
+            assert r == pytest.approx(COMMAND_SCALE / 2.5 * (s + torque_cost) - torque_cost, rel=1e-12, abs=1e-15)
         assert o[-1] == np.float32(sign * 2.5 / COMMAND_SCALE) and i["command"] == j["command"] == sign * 2.5
 
 

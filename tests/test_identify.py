@@ -213,3 +213,23 @@ def test_logged_gait_gives_the_ball_angle_rate_and_torque_the_log_shows(tmp_path
     # the torque of the row in force at the time shown, as the log's 9 significant digits hold it
     held = torque[np.searchsorted(t, shown + 1e-12, side="right") - 1]
     np.testing.assert_allclose(sign * gait["torque"], held, rtol=1e-8, atol=1e-12)
+
+
+def test_the_ball_stage_weighs_each_log_by_its_own_fit():
+    from butterfly_gym.identify import _log_weights
+
+    good, bad = object(), object()
+    rng = np.random.default_rng(0)
+    # two logs of equal fit weigh alike; a log missed ten times as far weighs a tenth of the other
+    logs = [good, good, bad, bad]
+    blocks = [rng.normal(0, 1e-4, 50) for _ in range(4)]
+    equal = _log_weights(logs, blocks)
+    np.testing.assert_allclose(equal / equal[0], 1.0, rtol=0.2)
+    blocks[2:] = [10 * b for b in blocks[2:]]
+    w = _log_weights(logs, blocks)
+    assert w[0] == w[1] and w[2] == w[3]
+    np.testing.assert_allclose(w[2] / w[0], 0.1, rtol=0.2)
+    pooled = np.sqrt(np.mean(np.concatenate(blocks) ** 2))
+    weighted = [np.sqrt(np.mean(np.concatenate([w[i] * blocks[i] for i in pair]) ** 2)) for pair in ((0, 1), (2, 3))]
+    # after weighting every log's RMS is the pooled one
+    np.testing.assert_allclose(weighted, pooled, rtol=1e-12)

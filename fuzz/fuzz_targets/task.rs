@@ -1,7 +1,8 @@
 //! Fuzz target of the documented ranges: robots drawn by the core's own robot distribution
 //! (`RobotRanges::default()`, its frame inertia, friction, restitution, bearing friction, ball
-//! mass and torque limit, on the nominal or the measured outline with smooth deviations), the
-//! ball started in the waist region rolling or lifted into flight, driven by torques within the
+//! mass and torque limit, on the nominal or the measured outline with smooth deviations), with a
+//! rolling resistance's lever arm up to 0.2 mm (identification's bound, 5 times the real
+//! robot's) on half of them, the ball started in the waist region rolling or lifted into flight, driven by torques within the
 //! episode's limit held for 1-50 ms. Inside these ranges every step must succeed: any error,
 //! a simulation error included, is a failure, as are a non-finite state, penetration, a gap in
 //! contact and energy above the motor's work.
@@ -20,6 +21,8 @@ use std::sync::Arc;
 struct Input {
     seed: u64,
     measured_plate: bool,
+    /// Rolling resistance: on or off, and its lever arm (a fraction of 0.2 mm).
+    resistance: (bool, u16),
     /// Start: ball angle, frame angle, their rates, and a lift off the plate (fractions of the
     /// ranges below).
     start: [u16; 5],
@@ -42,7 +45,10 @@ fuzz_target!(|input: Input| {
     let mut rng = ChaCha8Rng::seed_from_u64(input.seed);
     let ranges = RobotRanges { plates: vec![Arc::new(plate)], ..RobotRanges::default() };
     let draw = ranges.draw(&mut rng, &nominal, &ranges.plates[0], 0.1);
-    let mut sim = Simulator::with_outline(draw.params, draw.outline).expect("a drawn robot is valid");
+    let (resisting, lever) = input.resistance;
+    let rolling_resistance = if resisting { within(lever, 0.0, 2e-4) } else { 0.0 };
+    let params = Params { rolling_resistance, ..draw.params };
+    let mut sim = Simulator::with_outline(params, draw.outline).expect("a drawn robot is valid");
     let [a, b, c, d, e] = input.start;
     let (mut q, mut v) = sim.rolling_state(within(a, -1.0, 1.0), within(b, -1.0, 1.0), within(c, -3.0, 3.0), within(d, -3.0, 3.0));
     // a lift of up to 10 mm along the radius: the ball then falls back onto the plate

@@ -25,7 +25,7 @@ fn control_step(c: &mut Criterion) {
     bench(c, "control_step_10ms_random_torque", Regime::Random, Params::default());
     // the terms a real robot's logs called for, switched on (docs/robot.md: the identified robot)
     let real =
-        Params { rolling_resistance: 3.3e-5, rolling_damping: 4e-9, frame_torque_bias: 6.3e-4, ..Params::default() };
+        Params { rolling_resistance: 3.8e-5, rolling_damping: 2.3e-10, frame_torque_bias: 6.3e-4, ..Params::default() };
     bench(c, "control_step_10ms_rolling_resistance_bias", Regime::Rolling, real.clone());
     bench(c, "control_step_10ms_random_torque_resistance_bias", Regime::Random, real);
 }

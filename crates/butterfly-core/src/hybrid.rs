@@ -16,6 +16,13 @@ use std::sync::Arc;
 pub(crate) const SLIP_HYSTERESIS: f64 = 1e-12;
 /// Frame speed hysteresis of the frame-stops event [rad/s].
 const FRAME_HYSTERESIS: f64 = 1e-12;
+/// A free frame that its Coulomb friction alone would stop within this time [s] of a plastic
+/// impact (turning less than `c t^2 / 2 J`, about 1e-12 rad) is stopped at the impact: else a
+/// ball captured on a frame that is just stopping lifts off, lands again once it has stopped and
+/// sets it turning again, without end.
+const FRAME_STOP_TIME: f64 = 1e-6;
+/// Relative spin hysteresis of the spin-reversal event [rad/s].
+const SPIN_HYSTERESIS: f64 = 1e-12;
 /// A ball this deep [m] in the plate while separating is not an impact (round-off of lift-off).
 const LIFT_OFF_DEPTH: f64 = 1e-12;
 /// A ball closing on the plate slower than this [m/s] is separating (round-off of a plastic
@@ -58,13 +65,19 @@ pub enum FrameMode {
     Driven,
 }
 
-/// Both modes.
+/// The modes of contact, bearing and spin.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Modes {
     /// Ball-plate contact.
     pub contact: ContactMode,
     /// Frame bearing.
     pub frame: FrameMode,
+    /// The sign of the ball's spin relative to the plate (`psi'`) that Coulomb rolling
+    /// resistance opposes (+1 or -1); 0 while the resistance holds the ball, which then creeps
+    /// (the sign regularized linearly below `rolling_resistance_rate`), in flight and without
+    /// Coulomb rolling resistance.
+    #[serde(default)]
+    pub spin: f64,
 }
 
 /// What drives the frame during one call to `step`.
@@ -134,15 +147,22 @@ pub enum EventSlot {
     /// The frame turning: its speed along its direction (stop); held by stiction: the margin
     /// of the torque to the bearing's Coulomb friction (release).
     Frame = 2,
+    /// In contact with Coulomb rolling resistance, the ball spinning: its relative spin along
+    /// its direction (reversal); held: the margin of the spin to the creep band (release).
+    Spin = 3,
 }
 
 impl EventSlot {
     /// Every slot, in the order of [`Events`].
-    pub const ALL: [EventSlot; 3] = [EventSlot::Normal, EventSlot::Friction, EventSlot::Frame];
+    pub const ALL: [EventSlot; EVENT_SLOTS] =
+        [EventSlot::Normal, EventSlot::Friction, EventSlot::Frame, EventSlot::Spin];
 }
 
+/// Number of [`EventSlot`]s.
+pub const EVENT_SLOTS: usize = 4;
+
 /// Event functions, indexed by [`EventSlot`]; unused slots are `+inf`.
-pub type Events = [f64; 3];
+pub type Events = [f64; EVENT_SLOTS];
 
 /// Of the slots `among` (those that passed zero), the one whose function at `events` is the
 /// most negative: the event to handle first.
@@ -205,18 +225,19 @@ impl Model {
         }
     }
 
-    /// Rolling resistance at rates `v` (docs/physics.md section 6): the couple on the ball per
-    /// newton of normal force [m], and the generalized force of the viscous part, a couple on
-    /// `psi` [N m] (both 0 without rolling resistance).
+    /// Rolling resistance at rates `v` in spin mode `spin` (docs/physics.md section 6): the
+    /// couple on the ball per newton of normal force [m], and the generalized force of the
+    /// viscous part, a couple on `psi` [N m] (both 0 without rolling resistance).
     #[inline(always)]
-    fn rolling_resistance(&self, v: &Coords) -> (f64, f64) {
-        let spin = v[3];
+    fn rolling_resistance(&self, v: &Coords, spin: f64) -> (f64, f64) {
         let lever = if self.rolling_lever == 0.0 {
             0.0
+        } else if spin != 0.0 {
+            -self.rolling_lever * spin
         } else {
-            -self.rolling_lever * spin / spin.hypot(self.params.rolling_resistance_rate)
+            -self.rolling_lever * (v[3] / self.params.rolling_resistance_rate).clamp(-1.0, 1.0)
         };
-        (lever, -self.params.rolling_damping * spin)
+        (lever, -self.params.rolling_damping * v[3])
     }
 
     /// How the frame moves while the ball flies, for exact flight propagation.
@@ -289,7 +310,7 @@ impl Model {
         }
         // one call of `kinematics`, which the compiler then inlines
         let k = kinematics();
-        let (couple, damping) = self.rolling_resistance(v);
+        let (couple, damping) = self.rolling_resistance(v, modes.spin);
         let free = if damping == 0.0 { free } else { free + mob.apply(&Coords::new(0.0, 0.0, 0.0, damping)) };
         let forces = match modes.contact {
             ContactMode::Slip(dir) => contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir, couple),
@@ -350,8 +371,8 @@ impl Model {
         frame_torque: f64,
         flight: Option<&Kinematics>,
     ) -> Events {
-        use EventSlot::{Frame, Friction, Normal};
-        let mut e = [f64::INFINITY; 3];
+        use EventSlot::{Frame, Friction, Normal, Spin};
+        let mut e = [f64::INFINITY; EVENT_SLOTS];
         let f = &eval.forces;
         match modes.contact {
             ContactMode::Flight => {
@@ -374,6 +395,13 @@ impl Model {
             FrameMode::Free(dir) if dir != 0.0 => e[Frame as usize] = dir * v[0] + FRAME_HYSTERESIS,
             FrameMode::Stuck => e[Frame as usize] = tau_c - frame_torque.abs(),
             _ => {}
+        }
+        if self.rolling_lever != 0.0 && modes.contact != ContactMode::Flight {
+            e[Spin as usize] = if modes.spin != 0.0 {
+                modes.spin * v[3] + SPIN_HYSTERESIS
+            } else {
+                self.params.rolling_resistance_rate - v[3].abs()
+            };
         }
         e
     }
@@ -423,7 +451,8 @@ impl Model {
     pub fn classify_contact(&self, q: &Coords, v: &Coords, frame: FrameMode, drive: &Drive, hint: f64) -> ContactMode {
         let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
         let slip = |dir: f64| {
-            let e = self.evaluate(q, v, Modes { contact: ContactMode::Slip(dir), frame }, drive, hint);
+            let modes = Modes { contact: ContactMode::Slip(dir), frame, spin: self.spin_sign(v) };
+            let e = self.evaluate(q, v, modes, drive, hint);
             if e.forces.consistent && e.forces.normal_force < 0.0 {
                 ContactMode::Flight
             } else {
@@ -433,7 +462,7 @@ impl Model {
         if k.slip_velocity.abs() > SLIP_HYSTERESIS {
             return slip(k.slip_velocity.signum());
         }
-        let e = self.evaluate(q, v, Modes { contact: ContactMode::Stick, frame }, drive, hint);
+        let e = self.evaluate(q, v, Modes { contact: ContactMode::Stick, frame, spin: self.spin_sign(v) }, drive, hint);
         let f = e.forces;
         if f.normal_force < 0.0 {
             ContactMode::Flight
@@ -457,13 +486,53 @@ impl Model {
         if v[0] != 0.0 {
             return FrameMode::Free(v[0].signum());
         }
-        let e = self.evaluate(q, v, Modes { contact, frame: FrameMode::Stuck }, drive, hint);
+        let e = self.evaluate(q, v, Modes { contact, frame: FrameMode::Stuck, spin: self.spin_sign(v) }, drive, hint);
         let holding = self.frame_torque(q, v, FrameMode::Stuck, drive, &e.accel);
         if holding.abs() <= p.frame_coulomb {
             FrameMode::Stuck
         } else {
             FrameMode::Free(-holding.signum())
         }
+    }
+
+    /// The spin mode of a spinning ball: the sign of its relative spin (0 at rest or without
+    /// Coulomb rolling resistance).
+    #[inline(always)]
+    fn spin_sign(&self, v: &Coords) -> f64 {
+        if self.rolling_lever == 0.0 || v[3] == 0.0 {
+            0.0
+        } else {
+            v[3].signum()
+        }
+    }
+
+    /// Spin mode of a ball in modes `modes` (their spin ignored) at `(q, v)`: the sign of its
+    /// relative spin; where that is zero, the direction in which it starts to spin against the
+    /// resistance, or 0 when the resistance holds it. 0 in flight.
+    pub fn classify_spin(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> f64 {
+        if self.rolling_lever == 0.0 || modes.contact == ContactMode::Flight {
+            return 0.0;
+        }
+        if v[3] != 0.0 {
+            return v[3].signum();
+        }
+        [1.0, -1.0]
+            .into_iter()
+            .find(|&dir| self.starts_spinning(q, v, Modes { spin: dir, ..modes }, drive, hint))
+            .unwrap_or(0.0)
+    }
+
+    /// Whether a ball at `(q, v)` in `modes` spins up in the direction of `modes.spin` against
+    /// the resistance that opposes it.
+    pub fn starts_spinning(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> bool {
+        modes.spin * self.evaluate(q, v, modes, drive, hint).accel[3] > 0.0
+    }
+
+    /// Whether a free frame turning at `rate` [rad/s] stops within [`FRAME_STOP_TIME`] under its
+    /// Coulomb friction alone.
+    pub fn stops_at_once(&self, rate: f64) -> bool {
+        let p = &self.params;
+        p.frame_coulomb > 0.0 && rate.abs() * p.frame_inertia <= p.frame_coulomb * FRAME_STOP_TIME
     }
 
     /// Resolves an impact at a state with zero gap and closing normal velocity: applies the

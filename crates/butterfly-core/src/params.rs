@@ -50,14 +50,14 @@ pub struct Params {
     /// direction-dependent: `c - b` turning forward, `c + b` backward.
     pub frame_torque_bias: f64,
     /// Rolling resistance of the ball: the lever arm [m] of the couple `-d (R_b/R) lambda_n
-    /// s(psi')` between ball and plate, `s` the sign regularized below `rolling_resistance_rate`
-    /// (default 0; docs/physics.md section 6).
+    /// sign(psi')` between ball and plate, Coulomb's law with the spin's reversals located as
+    /// events (default 0; docs/physics.md section 6).
     pub rolling_resistance: f64,
-    /// Relative spin rate `w_0` [rad/s] below which the rolling resistance's sign is regularized,
-    /// `s(w) = w / sqrt(w^2 + w_0^2)` (default 1, where the ball's centre moves at about
-    /// 10 mm/s): a ball held by rolling resistance alone creeps, at `w_0` times the ratio of the
-    /// couple it needs to the one the resistance gives, instead of a mode of its own. A sharper
-    /// sign costs the integrator steps at every reversal of the spin.
+    /// Creep band `w_0` [rad/s] of a ball the rolling resistance holds (default 1, where the
+    /// ball's centre moves at about 10 mm/s): held, the couple's sign is regularized linearly,
+    /// `s(w) = w / w_0`, so that the ball creeps at `w_0` times the ratio of the couple it needs
+    /// to the largest the resistance gives instead of sticking; it rolls by Coulomb's law again
+    /// once its relative spin leaves the band.
     pub rolling_resistance_rate: f64,
     /// Viscous rolling resistance of the ball: the couple `-c psi'` between ball and plate
     /// while they touch [N m s/rad] (default 0).

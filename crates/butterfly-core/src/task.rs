@@ -160,7 +160,8 @@ pub struct TaskConfig {
     /// Rolling speed to track [rad/s] instead of maximal progress (default none).
     pub target_speed: Option<f64>,
     /// A commanded speed drawn per episode (and every `period`), tracked instead of
-    /// `target_speed` and appended to the observation (default none).
+    /// `target_speed`, its tracking reward scaled by `COMMAND_SCALE / |command|`, and appended to
+    /// the observation (default none).
     pub command: Option<CommandSpec>,
     /// The ball is dropped once its gap exceeds this [m] (default 0.02, about twice R).
     pub drop_distance: f64,
@@ -490,7 +491,14 @@ impl Episode {
             None => config.progress_weight * progress,
             Some(v) => {
                 let target = v * config.control_period;
-                config.progress_weight * (target - (progress - target).abs())
+                let tracking = config.progress_weight * (target - (progress - target).abs());
+                // a command's tracking earns per step what tracking COMMAND_SCALE would: slow
+                // paces as much as fast ones
+                if config.command.is_some() {
+                    tracking * COMMAND_SCALE / v
+                } else {
+                    tracking
+                }
             }
         };
         reward -= config.torque_cost * a * a;

@@ -140,3 +140,26 @@ fn rolling_state_starts_rolling_with_the_requested_rates() {
     assert!((v1 - v).norm() < 1e-12 && (q1 - q).norm() < 1e-15, "set_state kept the rolling state");
     assert!(v1[0] == 0.4 && (v1[2] + 1.5).abs() < 1e-15, "rates {v1:?}");
 }
+
+/// A robot of the robot distribution whose ball, captured on a frame that is just stopping,
+/// lifted off, landed once the frame had stopped and set it turning again, 10,000 times in one
+/// step (found by the `task` fuzz target): a frame its friction stops within a microsecond of a
+/// plastic impact is stopped there.
+#[test]
+fn a_ball_captured_on_a_stopping_frame_does_not_chatter() {
+    use butterfly_core::randomization::RobotRanges;
+    use rand::SeedableRng;
+    use std::sync::Arc;
+    let ranges = RobotRanges { plates: vec![Arc::new(Outline::robot())], ..RobotRanges::default() };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17_096_272_963_946_812);
+    let draw = ranges.draw(&mut rng, &Params::default(), &ranges.plates[0], 0.1);
+    let mut sim = Simulator::with_outline(draw.params, draw.outline).unwrap();
+    let (mut q, v) = sim.rolling_state(1.0, 1.0, -3.0, 0.5058);
+    q[1] += 0.0016859;
+    sim.set_state(q, Vector4::new(v[0], v[1], v[2], 0.0)).unwrap();
+    let fractions = [1, -1, -1, -1, 59, -68, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1];
+    for fraction in fractions {
+        sim.step(draw.max_torque * f64::from(fraction) / 127.0, 0.006).unwrap();
+        assert!(sim.events().len() < 100, "{} events in one step", sim.events().len());
+    }
+}

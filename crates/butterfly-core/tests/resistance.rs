@@ -54,9 +54,8 @@ fn viscous_rolling_resistance_decays_the_waist_oscillation_at_its_analytic_rate(
 #[test]
 fn coulomb_rolling_resistance_takes_a_constant_amplitude_per_half_cycle() {
     let lever = 2e-5;
-    // the Coulomb limit: a sign regularized far below the spin rates of the oscillation
-    let p =
-        Params { rolling_resistance: lever, rolling_resistance_rate: 1e-2, frame_coulomb: 0.0, ..Params::default() };
+    // Coulomb's law exactly: the spin's reversals are events, its creep band never entered
+    let p = Params { rolling_resistance: lever, frame_coulomb: 0.0, ..Params::default() };
     let mut s = locked(p);
     let p = s.model().params.clone();
     let r = p.effective_radius();
@@ -75,6 +74,40 @@ fn coulomb_rolling_resistance_takes_a_constant_amplitude_per_half_cycle() {
     let period = found[3].0 - found[2].0;
     let analytic = 2.0 * PI * ((1.0 + p.inertia_ratio()) * centre_path / p.gravity).sqrt();
     assert!((period / analytic - 1.0).abs() < 2e-3, "period {period} s, analytic {analytic} s");
+}
+
+#[test]
+fn coulomb_rolling_resistance_holds_a_ball_inside_its_dead_band() {
+    let (lever, band) = (2e-5, 1e-3);
+    let p =
+        Params { rolling_resistance: lever, rolling_resistance_rate: band, frame_coulomb: 0.0, ..Params::default() };
+    let mut s = locked(p);
+    let p = s.model().params.clone();
+    let r = p.effective_radius();
+    let rc0 = s.rest_state(0.0, 0.0).0[1];
+    // held where the pull along the path, m g s_c / (r - R), is below d G lambda_n / R
+    let dead_band = lever * p.groove_factor() * (waist_curvature_radius() - r) / r / rc0;
+    for (factor, held) in [(0.5, true), (1.5, false)] {
+        let varphi0 = factor * dead_band;
+        let (q, v) = s.rest_state(varphi0, 0.0);
+        s.set_state(q, v).unwrap();
+        let mut fastest: f64 = 0.0;
+        for _ in 0..200 {
+            s.step(0.0, 0.01).unwrap();
+            fastest = fastest.max(s.state().1[3].abs());
+        }
+        let moved = (s.state().0[2] - varphi0).abs();
+        if held {
+            // creeping, at a relative spin below the band: the centre moves at most band R a second
+            assert_eq!(s.modes().spin, 0.0);
+            assert!(fastest <= band, "relative spin {fastest} rad/s above the band {band}");
+            assert!(moved <= band * r * 2.0 / rc0, "moved {moved} rad in 2 s");
+        } else {
+            // out of the dead band it rolls across, to 2 dead bands short of the start
+            assert!(fastest > 10.0 * band, "relative spin {fastest} rad/s");
+            assert!(moved > dead_band, "moved {moved} rad");
+        }
+    }
 }
 
 /// A frame whose ball flies far from the plate without gravity: the frame alone.

@@ -125,7 +125,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       increasing), "backward" or, with ``command_speeds``, "both".
     - ``command_speeds`` [rad/s] None, or ``(low, high)``: a commanded speed drawn uniformly in
       that range per episode (and, with ``command_period`` [s], again every ``command_period``
-      seconds of it), tracked by the reward as ``target_speed`` is and shown in the observation;
+      seconds of it), tracked by the reward as ``target_speed`` is, with the progress term scaled by
+      ``5 / |command|`` (every pace earns as much for tracking it), and shown in the observation;
       with ``direction="both"`` each command draws its direction too (even odds). From its own
       generator stream: the episode's other draws are those without commands.
     - ``target_speed`` [rad/s] None; ``progress_weight`` 10; ``torque_cost`` 0.01;
@@ -185,7 +186,8 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       observation and termination are unchanged, so the id stays v0. ``info["mode"]`` is the
       mode's index (an int) in the single, vector and SB3 envs alike, where the single env gave
       its name before; the vector env's infos carry ``q`` and ``qd``, and its reset gives the
-      same keys as its step.
+      same keys as its step. A free frame that its friction stops within 1 us of a plastic impact
+      is stopped there (a ball captured on a stopping frame chattered until the step failed).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 100}

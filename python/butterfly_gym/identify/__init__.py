@@ -38,15 +38,18 @@ FRAME_FIELDS = {"frame_inertia": 1e-4, "frame_coulomb": 1e-3, "frame_torque_bias
 BALL_ROBUST_SCALE = 2e-3
 #: Largest camera latency [s] the ball stage tries.
 MAX_LATENCY = 0.05
-#: What the ball stage can identify: (scale, lowest, highest) of each, in its unit.
+#: What the ball stage can identify: (scale, lowest, highest) of each, in its unit. The bounds
+#: are a real robot's: a rolling resistance's lever arm below 2% of the ball's radius, a camera
+#: levelled within 0.05 rad (a log of the ball under a controller alone trades the two against
+#: the model's own errors, docs/robot.md).
 BALL_FIELDS = {
     "ball_mass": (1e-4, 1e-4, 2e-2),
     "ball_inertia": (1e-7, 1e-8, 5e-6),
-    "rolling_resistance": (1e-5, 0.0, 2e-3),
+    "rolling_resistance": (1e-5, 0.0, 2e-4),
     "rolling_damping": (1e-8, 0.0, 1e-5),
     "friction_static": (1e-2, 0.05, 2.0),
     "friction_kinetic": (1e-2, 0.05, 2.0),
-    "tilt": (1e-3, -0.3, 0.3),
+    "tilt": (1e-3, -0.05, 0.05),
     "latency": (1e-3, 0.0, MAX_LATENCY),
 }
 #: The fields of :data:`BALL_FIELDS` that are the camera's.
@@ -233,15 +236,34 @@ def identify_ball(segments: Sequence[LogSegment], robot: Robot, fields: Sequence
     jobs = [(s, w) for s in with_ball for w in ball_windows(s)]
     names = list(fields)
 
+    weights = np.ones(len(jobs))
+
     def residuals(x: np.ndarray) -> list[np.ndarray]:
         trial = _with_values(robot, dict(zip(names, map(float, x))))
         sim = Simulator(trial.params, trial.plate())
-        return [ball_residual(sim, s, trial, lo, hi) for s, (lo, hi) in jobs]
+        return [w * ball_residual(sim, s, trial, lo, hi) for w, (s, (lo, hi)) in zip(weights, jobs)]
 
     x0 = np.array([_value(robot, n) for n in names])
     scale, lower, upper = (np.array([BALL_FIELDS[n][k] for n in names]) for k in range(3))
     est = _fit(residuals, names, x0, scale, lower, upper, robust_scale=BALL_ROBUST_SCALE)
+    if len({id(s) for s, _ in jobs}) > 1:
+        # weighted by each log's fit: the logs the model misses by centimetres (a ball under a
+        # controller, docs/robot.md) cannot outweigh the parameters a log it fits tells
+        blocks = residuals(np.array([est.values[n] for n in names]))
+        weights[:] = _log_weights([s for s, _ in jobs], blocks)
+        est = _fit(residuals, names, np.array([est.values[n] for n in names]), scale, lower, upper,
+                   robust_scale=BALL_ROBUST_SCALE)
     return _with(robot, est), est
+
+
+def _log_weights(logs: Sequence[LogSegment], blocks: Sequence[np.ndarray]) -> np.ndarray:
+    """Each window's weight: the RMS residual over every window over that of its own log's."""
+    pooled = np.sqrt(np.mean(np.concatenate(blocks) ** 2))
+    rms = {}
+    for log in {id(s): s for s in logs}.values():
+        own = np.concatenate([b for s, b in zip(logs, blocks) if s is log])
+        rms[id(log)] = np.sqrt(np.mean(own ** 2))
+    return np.array([pooled / rms[id(s)] for s in logs])
 
 
 def _value(robot: Robot, name: str) -> float:

@@ -11,7 +11,7 @@ import sys
 import numpy as np
 
 from butterfly_gym.plates import BUTTERFLY_A, BUTTERFLY_B
-from butterfly_gym.robot import Robot
+from butterfly_gym.robot import Robot, as_robot
 from butterfly_gym.robot_logs import load
 from butterfly_gym.validate import HORIZONS, validate
 
@@ -24,14 +24,14 @@ def _stats(values: list[float]) -> dict[str, float]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m butterfly_gym.validate", description=__doc__)
     parser.add_argument("logs", nargs="+", help="CSV logs (docs/robot.md: format)")
-    parser.add_argument("--robot", help="robot file (default: Params() on plates.Butterfly())")
+    parser.add_argument("--robot", help="robot file or preset name (default: Params() on plates.Butterfly())")
     parser.add_argument("--json", help="write every figure to this JSON file")
     parser.add_argument("--engine", choices=("butterfly-gym", "mujoco"), default="butterfly-gym",
                         help="what simulates the robot: this package, or MuJoCo's model of it (the tuned build of "
                              "butterfly_gym.bench.mujoco_peer; needs the bench extra)")
     parser.add_argument("--plots", help="draw simulator-over-log pictures (PNG) into this folder (needs matplotlib)")
     args = parser.parse_args(argv)
-    robot = Robot.load(args.robot) if args.robot else Robot(plate_cos=(BUTTERFLY_A, 0.0, -BUTTERFLY_B))
+    robot = as_robot(args.robot) if args.robot else Robot(plate_cos=(BUTTERFLY_A, 0.0, -BUTTERFLY_B))
     segments = [s for path in args.logs for s in load(path)]
     if args.engine == "mujoco":
         from butterfly_gym.bench.mujoco_peer import MujocoRobot

@@ -259,7 +259,7 @@ const STAGE_TIMES: [f64; 4] = [0.2, 0.3, 0.8, 8.0 / 9.0];
 /// up falls more slowly than its start rate, and a quadratic dip lasts beyond twice that),
 /// at least `MIN_EVENT_STEP`.
 fn rate_limit(events: &Events, rates: &Events) -> f64 {
-    let limit = (0..3)
+    let limit = (0..events.len())
         .filter(|&i| events[i].is_finite() && events[i] > 0.0 && rates[i] < 0.0)
         .map(|i| -1.5 * events[i] / rates[i])
         .fold(f64::INFINITY, f64::min);

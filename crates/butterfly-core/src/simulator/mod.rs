@@ -7,6 +7,7 @@ use crate::flight;
 use crate::geometry::{rotate, ClosestPoint, Outline};
 use crate::hybrid::{
     first_event, ContactMode, Drive, Eval, EventKind, EventSlot, Events, FrameMode, Model, Modes, EVENT_KINDS,
+    EVENT_SLOTS,
 };
 use crate::integrator::{dopri5, locate_event, END_ERROR_WEIGHT};
 use crate::params::{FrameDrive, Params};
@@ -39,6 +40,10 @@ pub const MAX_EVENTS_PER_STEP: usize = 10_000;
 /// Sub-steps one call to `step` may take beyond 100 per `time_step` of its duration before it
 /// is refused (a step size collapsed by the error control or the friction-stiffness bound).
 pub const EXTRA_SUBSTEPS_PER_STEP: u64 = 100_000;
+
+/// Time [s] to which a spin reversal alone is located: misplaced by that, the rolling
+/// resistance's couple acts the wrong way for at most that long.
+pub const SPIN_EVENT_TOLERANCE: f64 = 1e-7;
 
 /// An event located in time.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -116,10 +121,17 @@ impl Simulator {
         };
         let drive = Drive { torque: 0.0, alpha: 0.0 };
         let zero = Coords::zeros();
-        let modes = Modes { contact: ContactMode::Flight, frame: FrameMode::Free(0.0) };
+        let modes = Modes { contact: ContactMode::Flight, frame: FrameMode::Free(0.0), spin: 0.0 };
         let eval = model.evaluate(&zero, &zero, modes, &drive, 0.0);
-        let point =
-            Point { q: zero, v: zero, eval, frame_torque: 0.0, flight: None, events: [f64::INFINITY; 3], hint: 0.0 };
+        let point = Point {
+            q: zero,
+            v: zero,
+            eval,
+            frame_torque: 0.0,
+            flight: None,
+            events: [f64::INFINITY; EVENT_SLOTS],
+            hint: 0.0,
+        };
         let next_step = model.params.time_step;
         let mut sim = Simulator {
             model,
@@ -232,7 +244,7 @@ impl Simulator {
             let k = m.project_position(&mut q, &v, hint);
             hint = k.closest.phi;
             if k.gap_rate < -CONTACT_SPEED_TOLERANCE {
-                self.modes = Modes { contact, frame };
+                self.modes = Modes { contact, frame, spin: 0.0 };
                 self.point.q = q;
                 self.point.v = v;
                 self.point.hint = hint;
@@ -241,13 +253,14 @@ impl Simulator {
             }
             if k.gap_rate <= CONTACT_SPEED_TOLERANCE {
                 hint = m
-                    .project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame }, hint)
+                    .project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame, spin: 0.0 }, hint)
                     .map_or(hint, |c| c.phi);
                 contact = m.classify_contact(&q, &v, frame, &self.drive, hint);
             }
         }
         frame = m.classify_frame(&q, &v, contact, &self.drive, hint);
-        self.modes = Modes { contact, frame };
+        let spin = m.classify_spin(&q, &v, Modes { contact, frame, spin: 0.0 }, &self.drive, hint);
+        self.modes = Modes { contact, frame, spin };
         let known = m.project(&mut q, &mut v, self.modes, hint);
         self.point = self.point_at(q, v, hint, known);
         Ok(())
@@ -389,22 +402,23 @@ impl Simulator {
                 .map(|s| p.events[s as usize])
                 .fold(f64::INFINITY, f64::min)
         };
+        // a spin reversal alone changes only the sign of a couple: located to SPIN_EVENT_TOLERANCE
+        let spin_only = EventSlot::ALL.into_iter().all(|s| (passed[s as usize] < 0.0) == (s == EventSlot::Spin));
+        let tolerance = if spin_only {
+            self.model.params.event_tolerance.max(SPIN_EVENT_TOLERANCE)
+        } else {
+            self.model.params.event_tolerance
+        };
         // the located end is the last trial point where the event had happened: kept, not solved again
         let mut last = None;
-        let offset = locate_event(
-            triggered(&b.at_lo),
-            triggered(&b.at_hi),
-            b.hi - b.lo,
-            self.model.params.event_tolerance,
-            |t| {
-                let (p, _, _) = self.trial(start, b.lo + t);
-                let value = triggered(&p);
-                if value < 0.0 {
-                    last = Some((t, p));
-                }
-                value
-            },
-        );
+        let offset = locate_event(triggered(&b.at_lo), triggered(&b.at_hi), b.hi - b.lo, tolerance, |t| {
+            let (p, _, _) = self.trial(start, b.lo + t);
+            let value = triggered(&p);
+            if value < 0.0 {
+                last = Some((t, p));
+            }
+            value
+        });
         let tau = b.lo + offset;
         let at = match last {
             Some((t, p)) if t == offset => p,
@@ -478,7 +492,7 @@ impl Simulator {
     /// contact one Dormand-Prince step projected onto the constraint manifold, in flight the
     /// exact solution (error 0, no stages).
     fn trial(&self, start: &Point, h: f64) -> (Point, f64, [Events; 4]) {
-        let mut stages = [[f64::INFINITY; 3]; 4];
+        let mut stages = [[f64::INFINITY; EVENT_SLOTS]; 4];
         if h == 0.0 {
             return (*start, 0.0, stages);
         }

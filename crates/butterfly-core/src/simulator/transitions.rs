@@ -1,8 +1,8 @@
 //! The mode state machine: what happens at each event (an impact, a lift-off, a slip's start,
-//! stop or reversal, the frame's stop or release, an inconsistent slipping contact), the new
-//! modes and the event records. The event functions that fire it and the classification of a
-//! state's modes are the model's ([`crate::hybrid`]); the step that locates the events is in
-//! the parent module.
+//! stop or reversal, the frame's stop or release, the spin's reversal under rolling resistance,
+//! an inconsistent slipping contact), the new modes and the event records. The event functions
+//! that fire it and the classification of a state's modes are the model's ([`crate::hybrid`]);
+//! the step that locates the events is in the parent module.
 
 use super::{Event, Simulator, MAX_EVENTS_PER_STEP};
 use crate::contact;
@@ -38,6 +38,7 @@ impl Simulator {
                 let mob = dynamics::Mobility::new(&m.params, &q, FrameMotion::Free);
                 v += contact::impact(&k, &mob, 0.0, f64::INFINITY, m.mu_kinetic).dv;
                 self.modes.contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
+                self.modes.spin = m.classify_spin(&q, &v, self.modes, &self.drive, hint);
                 self.record(EventKind::Inconsistent, q, v);
             }
             (EventSlot::Normal, _) => {
@@ -49,7 +50,7 @@ impl Simulator {
                 self.record(EventKind::SlipStart, q, v);
             }
             (EventSlot::Friction, ContactMode::Slip(dir)) => {
-                let stick = Modes { contact: ContactMode::Stick, frame: self.modes.frame };
+                let stick = Modes { contact: ContactMode::Stick, ..self.modes };
                 let hint = m.project(&mut q, &mut v, stick, hint).map_or(hint, |c| c.phi);
                 let next = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
                 self.modes.contact = next;
@@ -59,6 +60,18 @@ impl Simulator {
                     ContactMode::Flight => self.record(EventKind::LiftOff, q, v),
                     ContactMode::Slip(_) => {}
                 }
+            }
+            (EventSlot::Spin, _) => {
+                self.modes.spin = if self.modes.spin == 0.0 {
+                    v[3].signum()
+                } else {
+                    let turned = Modes { spin: -self.modes.spin, ..self.modes };
+                    if m.starts_spinning(&q, &v, turned, &self.drive, hint) {
+                        turned.spin
+                    } else {
+                        0.0
+                    }
+                };
             }
             // (the friction slot is +inf in flight: it never fires there)
             (EventSlot::Frame, _) | (EventSlot::Friction, ContactMode::Flight) => {
@@ -89,8 +102,11 @@ impl Simulator {
         let hint = m.project_position(&mut q, &v, hint).closest.phi;
         let (captured, frictionless) = m.impact(&q, &mut v, self.modes.frame, hint);
         let mut contact = ContactMode::Flight;
+        if captured && self.modes.frame != FrameMode::Driven && m.stops_at_once(v[0]) {
+            v[0] = 0.0;
+        }
         if captured {
-            let normal = Modes { contact: ContactMode::Slip(1.0), frame: self.modes.frame };
+            let normal = Modes { contact: ContactMode::Slip(1.0), ..self.modes };
             let hint = m.project(&mut q, &mut v, normal, hint).map_or(hint, |c| c.phi);
             contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
         }
@@ -99,7 +115,8 @@ impl Simulator {
         } else {
             m.classify_frame(&q, &v, contact, &self.drive, hint)
         };
-        self.modes = Modes { contact, frame };
+        let spin = m.classify_spin(&q, &v, Modes { contact, frame, spin: 0.0 }, &self.drive, hint);
+        self.modes = Modes { contact, frame, spin };
         self.record(EventKind::Impact, q, v);
         if frictionless {
             self.record(EventKind::FrictionlessImpact, q, v);
