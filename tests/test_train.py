@@ -284,3 +284,20 @@ def test_command_cases_hold_each_speed_both_ways_and_tabulate_the_speed(tmp_path
     rows[0]["half_lap_s"], rows[1]["half_lap_s"] = np.pi / 1.8, np.pi / 2.2
     lines = evaluate.command_speed_rows(rows, (2.0,))
     assert lines[2].endswith("| 1.80 | 0.90 |") and lines[3].endswith("| 2.20 | 1.10 |")
+
+
+def test_follow_times_measure_how_soon_a_change_of_command_is_followed():
+    from evaluation import follow_times
+
+    dt = 0.01
+    t = np.arange(400) * dt
+    # commanded 2 rad/s, then -3 from 1 s on; the ball turns at 1.8 s, and it never reaches the
+    # third command (4 rad/s from 3 s on)
+    command = np.where(t < 1.0, 2.0, np.where(t < 3.0, -3.0, 4.0))
+    speed = np.where(t < 1.8, 2.0, -3.0)
+    varphi = np.concatenate([[0.0], np.cumsum(speed[1:] * dt)])
+    times = follow_times(list(zip(command, varphi)), dt)
+    # the 0.5 s mean is within 10% of -3 once 94% of the window lies past the turn: 0.47 s later
+    assert len(times) == 2
+    assert times[0] == pytest.approx(0.8 + 0.47, abs=0.015)
+    assert times[1] == float("inf")

@@ -147,6 +147,17 @@ def command_cases(speeds: tuple[float, ...] = COMMAND_SPEEDS) -> list[tuple[str,
             for v in speeds for d in ("forward", "backward")]
 
 
+#: Commands that change: a new one (1.5-6 rad/s, either direction) every 5 s of an episode.
+SWITCH_CASE = ("commands changing every 5 s", {"command_speeds": (1.5, 6.0), "command_period": 5.0, "direction": "both"})
+
+
+def command_switch_rows(row: dict[str, Any]) -> list[str]:
+    """The table of :data:`SWITCH_CASE`'s row: success and how soon each change was followed."""
+    return ["| commands | success | changes | followed within 2 s | median time to follow [s] |", "|---|---|---|---|---|",
+            f"| {row['agent']} | {100 * row['success']:.0f}% | {row.get('changes', 0)} | "
+            f"{100 * row.get('followed_within_2s', float('nan')):.0f}% | {row.get('median_follow_s', float('nan')):.2f} |"]
+
+
 def command_speed_rows(rows: list[dict[str, Any]], speeds: tuple[float, ...] = COMMAND_SPEEDS) -> list[str]:
     """The table of :func:`command_cases`' rows: success, the ball's mean speed (pi over the
     mean half-lap time) and its ratio to the command."""
@@ -441,9 +452,9 @@ def main(argv: list[str] | None = None) -> None:
     elif args.curves:
         curves(agent, args.episodes, out, policy=args.policy, extra=extra)
     elif args.commands:
-        rows = corners(agent, args.episodes, out, policy=args.policy, cases=command_cases(), seed=args.seed,
+        rows = corners(agent, args.episodes, out, policy=args.policy, cases=[*command_cases(), SWITCH_CASE], seed=args.seed,
                        name="commands", extra={**extra, **kwargs})
-        print("\n" + "\n".join(command_speed_rows(rows)))
+        print("\n" + "\n".join(command_speed_rows(rows[:-1])) + "\n\n" + "\n".join(command_switch_rows(rows[-1])))
     else:
         evaluate(agent, args.episodes, out, policy=args.policy, env_kwargs=kwargs, gait_logs=args.gait_log,
                  log_robot=args.calibrated or "ntnu-2021")

@@ -28,6 +28,9 @@ ROBOT_ENVELOPE = {"half_lap_s": (1.4, 2.1), "frame_revolution_s": (2.9, 4.4), "m
 STRESS = {"domain_randomization": "robot",
           "robot_ranges": {"latency": (2, 2), "friction_static": (0.2, 0.4), "friction_kinetic": (0.2, 0.3)}}
 FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
+#: A change of command is followed once the ball's speed over the last FOLLOW_WINDOW [s] is within
+#: FOLLOW_TOLERANCE of the new command.
+FOLLOW_WINDOW, FOLLOW_TOLERANCE = 0.5, 0.1
 CONTROLLERS = {"classical": VirtualConstraint, "transverse_lqr": TransverseLQR, "zero": ZeroTorque, "random": RandomTorque}
 
 
@@ -78,7 +81,8 @@ class ControllerAgent:
 def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST_SEED, max_steps: int = 2000,
                  record: bool = False) -> list[dict[str, Any]]:
     """``count`` episodes seeded ``seed + i``, stepped together; one dict of gait statistics each
-    (and the trajectory of the first when ``record``)."""
+    (and the trajectory of the first when ``record``); with a commanded pace, the time each change
+    of command took to follow (:func:`follow_times`)."""
     check_count("max_steps", max_steps, 1)
     check_count("count", count, 1)
     config = RollConfig(**env_kwargs)
@@ -88,7 +92,9 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
     for i in range(count):
         buffers.reset(i, seed + i, None)
     names = buffers.names
-    col = {n: names.index(n) for n in ("mode", "laps", "torque", "impacts")}
+    col = {n: names.index(n) for n in ("mode", "laps", "torque", "impacts", "command")}
+    commanded = config.command_speeds is not None
+    paces: list[list[tuple[float, float]]] = [[] for _ in range(count)]
     agent.start(buffers.obs, config)
     theta0 = np.array([batch.state(i)[0][0] for i in range(count)])
     steps = np.zeros(count, dtype=int)
@@ -115,6 +121,8 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
         for i in np.flatnonzero(live):
             while info[i, col["laps"]] * 2.0 >= len(crossings[i]) + 1:
                 crossings[i].append(steps[i] * period)
+            if commanded:
+                paces[i].append((float(info[i, col["command"]]), float(batch.state(i)[0][2])))
         if record and alive[0]:
             if renderer is None:
                 from butterfly_gym.render import Renderer
@@ -147,10 +155,33 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
                 "frame_revolution_s": float(duration / revolutions) if revolutions >= 0.5 else float("nan"),
                 "max_torque_limit": float(batch.max_torque(i)),
             }
+            if commanded:
+                results[i]["follow_s"] = follow_times(paces[i], period)
             alive[i] = False
     if record:
         results[0]["rows"], results[0]["frames"] = rows, frames
     return results  # type: ignore[return-value]
+
+
+def follow_times(paces: list[tuple[float, float]], period: float, window: float = FOLLOW_WINDOW,
+                 tolerance: float = FOLLOW_TOLERANCE) -> list[float]:
+    """For each change of command in an episode's ``(command, varphi)`` per step, the time [s]
+    until the ball's speed, averaged over the last ``window`` seconds, is within ``tolerance`` of
+    the new command (its direction included); ``inf`` where that never came before the next
+    change or the episode's end."""
+    command = np.array([c for c, _ in paces])
+    varphi = np.array([v for _, v in paces])
+    lag = max(1, round(window / period))
+    speed = np.full(len(varphi), np.nan)
+    speed[lag:] = (varphi[lag:] - varphi[:-lag]) / (lag * period)
+    changes = np.flatnonzero(np.diff(command)) + 1
+    ends = [*changes[1:], len(command)]
+    times = []
+    for start, end in zip(changes, ends):
+        target = command[start]
+        close = np.flatnonzero(np.abs(speed[start:end] - target) <= tolerance * abs(target))
+        times.append(float(close[0] * period) if len(close) else float("inf"))
+    return times
 
 
 def summarize(name: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
@@ -164,4 +195,9 @@ def summarize(name: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
                 "impacts_per_lap", "frame_revolution_s"):
         row[key] = mean(key)
     row["max_abs_u"] = float(np.max([e["max_abs_u"] for e in episodes]))
+    follows = [t for e in episodes for t in e.get("follow_s", [])]
+    if follows:
+        row["changes"] = len(follows)
+        row["followed_within_2s"] = float(np.mean(np.array(follows) <= 2.0))
+        row["median_follow_s"] = float(np.median(follows))
     return row
