@@ -6,13 +6,15 @@ registers the environment ``ButterflyRoll-v0`` (single and natively vectorized) 
 ``CONTACT_MODES`` names the values of the envs' ``info["mode"]`` (0 flight, 1 stick, 2 slip).
 """
 
+from importlib.metadata import version
+
 import gymnasium
 
 from butterfly_gym import plates
 from butterfly_gym._native import COMMAND_SCALE, CONTACT_MODES, TASK_DEFAULTS, Linearization, Params, Plate, SimulationError, Simulator
 
 __all__ = ["COMMAND_SCALE", "CONTACT_MODES", "TASK_DEFAULTS", "Linearization", "Params", "Plate", "SimulationError", "Simulator", "plates"]
-__version__ = "0.1.0"
+__version__ = version("butterfly-gym")
 
 if "ButterflyRoll-v0" not in gymnasium.registry:
     gymnasium.register(

@@ -170,9 +170,10 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
 
     ## Version History
 
-    - v0: initial version. Since butterfly-gym 0.2 the physics finds events that begin and end
-      inside one integrator sub-step (a brief slip, a grazing touch in flight) and events at the
-      start of a step, which the first release missed, and a sliding impact follows the slip
+    - v0: initial version (butterfly-gym 0.1.0). Since 0.2.0 the physics finds events that
+      begin and end inside one integrator sub-step (a brief slip, a grazing touch in flight)
+      and events at the start of a step, which the first release missed, and a sliding impact
+      follows the slip
       along the impulse (Routh's method: friction against the slip velocity, stick or reversal
       where it reaches zero) where it took one direction from the plastic impulse; physics bugs
       are not kept as versions.
