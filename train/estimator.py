@@ -51,9 +51,13 @@ def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2
         controller.reset(obs)
         u, terminated, truncated, k = [], False, False, 0
         while not (terminated or truncated):
-            action = controller(obs)
             if open_loop:
+                # the estimator updated, the controller called on the true state alone (its
+                # launch latch is set by the state it acts on)
+                controller.state(obs)
                 action = controller.controller(info["q"], info["qd"])
+            else:
+                action = controller(obs)
             # the estimate the action came from, against the state of the observation
             if CONTACT_MODES[info["mode"]] == "stick" and k * config.control_period > 0.5:
                 x = controller.estimator.x[:4]
