@@ -301,3 +301,16 @@ def test_follow_times_measure_how_soon_a_change_of_command_is_followed():
     assert len(times) == 2
     assert times[0] == pytest.approx(0.8 + 0.47, abs=0.015)
     assert times[1] == float("inf")
+
+
+def test_clean_success_is_success_without_flight_and_with_little_slip():
+    from evaluation import CLEAN_SLIP_FRACTION, ControllerAgent, run_episodes
+
+    # the transverse LQR rolls 3 laps in 12 s without slipping; random torques fling the ball
+    rolled = run_episodes(ControllerAgent("transverse_lqr"), 3, {}, seed=60, max_steps=1200)
+    flung = run_episodes(ControllerAgent("random"), 3, {}, seed=60, max_steps=1200)
+    for e in rolled + flung:
+        clean = e["success"] and e["flight_fraction"] == 0.0 and e["slip_fraction"] <= CLEAN_SLIP_FRACTION
+        assert e["clean_success"] == clean
+    assert all(e["clean_success"] for e in rolled)
+    assert not any(e["clean_success"] for e in flung)

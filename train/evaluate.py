@@ -52,7 +52,7 @@ from evaluation import (
     summarize,
 )
 
-HEADER = ("| agent | episodes | success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
+HEADER = ("| agent | episodes | success | clean success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
           "| time slipping | time in flight | impacts/lap | s per frame turn |")
 
 
@@ -195,7 +195,8 @@ def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]
 
 def table_row(row: dict[str, Any]) -> str:
     """The summary as a markdown table row."""
-    return (f"| {row['agent']} | {row['episodes']} | {100 * row['success']:.0f}% | {row['laps']:.2f} | {row['half_lap_s']:.2f} | "
+    return (f"| {row['agent']} | {row['episodes']} | {100 * row['success']:.0f}% | {100 * row['clean_success']:.0f}% | "
+            f"{row['laps']:.2f} | {row['half_lap_s']:.2f} | "
             f"{100 * row['drop']:.0f}% | {row['mean_abs_u']:.4f} | {row['max_abs_u']:.4f} | {100 * row['slip_fraction']:.1f}% | "
             f"{100 * row['flight_fraction']:.1f}% | {row['impacts_per_lap']:.2f} | {row['frame_revolution_s']:.2f} |")
 
@@ -320,7 +321,7 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     row = summarize(brain.name, results)
     row["env_kwargs"] = {k: repr(v) for k, v in kwargs.items()}
     print(HEADER)
-    print("|---" * 12 + "|")
+    print("|---" * 13 + "|")
     print(table_row(row))
     for e in results:
         e.pop("rows", None)
@@ -338,13 +339,14 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     brain = make_agent(agent, policy)
     rows = []
     print(HEADER.replace("| agent |", "| physics |"))
-    print("|---" * 12 + "|")
+    print("|---" * 13 + "|")
     for label, kwargs in CORNERS if cases is None else cases:
         row = summarize(label, run_episodes(brain, episodes, {**kwargs, **(extra or {})}, seed=seed, max_steps=max_steps))
         print(table_row(row))
         rows.append(row)
-    success = [r["success"] for r in rows]
-    print(f"\nsuccess over the {len(rows)} rows: mean {100 * np.mean(success):.1f}%, worst {100 * min(success):.0f}%")
+    success, clean = [r["success"] for r in rows], [r["clean_success"] for r in rows]
+    print(f"\nsuccess over the {len(rows)} rows: mean {100 * np.mean(success):.1f}%, worst {100 * min(success):.0f}%; "
+          f"clean success: mean {100 * np.mean(clean):.1f}%, worst {100 * min(clean):.0f}%")
     out.mkdir(parents=True, exist_ok=True)
     (out / f"{name}.json").write_text(json.dumps(rows, indent=2))
     return rows

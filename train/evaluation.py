@@ -28,6 +28,9 @@ ROBOT_ENVELOPE = {"half_lap_s": (1.4, 2.1), "frame_revolution_s": (2.9, 4.4), "m
 STRESS = {"domain_randomization": "robot",
           "robot_ranges": {"latency": (2, 2), "friction_static": (0.2, 0.4), "friction_kinetic": (0.2, 0.3)}}
 FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
+#: Clean success: success (>= 3 laps, no drop) with no step in flight and at most this share of
+#: the time slipping.
+CLEAN_SLIP_FRACTION = 0.05
 #: A change of command is followed once the ball's speed over the last FOLLOW_WINDOW [s] is within
 #: FOLLOW_TOLERANCE of the new command.
 FOLLOW_WINDOW, FOLLOW_TOLERANCE = 0.5, 0.1
@@ -143,6 +146,8 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
             results[i] = {
                 "seed": int(seed + i),
                 "success": bool(laps >= 3 and not buffers.terminated[i]),
+                "clean_success": bool(laps >= 3 and not buffers.terminated[i] and flight[i] == 0
+                                      and slipping[i] <= CLEAN_SLIP_FRACTION * steps[i]),
                 "laps": laps,
                 "half_lap_s": float(half.mean()) if len(half) else float("nan"),
                 "drop": bool(buffers.terminated[i]),
@@ -191,7 +196,7 @@ def summarize(name: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
         return float(np.mean(values)) if values else float("nan")
 
     row = {"agent": name, "episodes": len(episodes)}
-    for key in ("success", "laps", "half_lap_s", "drop", "mean_abs_u", "slip_fraction", "flight_fraction",
+    for key in ("success", "clean_success", "laps", "half_lap_s", "drop", "mean_abs_u", "slip_fraction", "flight_fraction",
                 "impacts_per_lap", "frame_revolution_s"):
         row[key] = mean(key)
     row["max_abs_u"] = float(np.max([e["max_abs_u"] for e in episodes]))
