@@ -23,8 +23,8 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
-from butterfly_gym import policies
-from butterfly_gym.sb3 import ButterflyVecEnv, PrivilegedCriticPolicy, VecActionHistory, VecPhysics
+from butterfly_gym import mirror, policies
+from butterfly_gym.sb3 import ButterflyVecEnv, PrivilegedCriticPolicy, VecActionHistory, VecMirror, VecPhysics
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo_default.yaml"
 #: Policy names a config may give beyond SB3's own ("MlpPolicy").
@@ -39,8 +39,9 @@ def load_config(path: Path) -> dict[str, Any]:
 
 def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str, Any] | None = None):
     """The native vector env of the config, seeded, its observations extended by the last
-    ``env.action_history`` actions, ``env.frame_stack`` of them stacked, and with
-    ``env.privileged`` the episode's physics last (for the critic of ``PrivilegedCriticPolicy``)."""
+    ``env.action_history`` actions, ``env.frame_stack`` of them stacked, with ``env.mirror``
+    every backward command mirrored (``VecMirror``), and with ``env.privileged`` the episode's
+    physics last (for the critic of ``PrivilegedCriticPolicy``)."""
     env_config = config["env"]
     kwargs = env_config.get("kwargs", {}) if kwargs is None else kwargs
     env = ButterflyVecEnv(num_envs, max_episode_steps=env_config["max_episode_steps"], **kwargs)
@@ -52,6 +53,9 @@ def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str,
     stack = env_config.get("frame_stack", 1)
     if stack > 1:
         env = VecFrameStack(env, stack)
+    if env_config.get("mirror", False):
+        mode = kwargs.get("observation_mode", "encoded")
+        env = VecMirror(env, mirror.signs(mode, history, stack), mirror.command_column(mode, history, stack))
     return VecPhysics(env) if env_config.get("privileged", False) else env
 
 

@@ -14,7 +14,7 @@ A folder holds ``policy.npz`` (the deterministic actor's linear layers ``weight_
 and the activation after each, ``activation_i`` in tanh/relu/none, ``layers`` of them; and,
 where it was trained with SB3's ``VecNormalize``, ``obs_mean``, ``obs_var``, ``obs_epsilon``,
 ``obs_clip``) beside the training's ``config.yaml`` (``env.kwargs``, ``env.action_history``,
-``env.frame_stack``). ``python -m butterfly_gym.policies export FOLDER``
+``env.frame_stack``, ``env.mirror``). ``python -m butterfly_gym.policies export FOLDER``
 writes ``policy.npz`` for an SB3 run (``model.zip``, ``vecnormalize.pkl``; needs SB3);
 ``train/ppo.py`` writes it at the end of training, ``train/rllib_ppo.py`` for RLlib.
 """
@@ -27,6 +27,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from butterfly_gym import mirror as mirrors
 
 #: The activations an exported layer may have.
 ACTIVATIONS: dict[str, Callable[[np.ndarray], np.ndarray]] = {
@@ -67,7 +69,8 @@ class Policy:
     training and never read by the actor, so none are needed here."""
 
     def __init__(self, net: Any, *, normalization: dict[str, Any] | None = None, action_history: int = 0,
-                 frame_stack: int = 1, env_kwargs: dict[str, Any] | None = None, name: str = "policy") -> None:
+                 frame_stack: int = 1, env_kwargs: dict[str, Any] | None = None, name: str = "policy",
+                 mirror: bool = False) -> None:
         self.net, self.normalization = net, normalization
         self.action_history, self.frame_stack = int(action_history), int(frame_stack)
         if self.action_history < 0 or self.frame_stack < 1:
@@ -75,6 +78,14 @@ class Policy:
                              "must be >= 0 and >= 1")
         #: The env arguments the policy was trained with (``gym.make(ID, **env_kwargs)``).
         self.env_kwargs = dict(env_kwargs or {})
+        #: Whether it meets backward commands mirrored (:mod:`butterfly_gym.mirror`), as trained.
+        self.mirror = bool(mirror)
+        if self.mirror:
+            if self.env_kwargs.get("command_speeds") is None:
+                raise ValueError("mirror needs a commanded pace (env_kwargs command_speeds): the command's sign decides")
+            mode = self.env_kwargs.get("observation_mode", "encoded")
+            self._factors = mirrors.signs(mode, self.action_history, self.frame_stack)
+            self._column = mirrors.command_column(mode, self.action_history, self.frame_stack)
         self.name = name
         self._history: np.ndarray | None = None
         self._frames: np.ndarray | None = None
@@ -113,11 +124,15 @@ class Policy:
         self._frames = np.roll(self._frames, -dim, axis=1)
         self._frames[:, -dim:] = full
         observed = self._frames.astype(np.float64)
+        flip = np.zeros(n, dtype=bool)
+        if self.mirror:
+            observed, flip = mirrors.mirrored(observed, self._factors.astype(np.float64), self._column)
         if self.normalization is not None:
             extra = len(self.normalization["obs_mean"]) - observed.shape[1]
             observed = np.concatenate([observed, np.zeros((n, max(extra, 0)))], axis=1)
         x = self.normalize(observed)[:, : self.net.input_dim]
         action = np.clip(np.asarray(self.net(x), dtype=np.float32).reshape(n, -1)[:, :1], -1.0, 1.0)
+        action[flip] *= -1.0
         if self.action_history:
             self._history = np.roll(self._history, -1, axis=1)
             self._history[:, -1] = action[:, 0]
@@ -143,7 +158,8 @@ def load(folder: str | Path) -> Policy:
     config = yaml.safe_load(config_file.read_text()) if config_file.exists() else {}
     env = config.get("env", {})
     return Policy(Mlp(layers), normalization=normalization, action_history=env.get("action_history", 0),
-                  frame_stack=env.get("frame_stack", 1), env_kwargs=env.get("kwargs", {}), name=folder.name)
+                  frame_stack=env.get("frame_stack", 1), env_kwargs=env.get("kwargs", {}), name=folder.name,
+                  mirror=env.get("mirror", False))
 
 
 def torch_layers(modules: Iterable[Any]) -> list[tuple[np.ndarray, np.ndarray, str]]:

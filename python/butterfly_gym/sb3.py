@@ -23,6 +23,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvWrapper
 from torch import nn
 
+from butterfly_gym import mirror
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_count
 from butterfly_gym.render import Renderer
 
@@ -182,6 +183,42 @@ class VecActionHistory(VecExtraColumns):
         self.columns = np.roll(self.columns, -1, axis=1)
         self.columns[:, -1] = a
         self.venv.step_async(actions)
+
+
+class VecMirror(VecEnvWrapper):
+    """Mirrors every env whose command is backward (:mod:`butterfly_gym.mirror`): its observation
+    (the whole stack, its appended actions included) times ``factors`` and its action's sign
+    turned, so that the policy meets forward commands only. Wrap it outside the action history
+    and the frame stack; the factors and the command's column from
+    :func:`butterfly_gym.mirror.signs` and :func:`butterfly_gym.mirror.command_column`."""
+
+    def __init__(self, venv: VecEnv, factors: np.ndarray, column: int) -> None:
+        factors = np.asarray(factors, dtype=venv.observation_space.dtype)
+        if factors.shape != venv.observation_space.shape:
+            raise ValueError(f"factors must have the observation's shape {venv.observation_space.shape}, got {factors.shape}")
+        super().__init__(venv)
+        self.factors, self.column = factors, int(column)
+        self.flipped = np.zeros(venv.num_envs, dtype=bool)
+
+    def _mirror(self, obs: np.ndarray) -> np.ndarray:
+        obs, self.flipped = mirror.mirrored(obs, self.factors, self.column)
+        return obs
+
+    def reset(self) -> np.ndarray:
+        return self._mirror(self.venv.reset())
+
+    def step_async(self, actions: np.ndarray) -> None:
+        a = np.array(actions, dtype=np.float32).reshape(self.num_envs, -1)
+        a[self.flipped] *= -1.0
+        self.venv.step_async(a)
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        for i in np.flatnonzero(dones):
+            if "terminal_observation" in infos[i]:
+                infos[i]["terminal_observation"] = mirror.mirrored(infos[i]["terminal_observation"][None], self.factors,
+                                                                   self.column)[0][0]
+        return self._mirror(obs), rewards, dones, infos
 
 
 class VecPhysics(VecExtraColumns):
