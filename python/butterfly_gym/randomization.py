@@ -59,7 +59,8 @@ ROBOT_RANGES: dict[str, Any] = {
 
 #: The robot distribution around a calibrated robot (an env given ``robot=``): each entry a factor
 #: range on the robot's value, wider than the identification's standard errors (docs/robot.md:
-#: 0.3% on the frame's inertia, 1-5% on its friction, 17% on the ball's effective mass) to cover
+#: 0.3% on the frame's inertia, 1-5% on its friction, 3% on the ball's effective mass, whose fits
+#: on different logs and settings span 0.43-0.50 g) to cover
 #: what one robot's logs cannot tell, the spread between robots and between sessions (the two ball
 #: logs' outlines differ by 0.5 mm, covered by ``outline_deviation``); the friction coefficients
 #: and restitution, which the logs do not identify, keep the ranges of :data:`ROBOT_RANGES`, and
