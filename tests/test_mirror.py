@@ -106,3 +106,21 @@ def test_a_saved_policy_trained_mirrored_loads_mirrored(tmp_path):
     obs, *_ = env.step(action)
     action = policy(obs)
     assert obs[5] != 0.0 and action[0] == pytest.approx(np.clip(-obs[5], -1, 1), rel=1e-5)
+
+
+@pytest.mark.parametrize("direction", ["forward", "backward"])
+def test_the_committed_command_policy_rolls_a_held_command_either_way(direction):
+    from pathlib import Path
+
+    policy = policies.load(Path(__file__).parent.parent / "models" / "ppo_command")
+    assert policy.mirror
+    env = gym.make(ID, **{**policy.env_kwargs, "command_speeds": (2.5, 2.5), "command_period": None, "direction": direction})
+    obs, info = env.reset(seed=1_000_000)
+    policy.reset()
+    start = info["q"][2]
+    for _ in range(500):
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        assert not terminated
+    # 5 s at 2.5 rad/s is 12.5 rad along the commanded direction; it rolls at 1.02 of it
+    progress = (info["q"][2] - start) * (1 if direction == "forward" else -1)
+    assert 0.9 * 12.5 < progress < 1.15 * 12.5
