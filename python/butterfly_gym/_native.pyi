@@ -53,7 +53,7 @@ class Params:
     frame_coulomb: float  #: [N m] default 0.002
     frame_torque_bias: float  #: [N m] constant torque on the frame besides the motor's, default 0
     rolling_resistance: float  #: [m] lever arm of the ball's rolling resistance, default 0
-    rolling_resistance_rate: float  #: [rad/s] relative spin below which its sign is regularized, default 1
+    rolling_resistance_rate: float  #: [rad/s] creep band of a ball the rolling resistance holds, default 1
     rolling_damping: float  #: [N m s/rad] viscous rolling resistance of the ball, default 0
     frame_drive: Literal["torque", "velocity"]  #: default "torque"
     time_step: float  #: [s] largest Dormand-Prince sub-step, default 1e-2
