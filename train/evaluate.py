@@ -54,6 +54,7 @@ from evaluation import (
 
 HEADER = ("| agent | episodes | success | clean success | laps/episode | half lap [s] | drops | mean abs u [N m] | max abs u [N m] "
           "| time slipping | time in flight | impacts/lap | s per frame turn |")
+SEPARATOR = "|---" * (HEADER.count("|") - 1) + "|"
 
 
 def low_friction_delayed(frame_inertia: float) -> dict[str, Any]:
@@ -321,7 +322,7 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     row = summarize(brain.name, results)
     row["env_kwargs"] = {k: repr(v) for k, v in kwargs.items()}
     print(HEADER)
-    print("|---" * 13 + "|")
+    print(SEPARATOR)
     print(table_row(row))
     for e in results:
         e.pop("rows", None)
@@ -339,7 +340,7 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     brain = make_agent(agent, policy)
     rows = []
     print(HEADER.replace("| agent |", "| physics |"))
-    print("|---" * 13 + "|")
+    print(SEPARATOR)
     for label, kwargs in CORNERS if cases is None else cases:
         row = summarize(label, run_episodes(brain, episodes, {**kwargs, **(extra or {})}, seed=seed, max_steps=max_steps))
         print(table_row(row))

@@ -143,11 +143,11 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
             half = np.diff([0.0, *crossings[i]])
             revolutions = abs(theta_end - theta0[i]) / (2.0 * np.pi)
             duration = steps[i] * period
+            success = bool(laps >= 3 and not buffers.terminated[i])
             results[i] = {
                 "seed": int(seed + i),
-                "success": bool(laps >= 3 and not buffers.terminated[i]),
-                "clean_success": bool(laps >= 3 and not buffers.terminated[i] and flight[i] == 0
-                                      and slipping[i] <= CLEAN_SLIP_FRACTION * steps[i]),
+                "success": success,
+                "clean_success": bool(success and flight[i] == 0 and slipping[i] <= CLEAN_SLIP_FRACTION * steps[i]),
                 "laps": laps,
                 "half_lap_s": float(half.mean()) if len(half) else float("nan"),
                 "drop": bool(buffers.terminated[i]),

@@ -84,7 +84,7 @@ class Policy:
             if self.env_kwargs.get("command_speeds") is None:
                 raise ValueError("mirror needs a commanded pace (env_kwargs command_speeds): the command's sign decides")
             mode = self.env_kwargs.get("observation_mode", "encoded")
-            self._factors = mirrors.signs(mode, self.action_history, self.frame_stack)
+            self._factors = mirrors.signs(mode, self.action_history, self.frame_stack).astype(np.float64)
             self._column = mirrors.command_column(mode, self.action_history, self.frame_stack)
         self.name = name
         self._history: np.ndarray | None = None
@@ -126,7 +126,7 @@ class Policy:
         observed = self._frames.astype(np.float64)
         flip = np.zeros(n, dtype=bool)
         if self.mirror:
-            observed, flip = mirrors.mirrored(observed, self._factors.astype(np.float64), self._column)
+            observed, flip = mirrors.mirrored(observed, self._factors, self._column)
         if self.normalization is not None:
             extra = len(self.normalization["obs_mean"]) - observed.shape[1]
             observed = np.concatenate([observed, np.zeros((n, max(extra, 0)))], axis=1)

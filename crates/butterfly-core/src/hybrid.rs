@@ -510,11 +510,12 @@ impl Model {
     /// relative spin; where that is zero, the direction in which it starts to spin against the
     /// resistance, or 0 when the resistance holds it. 0 in flight.
     pub fn classify_spin(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> f64 {
-        if self.rolling_lever == 0.0 || modes.contact == ContactMode::Flight {
+        if modes.contact == ContactMode::Flight {
             return 0.0;
         }
-        if v[3] != 0.0 {
-            return v[3].signum();
+        let sign = self.spin_sign(v);
+        if sign != 0.0 || self.rolling_lever == 0.0 {
+            return sign;
         }
         [1.0, -1.0]
             .into_iter()

@@ -249,21 +249,20 @@ def identify_ball(segments: Sequence[LogSegment], robot: Robot, fields: Sequence
     if len({id(s) for s, _ in jobs}) > 1:
         # weighted by each log's fit: the logs the model misses by centimetres (a ball under a
         # controller, docs/robot.md) cannot outweigh the parameters a log it fits tells
-        blocks = residuals(np.array([est.values[n] for n in names]))
-        weights[:] = _log_weights([s for s, _ in jobs], blocks)
-        est = _fit(residuals, names, np.array([est.values[n] for n in names]), scale, lower, upper,
-                   robust_scale=BALL_ROBUST_SCALE)
+        first = np.array([est.values[n] for n in names])
+        weights[:] = _log_weights([s for s, _ in jobs], residuals(first))
+        est = _fit(residuals, names, first, scale, lower, upper, robust_scale=BALL_ROBUST_SCALE)
     return _with(robot, est), est
 
 
 def _log_weights(logs: Sequence[LogSegment], blocks: Sequence[np.ndarray]) -> np.ndarray:
     """Each window's weight: the RMS residual over every window over that of its own log's."""
+    own: dict[int, list[np.ndarray]] = {}
+    for log, block in zip(logs, blocks):
+        own.setdefault(id(log), []).append(block)
+    rms = {key: np.sqrt(np.mean(np.concatenate(b) ** 2)) for key, b in own.items()}
     pooled = np.sqrt(np.mean(np.concatenate(blocks) ** 2))
-    rms = {}
-    for log in {id(s): s for s in logs}.values():
-        own = np.concatenate([b for s, b in zip(logs, blocks) if s is log])
-        rms[id(log)] = np.sqrt(np.mean(own ** 2))
-    return np.array([pooled / rms[id(s)] for s in logs])
+    return np.array([pooled / rms[id(log)] for log in logs])
 
 
 def _value(robot: Robot, name: str) -> float:

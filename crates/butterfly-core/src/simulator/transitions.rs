@@ -102,10 +102,10 @@ impl Simulator {
         let hint = m.project_position(&mut q, &v, hint).closest.phi;
         let (captured, frictionless) = m.impact(&q, &mut v, self.modes.frame, hint);
         let mut contact = ContactMode::Flight;
-        if captured && self.modes.frame != FrameMode::Driven && m.stops_at_once(v[0]) {
-            v[0] = 0.0;
-        }
         if captured {
+            if self.modes.frame != FrameMode::Driven && m.stops_at_once(v[0]) {
+                v[0] = 0.0;
+            }
             let normal = Modes { contact: ContactMode::Slip(1.0), ..self.modes };
             let hint = m.project(&mut q, &mut v, normal, hint).map_or(hint, |c| c.phi);
             contact = m.classify_contact(&q, &v, self.modes.frame, &self.drive, hint);
