@@ -39,11 +39,15 @@ CONTROLLERS = {"classical": VirtualConstraint, "transverse_lqr": TransverseLQR, 
 
 class PolicyAgent:
     """A saved policy through :func:`butterfly_gym.policies.load` (numpy; its normalization,
-    action history and frame stack as its ``config.yaml`` says), acting on a batch of
-    observations. An SB3 run without ``policy.npz`` is exported first (which needs SB3)."""
+    action history and frame stack as its ``config.yaml`` says), or a policy in memory (a
+    :class:`butterfly_gym.policies.Policy`), acting on a batch of observations. An SB3 run
+    without ``policy.npz`` is exported first (which needs SB3)."""
 
-    def __init__(self, folder: Path) -> None:
-        folder = Path(folder)
+    def __init__(self, source: Path | policies.Policy) -> None:
+        if isinstance(source, policies.Policy):
+            self.policy, self.name = source, f"policy ({source.name})"
+            return
+        folder = Path(source)
         if not (folder / "policy.npz").exists() and (folder / "model.zip").exists():
             policies.export_sb3(folder)
         self.policy = policies.load(folder)

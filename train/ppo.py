@@ -1,12 +1,17 @@
 """Train the PPO baseline on ButterflyRoll-v0 from a YAML config.
 
     python train/ppo.py [--config train/configs/ppo_default.yaml] [--total-timesteps N] [--output DIR]
+                        [--library sb3|sbx] [--target-every N]
 
-Uses the native SB3 VecEnv (``butterfly_gym.sb3.ButterflyVecEnv``) with observation and reward
+Trains with SB3's PPO, or sbx's (SB3's JAX sibling, the same API; ``library: sbx`` in the config
+or ``--library sbx``). Uses the native SB3 VecEnv (``butterfly_gym.sb3.ButterflyVecEnv``) with observation and reward
 normalization, logs to TensorBoard (``DIR/tb``), evaluates periodically on seeds the training
 never uses (``DIR/eval``), saves checkpoints, the normalization statistics
 (``DIR/vecnormalize.pkl``), the final model (``DIR/model.zip``) and its numpy export
-(``DIR/policy.npz``, :mod:`butterfly_gym.policies`).
+(``DIR/policy.npz``, :mod:`butterfly_gym.policies`). ``DIR/summary.json`` gives the steps per
+second and where the time went (:class:`target.Stopwatch`); with a ``target`` section in the
+config (or ``--target-every N``), the policy is checked every N steps against the time-to-target
+goal (:mod:`target`), training stops when it is reached, and every check is in the summary.
 """
 
 from __future__ import annotations
@@ -19,12 +24,12 @@ from typing import Any
 
 import torch
 import yaml
-from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
 from butterfly_gym import mirror, policies
 from butterfly_gym.sb3 import ButterflyVecEnv, PrivilegedCriticPolicy, VecActionHistory, VecMirror, VecPhysics
+from target import Stopwatch, TimeToTarget
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo_default.yaml"
 #: Policy names a config may give beyond SB3's own ("MlpPolicy").
@@ -100,13 +105,24 @@ class Curriculum(BaseCallback):
         return True
 
 
+def algorithm(library: str):
+    """The PPO class of ``library`` (one of ``policies.LIBRARIES``)."""
+    if library not in policies.LIBRARIES:
+        raise ValueError(f"library must be one of {policies.LIBRARIES}, got {library!r}")
+    if library == "sbx":
+        from sbx import PPO
+    else:
+        from stable_baselines3 import PPO
+    return PPO
+
+
 def learning_rate(ppo: dict[str, Any]):
     """The learning rate, decaying linearly to 0 over training when ``anneal_lr``."""
     rate = float(ppo.pop("learning_rate"))
     return (lambda progress: progress * rate) if ppo.pop("anneal_lr", False) else rate
 
 
-def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PPO:
+def train(config: dict[str, Any], output: Path, progress_bar: bool = True):
     """Trains PPO as the config says and saves everything under ``output``."""
     output.mkdir(parents=True, exist_ok=True)
     (output / "config.yaml").write_text(yaml.safe_dump(config))
@@ -127,20 +143,27 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True) -> PP
     ]
     if "curriculum" in config:
         callbacks.append(Curriculum(**config["curriculum"]))
+    stopwatch = Stopwatch()
+    target = TimeToTarget(config, **config["target"]) if "target" in config else None
+    callbacks += [stopwatch] if target is None else [stopwatch, target]
     ppo = dict(config["ppo"])
     rate = learning_rate(ppo)
     if "torch_threads" in config:
         torch.set_num_threads(config["torch_threads"])
     policy = ppo.pop("policy")
-    model = PPO(POLICIES.get(policy, policy), env, learning_rate=rate, seed=config["seed"], tensorboard_log=str(output / "tb"), verbose=0,
-                device="cpu", **ppo)
+    model = algorithm(config.get("library", "sb3"))(POLICIES.get(policy, policy), env, learning_rate=rate, seed=config["seed"],
+                                                    tensorboard_log=str(output / "tb"), verbose=0, device="cpu", **ppo)
     start = time.perf_counter()
     model.learn(total_timesteps=config["total_timesteps"], callback=callbacks, progress_bar=progress_bar)
     elapsed = time.perf_counter() - start
     model.save(output / "model.zip")
     env.save(str(output / "vecnormalize.pkl"))
     policies.export_sb3(output)
-    summary = {"timesteps": int(model.num_timesteps), "seconds": elapsed, "steps_per_second": model.num_timesteps / elapsed}
+    checking = 0.0 if target is None else target.checking
+    summary = {"timesteps": int(model.num_timesteps), "seconds": elapsed - checking,
+               "steps_per_second": model.num_timesteps / (elapsed - checking), "split_seconds": stopwatch.report(elapsed - checking)}
+    if target is not None:
+        summary.update(checks_seconds=checking, time_to_target=target.reached, checks=target.history)
     (output / "summary.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps(summary))
     return model
@@ -152,6 +175,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--total-timesteps", type=int, help="override the config's total_timesteps")
     parser.add_argument("--output", type=Path, help="override the config's output folder")
     parser.add_argument("--seed", type=int, help="override the config's seed")
+    parser.add_argument("--library", choices=policies.LIBRARIES, help="override the config's library (default sb3)")
+    parser.add_argument("--target-every", type=int, help="check the time-to-target goal every N steps, stop when reached")
     parser.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs)")
     args = parser.parse_args(argv)
     config = load_config(args.config)
@@ -159,6 +184,10 @@ def main(argv: list[str] | None = None) -> None:
         config["total_timesteps"] = args.total_timesteps
     if args.seed is not None:
         config["seed"] = args.seed
+    if args.library is not None:
+        config["library"] = args.library
+    if args.target_every is not None:
+        config["target"] = {**config.get("target", {}), "every_steps": args.target_every}
     output = args.output or Path(config["output"])
     train(config, output, progress_bar=not args.no_progress_bar)
 

@@ -15,7 +15,7 @@ and the activation after each, ``activation_i`` in tanh/relu/none, ``layers`` of
 where it was trained with SB3's ``VecNormalize``, ``obs_mean``, ``obs_var``, ``obs_epsilon``,
 ``obs_clip``) beside the training's ``config.yaml`` (``env.kwargs``, ``env.action_history``,
 ``env.frame_stack``, ``env.mirror``). ``python -m butterfly_gym.policies export FOLDER``
-writes ``policy.npz`` for an SB3 run (``model.zip``, ``vecnormalize.pkl``; needs SB3);
+writes ``policy.npz`` for an SB3 or sbx run (``model.zip``, ``vecnormalize.pkl``; needs that library);
 ``train/ppo.py`` writes it at the end of training, ``train/rllib_ppo.py`` for RLlib.
 """
 
@@ -188,22 +188,58 @@ def save(path: str | Path, layers: list[tuple[np.ndarray, np.ndarray, str]], nor
     np.savez(path, **arrays)
 
 
+#: The training libraries a run's ``config.yaml`` may name (``library``; default ``sb3``).
+LIBRARIES = ("sb3", "sbx")
+
+
+def flax_layers(params: dict[str, Any], activation: str = "tanh") -> list[tuple[np.ndarray, np.ndarray, str]]:
+    """The dense layers ``Dense_0``, ``Dense_1``, ... of a flax MLP's ``params`` (sbx's actor:
+    ``activation`` after each hidden layer, none after the last)."""
+    names = sorted((k for k in params if k.startswith("Dense_")), key=lambda k: int(k.split("_")[1]))
+    return [(np.asarray(params[k]["kernel"]).T, np.asarray(params[k]["bias"]), activation if i < len(names) - 1 else "none")
+            for i, k in enumerate(names)]
+
+
+def model_layers(model: Any) -> list[tuple[np.ndarray, np.ndarray, str]]:
+    """The deterministic actor of a PPO model of SB3 (torch) or sbx (JAX), as exported layers."""
+    policy = model.policy
+    if hasattr(policy, "actor_state"):
+        # told apart by what they compute: a loaded model's jitted activation has lost its name
+        probe = np.array([-2.0, -0.5, 0.25, 3.0], dtype=np.float32)
+        found = [name for name, f in ACTIVATIONS.items() if np.allclose(np.asarray(policy.activation_fn(probe)), f(probe), atol=1e-6)]
+        if not found:
+            raise ValueError(f"cannot export an sbx actor whose activation is none of {sorted(ACTIVATIONS)}")
+        return flax_layers(policy.actor_state.params["params"], found[0])
+    return torch_layers([policy.mlp_extractor.policy_net, policy.action_net])
+
+
+def vecnormalize_entries(norm: Any) -> dict[str, Any]:
+    """The normalization entries of SB3's ``VecNormalize`` ``norm``."""
+    return {"obs_mean": norm.obs_rms.mean, "obs_var": norm.obs_rms.var, "obs_epsilon": norm.epsilon, "obs_clip": norm.clip_obs}
+
+
 def export_sb3(folder: str | Path) -> Path:
-    """Writes ``folder/policy.npz`` from an SB3 PPO run's ``model.zip`` and (if there)
-    ``vecnormalize.pkl``: the actor's layers to the Gaussian's mean and the normalization."""
+    """Writes ``folder/policy.npz`` from a PPO run's ``model.zip`` (SB3's, or sbx's where its
+    ``config.yaml`` says ``library: sbx``) and (if there) ``vecnormalize.pkl``: the actor's layers
+    to the Gaussian's mean and the normalization."""
     import pickle
 
-    from stable_baselines3 import PPO
+    import yaml
 
     folder = Path(folder)
-    policy = PPO.load(folder / "model.zip", device="cpu").policy
-    layers = torch_layers([policy.mlp_extractor.policy_net, policy.action_net])
+    config_file = folder / "config.yaml"
+    library = (yaml.safe_load(config_file.read_text()) or {}).get("library", "sb3") if config_file.exists() else "sb3"
+    if library not in LIBRARIES:
+        raise ValueError(f"{config_file}: library must be one of {LIBRARIES}, got {library!r}")
+    if library == "sbx":
+        from sbx import PPO
+    else:
+        from stable_baselines3 import PPO
+    layers = model_layers(PPO.load(folder / "model.zip", device="cpu"))
     normalization = None
     if (folder / "vecnormalize.pkl").exists():
         with open(folder / "vecnormalize.pkl", "rb") as f:
-            norm = pickle.load(f)
-        normalization = {"obs_mean": norm.obs_rms.mean, "obs_var": norm.obs_rms.var, "obs_epsilon": norm.epsilon,
-                         "obs_clip": norm.clip_obs}
+            normalization = vecnormalize_entries(pickle.load(f))
     save(folder / "policy.npz", layers, normalization)
     return folder / "policy.npz"
 

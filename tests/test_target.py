@@ -1,0 +1,81 @@
+"""The time-to-target check and the training's time split (train/target.py), for SB3 and sbx."""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "train"))
+
+import ppo  # noqa: E402
+import target  # noqa: E402
+
+LIBRARIES = ["sb3", "sbx"]
+
+
+def small_config(library: str, total: int = 4096) -> dict:
+    config = ppo.load_config(ppo.DEFAULT_CONFIG)
+    config.update(library=library, total_timesteps=total, checkpoint_every_steps=10**9)
+    config["env"].update(num_envs=4, max_episode_steps=100)
+    config["ppo"].update(n_steps=128, batch_size=256, n_epochs=1)
+    config["eval"].update(every_steps=10**9, episodes=2)
+    return config
+
+
+@pytest.mark.parametrize("library", LIBRARIES)
+def test_current_policy_acts_as_the_model_does(library):
+    """The numpy policy a check runs gives the library's own deterministic action on the
+    normalized observation, to float32 rounding."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    config = small_config(library)
+    config["env"]["action_history"] = 0
+    env = VecNormalize(ppo.make_env(config, 4, 0))
+    model = ppo.algorithm(library)("MlpPolicy", env, seed=0, n_steps=64, batch_size=64, n_epochs=1, device="cpu",
+                                    policy_kwargs=config["ppo"]["policy_kwargs"])
+    model.learn(512)  # moves the weights and the normalization away from their start
+    policy = target.current_policy(model, config)
+    obs = env.get_original_obs()
+    ours = policy(obs)
+    theirs, _ = model.predict(env.normalize_obs(obs), deterministic=True)
+    assert np.abs(ours - np.clip(theirs, -1.0, 1.0)).max() <= 1e-5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("library", LIBRARIES)
+def test_training_stops_at_the_first_check_that_reaches_the_target(tmp_path, library):
+    config = small_config(library)
+    config["target"] = {"every_steps": 1024, "episodes": 2, "target": {"robot": 0.0, "stress": 0.0}}
+    ppo.train(config, tmp_path, progress_bar=False)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert len(summary["checks"]) == 1 and summary["time_to_target"] == summary["checks"][0]
+    first = summary["checks"][0]
+    # a check comes at the first rollout's end at or past every_steps (512 steps per rollout)
+    assert first["steps"] == 1024 and summary["timesteps"] == 1024
+    assert 0.0 < first["seconds"] <= summary["seconds"] and summary["checks_seconds"] > 0.0
+    assert (tmp_path / "policy.npz").exists()
+
+
+@pytest.mark.slow
+def test_a_target_out_of_reach_checks_until_the_budget_ends(tmp_path):
+    config = small_config("sb3", total=3072)
+    config["target"] = {"every_steps": 1024, "episodes": 2, "target": {"robot": 1.01, "stress": 0.0}}
+    ppo.train(config, tmp_path, progress_bar=False)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["time_to_target"] is None and summary["timesteps"] == 3072
+    assert [c["steps"] for c in summary["checks"]] == [1024, 2048, 3072]
+    seconds = [c["seconds"] for c in summary["checks"]]
+    assert seconds == sorted(seconds) and all(0.0 <= c["robot"] <= 1.0 for c in summary["checks"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("library", LIBRARIES)
+def test_the_time_split_accounts_for_the_training_time(tmp_path, library):
+    ppo.train(small_config(library, total=2048), tmp_path, progress_bar=False)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    split = summary["split_seconds"]
+    assert set(split) == {*target.PARTS, "other"}
+    assert all(split[part] > 0.0 for part in target.PARTS) and split["other"] >= 0.0
+    assert sum(split.values()) == pytest.approx(summary["seconds"], rel=1e-9)
