@@ -162,3 +162,24 @@ def test_works_under_subprocess_vector_envs():
     np.testing.assert_array_equal(obs[0], gym.make("ButterflyRoll-v0").reset(seed=3)[0])
     asyn.step(np.zeros((2, 1)))
     asyn.close()
+
+
+def test_sb3_step_infos_behave_as_dicts_of_their_own_step():
+    venv = ButterflyVecEnv(N, max_episode_steps=LIMIT)
+    venv.seed(5)
+    venv.reset()
+    first = venv.step(actions(0))[3]
+    kept = [info.copy() for info in first]
+    for t in range(1, 4):
+        venv.step(actions(t))
+    for info, copy in zip(first, kept):
+        assert type(copy) is dict and len(info) == len(copy) and list(info) == list(copy)
+        assert all(np.asarray(info[k]).tobytes() == np.asarray(copy[k]).tobytes() for k in copy)  # values of their own step
+    info = first[0]
+    info["episode"] = {"r": 1.0}
+    assert info["episode"] == {"r": 1.0} and "episode" in info.copy() and len(info) == len(kept[0]) + 1
+    del info["laps"]
+    assert "laps" not in info and "laps" not in info.copy() and len(info) == len(kept[0])
+    with pytest.raises(KeyError):
+        del info["laps"]
+    assert info.get("laps") is None and first[1]["laps"] == kept[1]["laps"]

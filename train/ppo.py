@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
@@ -85,9 +86,9 @@ class Curriculum(BaseCallback):
         self.target_speed = env.config.target_speed
 
     def _on_step(self) -> bool:
-        for done, info in zip(self.locals["dones"], self.locals["infos"]):
-            if done:
-                self.outcomes.append(bool(info.get("TimeLimit.truncated", False) and info["laps"] >= 3))
+        infos = self.locals["infos"]
+        for i in np.flatnonzero(self.locals["dones"]):
+            self.outcomes.append(bool(infos[i].get("TimeLimit.truncated", False) and infos[i]["laps"] >= 3))
         widening = self.scale < 1.0
         if (widening or self.target_speeds) and len(self.outcomes) >= self.window:
             if sum(self.outcomes[-self.window:]) >= self.threshold * self.window:

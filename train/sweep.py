@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import shutil
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -182,7 +183,8 @@ def main(argv: list[str] | None = None) -> None:
     if args.backend == "ray":
         results = run_on_ray(config, seeds, args.output, args.validation_episodes, args.episodes, args.workers, args.address)
     else:
-        with ProcessPoolExecutor(args.workers) as pool:
+        # spawned, not forked: the parent may hold threads (JAX's, torch's) that a fork breaks
+        with ProcessPoolExecutor(args.workers, mp_context=multiprocessing.get_context("spawn")) as pool:
             folders = list(pool.map(train_seed, [config] * len(seeds), seeds, [args.output] * len(seeds)))
             results = list(pool.map(test_seed, folders, [args.validation_episodes] * len(seeds), [args.episodes] * len(seeds)))
     text = table(results, seeds, args.episodes)

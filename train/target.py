@@ -83,6 +83,8 @@ class TimeToTarget(BaseCallback):
         start = time.perf_counter()
         row = self.check()
         self.history.append(row)
+        print(f"target check at {row['steps']:,} steps, {row['seconds']:.0f} s: robot {row['robot']:.0%}, stress {row['stress']:.0%}",
+              flush=True)
         self.logger.record("target/robot", row["robot"])
         self.logger.record("target/stress", row["stress"])
         if self.reached is None and all(row[name] >= level for name, level in self.target.items()):

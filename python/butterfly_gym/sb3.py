@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from abc import abstractmethod
-from collections.abc import Sequence
+from collections.abc import MutableMapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -31,6 +31,57 @@ from butterfly_gym.render import Renderer
 #: distribution draws per episode (the plate's outline aside).
 PHYSICS_NAMES = ("frame_inertia [g m^2]", "friction_static", "friction_kinetic", "restitution", "frame_coulomb [mN m]",
                  "ball_mass [g]", "max_torque [mN m]", "latency [steps]", "observation_noise [scale]")
+
+
+class StepInfo(MutableMapping):
+    """One env's info of one step, read from that step's per-env info arrays (``columns``, keyed
+    as the single env's info) when a key is read: a dict's behaviour (``copy`` gives a plain
+    dict) without building one per env and step, which costs as much as the physics. Keys set
+    on it (``terminal_observation``, a wrapper's) are its own."""
+
+    __slots__ = ("_columns", "_index", "_own")
+
+    def __init__(self, columns: dict[str, np.ndarray], index: int) -> None:
+        self._columns, self._index = columns, index
+        self._own: dict[str, Any] | None = None
+
+    def __getitem__(self, key: str) -> Any:
+        own = self._own
+        if own is not None and key in own:
+            value = own[key]
+            if value is _DELETED:
+                raise KeyError(key)
+            return value
+        return self._columns[key][self._index]
+
+    def __setitem__(self, key: str, value: Any) -> None:
+        if self._own is None:
+            self._own = {}
+        self._own[key] = value
+
+    def __delitem__(self, key: str) -> None:
+        if key not in self:
+            raise KeyError(key)
+        self[key] = _DELETED
+
+    def __iter__(self):
+        own = self._own or {}
+        yield from (k for k in self._columns if own.get(k) is not _DELETED)
+        yield from (k for k, v in own.items() if k not in self._columns and v is not _DELETED)
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+    def copy(self) -> dict[str, Any]:
+        """A plain dict of the same items."""
+        return dict(self.items())
+
+    def __repr__(self) -> str:
+        return repr(self.copy())
+
+
+#: What a deleted key of a :class:`StepInfo` holds.
+_DELETED = object()
 
 
 class ButterflyVecEnv(VecEnv):
@@ -65,9 +116,9 @@ class ButterflyVecEnv(VecEnv):
         b = self._buffers
         b.step(self._actions)
         dones = b.terminated | b.truncated
-        infos = b.info_dicts()
-        for info, time_out in zip(infos, (b.truncated & ~b.terminated).tolist()):
-            info["TimeLimit.truncated"] = time_out
+        columns = b.infos()
+        columns["TimeLimit.truncated"] = b.truncated & ~b.terminated
+        infos = [StepInfo(columns, i) for i in range(self.num_envs)]
         for i in np.flatnonzero(dones):
             infos[i]["terminal_observation"] = b.final_obs[i].copy()
         return b.obs.copy(), b.rewards.astype(np.float32), dones, infos

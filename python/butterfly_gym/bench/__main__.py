@@ -9,9 +9,13 @@ import platform
 import time
 from typing import Any
 
+import numpy as np
+
 from butterfly_gym.bench import envs
 
-SECTIONS = ("step", "single", "vector", "physics", "ppo", "clients")
+SECTIONS = ("step", "single", "vector", "physics", "ppo", "clients", "train")
+#: Sections that run only when named (they train policies: minutes per seed).
+NAMED_ONLY = ("train",)
 
 
 def machine() -> str:
@@ -118,6 +122,24 @@ def clients_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
     return rates, lines
 
 
+def train_section(seeds: int) -> tuple[dict[str, Any], list[str]]:
+    from butterfly_gym.bench import train
+
+    r = train.table(seeds)
+    lines = ["| trainer | seed | time to target [s] | steps to target | env steps/s | / native batch, 1 thread | "
+             "physics | env | inference | update | other |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for label, result in r.items():
+        native = result["native_steps_per_second"]
+        for x in result["runs"]:
+            split = x["split_seconds"]
+            shares = " | ".join(f"{split[part] / x['trained_seconds']:.0%}" for part in ("physics", "env", "inference", "update", "other"))
+            reached = "-" if x["seconds"] is None else f"{x['seconds']:.0f}"
+            steps = "not reached" if x["steps"] is None else f"{x['steps']:,}"
+            lines.append(f"| {label} | {x['seed']} | {reached} | {steps} | {x['steps_per_second']:,.0f} | "
+                         f"{x['steps_per_second'] / native:.1%} | {shares} |")
+    return r, lines
+
+
 def goals(results: dict[str, Any]) -> list[str]:
     """The goals of the benchmark issue, each with what was measured (microseconds per step for
     the physics, ratios for the rest) and whether it is met."""
@@ -140,6 +162,13 @@ def goals(results: dict[str, Any]) -> list[str]:
     if "ppo" in results:
         r = results["ppo"]
         ratio("PPO within 5% of zero-cost", r["ButterflyVecEnv"] / r["zero-cost VecEnv"], 0.95)
+    for label, result in results.get("train", {}).items():
+        times = [x["seconds"] if x["seconds"] is not None else float("inf") for x in result["runs"]]
+        checks.append((f"{label}: median time to target <= 120 s", float(np.median(times)), float(np.median(times)) <= 120.0))
+        checks.append((f"{label}: every seed's time to target <= 240 s", max(times), max(times) <= 240.0))
+        rate = min(x["steps_per_second"] for x in result["runs"])
+        ratio(f"{label}: slowest seed's training >= 1e5 env steps/s", rate / 1e5, 1.0)
+        ratio(f"{label}: slowest seed's training >= 25% of the native batch on 1 thread", rate / result["native_steps_per_second"], 0.25)
     lines = ["| goal | measured | met |", "|---|---|---|"]
     lines += [f"| {name} | {value:.2f} | {'yes' if met else 'no'} |" for name, value, met in checks]
     return lines
@@ -148,7 +177,9 @@ def goals(results: dict[str, Any]) -> list[str]:
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(prog="python -m butterfly_gym.bench", description=__doc__)
     parser.add_argument("--seconds", type=float, default=2.0, help="time per env-speed case [s] (default 2)")
-    parser.add_argument("--sections", default=",".join(SECTIONS), help=f"comma-separated subset of {','.join(SECTIONS)}")
+    parser.add_argument("--sections", default=",".join(x for x in SECTIONS if x not in NAMED_ONLY),
+                        help=f"comma-separated subset of {','.join(SECTIONS)} (default: all but {','.join(NAMED_ONLY)})")
+    parser.add_argument("--train-seeds", type=int, default=5, help="seeds per trainer in the train section (default 5)")
     parser.add_argument("--json", default="bench.json", help="where to write the results (default bench.json)")
     args = parser.parse_args(argv)
     sections = [s.strip() for s in args.sections.split(",") if s.strip()]
@@ -168,6 +199,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "physics": physics_section,
         "ppo": ppo_section,
         "clients": lambda: clients_section(args.seconds),
+        "train": lambda: train_section(args.train_seeds),
     }
     for name in sections:
         results[name], lines = runners[name]()

@@ -282,9 +282,3 @@ class BatchBuffers:
         k = len(self.names)
         out["q"], out["qd"] = self.info[:, k:k + 4].copy(), self.info[:, k + 4:].copy()
         return out
-
-    def info_dicts(self) -> list[dict[str, Any]]:
-        """The info of every episode as one dict each, with the single env's keys and types
-        (numpy scalars, ``q`` and ``qd`` arrays of 4)."""
-        columns = self.infos()
-        return [dict(zip(columns, row)) for row in zip(*(list(c) for c in columns.values()))]
