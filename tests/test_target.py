@@ -79,3 +79,13 @@ def test_the_time_split_accounts_for_the_training_time(tmp_path, library):
     assert set(split) == {*target.PARTS, "other"}
     assert all(split[part] > 0.0 for part in target.PARTS) and split["other"] >= 0.0
     assert sum(split.values()) == pytest.approx(summary["seconds"], rel=1e-9)
+
+
+@pytest.mark.slow
+def test_sbx_training_repeats_bit_for_bit(tmp_path):
+    """Two sbx runs of one config and seed give the same weights and normalization, here (one
+    machine, one set of library versions)."""
+    for name in ("a", "b"):
+        ppo.train(small_config("sbx", total=2048), tmp_path / name, progress_bar=False)
+    with np.load(tmp_path / "a" / "policy.npz") as a, np.load(tmp_path / "b" / "policy.npz") as b:
+        assert a.files == b.files and all(np.array_equal(a[k], b[k]) for k in a.files)

@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from butterfly_gym.bench import envs
+from butterfly_gym.bench.train import TRAINERS
 
 SECTIONS = ("step", "single", "vector", "physics", "ppo", "clients", "train")
 #: Sections that run only when named (they train policies: minutes per seed).
@@ -122,10 +123,10 @@ def clients_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
     return rates, lines
 
 
-def train_section(seeds: int) -> tuple[dict[str, Any], list[str]]:
+def train_section(seeds: int, trainers: list[str]) -> tuple[dict[str, Any], list[str]]:
     from butterfly_gym.bench import train
 
-    r = train.table(seeds)
+    r = train.table(seeds, trainers)
     lines = ["| trainer | seed | time to target [s] | steps to target | env steps/s | / native batch, 1 thread | "
              "physics | env | inference | update | other |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for label, result in r.items():
@@ -180,12 +181,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--sections", default=",".join(x for x in SECTIONS if x not in NAMED_ONLY),
                         help=f"comma-separated subset of {','.join(SECTIONS)} (default: all but {','.join(NAMED_ONLY)})")
     parser.add_argument("--train-seeds", type=int, default=5, help="seeds per trainer in the train section (default 5)")
+    parser.add_argument("--trainers", default="sb3,sbx", help="trainers of the train section (default sb3,sbx)")
     parser.add_argument("--json", default="bench.json", help="where to write the results (default bench.json)")
     args = parser.parse_args(argv)
     sections = [s.strip() for s in args.sections.split(",") if s.strip()]
     unknown = set(sections) - set(SECTIONS)
     if unknown:
         parser.error(f"unknown sections {sorted(unknown)}; choose from {', '.join(SECTIONS)}")
+    trainers = [t.strip() for t in args.trainers.split(",") if t.strip()]
+    if set(trainers) - set(TRAINERS):
+        parser.error(f"unknown trainers {sorted(set(trainers) - set(TRAINERS))}; choose from {', '.join(TRAINERS)}")
     if "physics" in sections and not envs.mujoco_available():
         print("physics: skipped (MuJoCo not installed: pip install 'butterfly-gym[bench]')")
         sections.remove("physics")
@@ -199,7 +204,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "physics": physics_section,
         "ppo": ppo_section,
         "clients": lambda: clients_section(args.seconds),
-        "train": lambda: train_section(args.train_seeds),
+        "train": lambda: train_section(args.train_seeds, trainers),
     }
     for name in sections:
         results[name], lines = runners[name]()

@@ -21,8 +21,8 @@ import numpy as np
 
 #: The source checkout's training scripts and configurations.
 TRAIN = Path(__file__).resolve().parents[3] / "train"
-#: The trainers compared: a label and the configuration each trains with.
-TRAINERS = {"SB3 (ppo_default)": TRAIN / "configs" / "ppo_default.yaml", "sbx (ppo_fast)": TRAIN / "configs" / "ppo_fast.yaml"}
+#: The trainers compared: SB3 on the baseline's configuration, sbx on the fast one.
+TRAINERS = {"sb3": TRAIN / "configs" / "ppo_default.yaml", "sbx": TRAIN / "configs" / "ppo_fast.yaml"}
 #: Env steps between two checks of the target.
 CHECK_EVERY = 250_000
 
@@ -55,14 +55,16 @@ def run(config_path: Path, seed: int, check_every: int = CHECK_EVERY) -> dict[st
         return json.loads((Path(out) / "summary.json").read_text())
 
 
-def table(seeds: int = 5, trainers: dict[str, Path] | None = None) -> dict[str, Any]:
-    """For each trainer: per seed the time [s] and steps to the target (None where the budget
-    ended first), the training's steps per second and where its time went; the native batch's
-    own one-thread rate for its env settings."""
+def table(seeds: int = 5, trainers: list[str] | None = None) -> dict[str, Any]:
+    """For each trainer of :data:`TRAINERS` (those named in ``trainers``, or all): per seed the
+    time [s] and steps to the target (None where the budget ended first), the training's steps
+    per second and where its time went; the native batch's own one-thread rate for its env
+    settings."""
     import yaml
 
     results: dict[str, Any] = {}
-    for label, path in (TRAINERS if trainers is None else trainers).items():
+    for label in TRAINERS if trainers is None else trainers:
+        path = TRAINERS[label]
         config = yaml.safe_load(path.read_text())
         runs = []
         for seed in range(seeds):
