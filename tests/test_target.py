@@ -89,3 +89,21 @@ def test_sbx_training_repeats_bit_for_bit(tmp_path):
         ppo.train(small_config("sbx", total=2048), tmp_path / name, progress_bar=False)
     with np.load(tmp_path / "a" / "policy.npz") as a, np.load(tmp_path / "b" / "policy.npz") as b:
         assert a.files == b.files and all(np.array_equal(a[k], b[k]) for k in a.files)
+
+
+def test_bench_names_an_unknown_trainer(capsys):
+    from butterfly_gym.bench.__main__ import main
+    from butterfly_gym.bench.train import TRAINERS
+
+    with pytest.raises(SystemExit):
+        main(["--sections", "train", "--trainers", "sbx,nope"])
+    err = capsys.readouterr().err
+    assert "unknown trainers ['nope']" in err and all(name in err for name in TRAINERS)
+
+
+def test_every_bench_trainer_config_trains_with_its_library():
+    """The train section's configurations exist, and name the library each row says."""
+    from butterfly_gym.bench.train import TRAINERS
+
+    for label, path in TRAINERS.items():
+        assert ppo.load_config(path).get("library", "sb3") == label

@@ -14,9 +14,9 @@ import numpy as np
 from butterfly_gym.bench import envs
 from butterfly_gym.bench.train import TRAINERS
 
-SECTIONS = ("step", "single", "vector", "physics", "ppo", "clients", "train")
+SECTIONS = ("step", "single", "vector", "physics", "ppo", "clients", "trainers", "train")
 #: Sections that run only when named (they train policies: minutes per seed).
-NAMED_ONLY = ("train",)
+NAMED_ONLY = ("trainers", "train")
 
 
 def machine() -> str:
@@ -123,10 +123,20 @@ def clients_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
     return rates, lines
 
 
-def train_section(seeds: int, trainers: list[str]) -> tuple[dict[str, Any], list[str]]:
+def trainers_section() -> tuple[dict[str, Any], list[str]]:
+    from butterfly_gym.bench import trainers
+
+    rates = trainers.table()
+    base = rates["SB3, baseline settings (16 envs, minibatch 256, 10 epochs)"]
+    lines = ["| PPO library on the native batch | env steps/s, training end to end | / SB3 baseline |", "|---|---|---|"]
+    lines += [f"| {name} | {rate:,.0f} | {rate / base:.2f} |" for name, rate in rates.items()]
+    return rates, lines
+
+
+def train_section(seeds: int, trainers: list[str], output: str | None) -> tuple[dict[str, Any], list[str]]:
     from butterfly_gym.bench import train
 
-    r = train.table(seeds, trainers)
+    r = train.table(seeds, trainers, output)
     lines = ["| trainer | seed | time to target [s] | steps to target | env steps/s | / native batch, 1 thread | "
              "physics | env | inference | update | other |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for label, result in r.items():
@@ -182,6 +192,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                         help=f"comma-separated subset of {','.join(SECTIONS)} (default: all but {','.join(NAMED_ONLY)})")
     parser.add_argument("--train-seeds", type=int, default=5, help="seeds per trainer in the train section (default 5)")
     parser.add_argument("--trainers", default="sb3,sbx", help="trainers of the train section (default sb3,sbx)")
+    parser.add_argument("--train-output", help="keep the train section's runs in this folder (TRAINER/seed_S)")
     parser.add_argument("--json", default="bench.json", help="where to write the results (default bench.json)")
     args = parser.parse_args(argv)
     sections = [s.strip() for s in args.sections.split(",") if s.strip()]
@@ -204,7 +215,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "physics": physics_section,
         "ppo": ppo_section,
         "clients": lambda: clients_section(args.seconds),
-        "train": lambda: train_section(args.train_seeds, trainers),
+        "trainers": trainers_section,
+        "train": lambda: train_section(args.train_seeds, trainers, args.train_output),
     }
     for name in sections:
         results[name], lines = runners[name]()

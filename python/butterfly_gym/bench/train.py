@@ -44,22 +44,24 @@ def native_rate(config: dict[str, Any], seconds: float = 3.0) -> float:
     return steps * venv.num_envs / (time.perf_counter() - start)
 
 
-def run(config_path: Path, seed: int, check_every: int = CHECK_EVERY) -> dict[str, Any]:
-    """One training run to the target (its ``summary.json``, see ``train/ppo.py``)."""
+def run(config_path: Path, seed: int, output: Path | None = None, check_every: int = CHECK_EVERY) -> dict[str, Any]:
+    """One training run to the target into ``output`` (kept; a temporary folder when None):
+    its ``summary.json`` (see ``train/ppo.py``)."""
     if not config_path.exists():
         raise FileNotFoundError(f"the train section runs {config_path}: run it from a source checkout")
-    with tempfile.TemporaryDirectory() as out:
+    with tempfile.TemporaryDirectory() as scratch:
+        out = Path(scratch) if output is None else Path(output)
         cmd = [sys.executable, str(TRAIN / "ppo.py"), "--config", str(config_path), "--seed", str(seed), "--target-every",
-               str(check_every), "--output", out, "--no-progress-bar"]
+               str(check_every), "--output", str(out), "--no-progress-bar"]
         subprocess.run(cmd, check=True, cwd=TRAIN, capture_output=True, text=True)
-        return json.loads((Path(out) / "summary.json").read_text())
+        return json.loads((out / "summary.json").read_text())
 
 
-def table(seeds: int = 5, trainers: list[str] | None = None) -> dict[str, Any]:
+def table(seeds: int = 5, trainers: list[str] | None = None, output: Path | None = None) -> dict[str, Any]:
     """For each trainer of :data:`TRAINERS` (those named in ``trainers``, or all): per seed the
     time [s] and steps to the target (None where the budget ended first), the training's steps
     per second and where its time went; the native batch's own one-thread rate for its env
-    settings."""
+    settings. With ``output``, each run is kept in ``output/TRAINER/seed_S``."""
     import yaml
 
     results: dict[str, Any] = {}
@@ -68,7 +70,7 @@ def table(seeds: int = 5, trainers: list[str] | None = None) -> dict[str, Any]:
         config = yaml.safe_load(path.read_text())
         runs = []
         for seed in range(seeds):
-            summary = run(path, seed)
+            summary = run(path, seed, None if output is None else Path(output) / label / f"seed_{seed}")
             reached = summary["time_to_target"]
             runs.append({"seed": seed, "seconds": None if reached is None else reached["seconds"],
                          "steps": None if reached is None else reached["steps"], "steps_per_second": summary["steps_per_second"],

@@ -1,0 +1,112 @@
+"""PPO libraries side by side on the native batch at the same settings: env steps per second of
+training end to end (rollouts and updates) for SB3 and sbx through ``train/ppo.py`` of the
+source checkout, and skrl's PPO on the Gymnasium native vector env, each with the fast path's
+batch (``train/configs/ppo_fast.yaml``: its envs, steps per rollout, minibatch size, epochs,
+64-64 tanh networks and env arguments), and SB3 also at the baseline's own settings.
+"""
+
+from __future__ import annotations
+
+import copy
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from butterfly_gym.bench.train import TRAIN, TRAINERS
+
+#: Env steps each library trains for.
+STEPS = 400_000
+
+
+def ppo_script(config: dict[str, Any], steps: int) -> float:
+    """Steps per second of ``train/ppo.py``'s training on ``config`` for ``steps`` steps, its
+    start-up (sbx's JIT compilation) included; no evaluation, checkpoints or target checks."""
+    import json
+    import sys
+
+    sys.path.insert(0, str(TRAIN))
+    import ppo
+
+    config = copy.deepcopy(config)
+    config.update(total_timesteps=steps, checkpoint_every_steps=10**12)
+    config["eval"]["every_steps"] = 10**12
+    with tempfile.TemporaryDirectory() as out:
+        ppo.train(config, Path(out), progress_bar=False)
+        return json.loads((Path(out) / "summary.json").read_text())["steps_per_second"]
+
+
+def skrl_rate(config: dict[str, Any], steps: int) -> float:
+    """Steps per second of skrl's PPO (its SequentialTrainer) on ``gym.make_vec`` of the native
+    batch with the config's envs, env arguments and PPO batch settings (64-64 tanh networks),
+    after one rollout and update of warm-up."""
+    import gymnasium as gym
+    import torch
+    from skrl.agents.torch.ppo import PPO, PPO_CFG
+    from skrl.envs.wrappers.torch import wrap_env
+    from skrl.memories.torch import RandomMemory
+    from skrl.models.torch import DeterministicMixin, GaussianMixin, Model
+    from skrl.trainers.torch import SequentialTrainer
+
+    def mlp(inputs: int, outputs: int) -> torch.nn.Module:
+        return torch.nn.Sequential(torch.nn.Linear(inputs, 64), torch.nn.Tanh(), torch.nn.Linear(64, 64), torch.nn.Tanh(),
+                                   torch.nn.Linear(64, outputs))
+
+    class Policy(GaussianMixin, Model):
+        def __init__(self, observation_space, action_space, device):
+            Model.__init__(self, observation_space=observation_space, action_space=action_space, device=device)
+            GaussianMixin.__init__(self, clip_actions=True)
+            self.net, self.log_std = mlp(self.num_observations, self.num_actions), torch.nn.Parameter(torch.zeros(self.num_actions))
+
+        def compute(self, inputs, role=""):
+            return self.net(inputs["observations"]), {"log_std": self.log_std}
+
+    class Value(DeterministicMixin, Model):
+        def __init__(self, observation_space, action_space, device):
+            Model.__init__(self, observation_space=observation_space, action_space=action_space, device=device)
+            DeterministicMixin.__init__(self)
+            self.net = mlp(self.num_observations, 1)
+
+        def compute(self, inputs, role=""):
+            return self.net(inputs["observations"]), {}
+
+    env_config, settings = config["env"], config["ppo"]
+    num_envs, rollout = env_config["num_envs"], settings["n_steps"]
+    venv = gym.make_vec("ButterflyRoll-v0", num_envs=num_envs, max_episode_steps=env_config["max_episode_steps"], **env_config["kwargs"])
+    env = wrap_env(venv, verbose=False)
+    memory = RandomMemory(memory_size=rollout, num_envs=num_envs, device=env.device)
+    models = {"policy": Policy(env.observation_space, env.action_space, env.device),
+              "value": Value(env.observation_space, env.action_space, env.device)}
+    cfg = PPO_CFG()
+    cfg.rollouts, cfg.learning_epochs = rollout, settings["n_epochs"]
+    cfg.mini_batches = num_envs * rollout // settings["batch_size"]
+    cfg.experiment.write_interval = cfg.experiment.checkpoint_interval = 0
+    agent = PPO(models=models, memory=memory, cfg=cfg, observation_space=env.observation_space, action_space=env.action_space,
+                device=env.device)
+
+    def train(timesteps: int) -> None:
+        SequentialTrainer(env=env, agents=[agent], cfg={"timesteps": timesteps, "headless": True, "disable_progressbar": True,
+                                                        "close_environment_at_exit": False}).train()
+
+    train(rollout)
+    start = time.perf_counter()
+    train(steps // num_envs)
+    return (steps // num_envs) * num_envs / (time.perf_counter() - start)
+
+
+def table(steps: int = STEPS) -> dict[str, float]:
+    """Env steps per second of training for each library at the fast path's batch settings, and
+    SB3 at the baseline's (``train/configs/ppo_default.yaml``); torch on the configs' thread count."""
+    import torch
+    import yaml
+
+    fast = yaml.safe_load(TRAINERS["sbx"].read_text())
+    default = yaml.safe_load(TRAINERS["sb3"].read_text())
+    sb3_fast = dict(copy.deepcopy(fast), library="sb3")
+    torch.set_num_threads(fast.get("torch_threads", torch.get_num_threads()))
+    return {
+        "SB3, baseline settings (16 envs, minibatch 256, 10 epochs)": ppo_script(default, steps),
+        "SB3, fast settings": ppo_script(sb3_fast, steps),
+        "skrl, fast settings": skrl_rate(fast, steps),
+        "sbx, fast settings (ppo_fast)": ppo_script(fast, steps),
+    }
