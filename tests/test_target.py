@@ -61,7 +61,8 @@ def test_training_stops_at_the_first_check_that_reaches_the_target(tmp_path, lib
 @pytest.mark.slow
 def test_a_target_out_of_reach_checks_until_the_budget_ends(tmp_path):
     config = small_config("sb3", total=3072)
-    config["target"] = {"every_steps": 1024, "episodes": 2, "target": {"robot": 1.01, "stress": 0.0}}
+    # 3 laps in a 1 s episode are out of reach
+    config["target"] = {"every_steps": 1024, "episodes": 2, "target": {"robot": 1.0, "stress": 0.0}}
     ppo.train(config, tmp_path, progress_bar=False)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["time_to_target"] is None and summary["timesteps"] == 3072
@@ -107,3 +108,16 @@ def test_every_bench_trainer_config_trains_with_its_library():
 
     for label, path in TRAINERS.items():
         assert ppo.load_config(path).get("library", "sb3") == label
+
+
+@pytest.mark.parametrize("kwargs, message", [({"every_steps": 0}, "every_steps"), ({"every_steps": 10, "episodes": 0}, "episodes"),
+                                             ({"every_steps": 10, "target": {"robot": 1.5}}, r"target\['robot'\]"),
+                                             ({"every_steps": 10, "target": {"nominal": 0.5}}, "one of")])
+def test_a_bad_target_is_named(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        target.TimeToTarget(small_config("sb3"), **kwargs)
+
+
+def test_an_unknown_library_is_named():
+    with pytest.raises(ValueError, match="library must be one of"):
+        ppo.algorithm("torchrl")

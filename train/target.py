@@ -19,6 +19,7 @@ from typing import Any
 from stable_baselines3.common.callbacks import BaseCallback
 
 from butterfly_gym import policies
+from butterfly_gym.envs.config import check_count
 from evaluation import STRESS, VALIDATION_SEED, PolicyAgent, run_episodes, summarize
 
 #: Success rates the target asks for on validation episodes: the robot distribution, its stress end.
@@ -51,8 +52,14 @@ class TimeToTarget(BaseCallback):
     def __init__(self, config: dict[str, Any], every_steps: int, episodes: int = 50, stop: bool = True,
                  target: dict[str, float] | None = None) -> None:
         super().__init__()
-        self.config, self.every_steps, self.episodes, self.stop = config, int(every_steps), int(episodes), bool(stop)
+        self.config, self.stop = config, bool(stop)
+        self.every_steps, self.episodes = check_count("every_steps", every_steps, 1), check_count("episodes", episodes, 1)
         self.target = dict(TARGET if target is None else target)
+        for name, level in self.target.items():
+            if name not in TARGET:
+                raise ValueError(f"target names one of {sorted(TARGET)}, got {name!r}")
+            if isinstance(level, bool) or not isinstance(level, (int, float)) or not 0.0 <= level <= 1.0:
+                raise ValueError(f"target[{name!r}] = {level!r} is invalid: must be a success rate in [0, 1]")
         self.envs = distributions(config)
         self.history: list[dict[str, Any]] = []
         self.reached: dict[str, Any] | None = None
