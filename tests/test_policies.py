@@ -17,12 +17,11 @@ import ppo  # noqa: E402
 
 
 def sb3_against_ours(folder: Path, config: dict, steps: int, num_envs: int = 3):
-    """SB3's deterministic actions on the training's wrappers (loaded normalization, not
+    """SB3's (or sbx's, as the config says) deterministic actions on the training's wrappers (loaded normalization, not
     updating) beside the exported policy's on the raw observations, stepped with SB3's."""
-    from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
 
-    model = PPO.load(folder / "model.zip", device="cpu")
+    model = ppo.algorithm(config.get("library", "sb3")).load(folder / "model.zip", device="cpu")
     venv = VecNormalize.load(str(folder / "vecnormalize.pkl"), ppo.make_env(config, num_envs, seed=77))
     venv.training, venv.norm_reward = False, False
     raw = venv.unwrapped
@@ -38,8 +37,9 @@ def sb3_against_ours(folder: Path, config: dict, steps: int, num_envs: int = 3):
     return worst, ends
 
 
-def test_the_committed_model_acts_as_sb3_does():
-    folder = ROOT / "models" / "ppo_default"
+@pytest.mark.parametrize("model", ["ppo_default", "ppo_fast"])
+def test_the_committed_model_acts_as_sb3_does(model):
+    folder = ROOT / "models" / model
     config = ppo.load_config(folder / "config.yaml")
     config["env"]["max_episode_steps"] = 40
     worst, ends = sb3_against_ours(folder, config, 130)

@@ -74,10 +74,12 @@ def test_rl_zoo3_hyperparameters_match_the_default_config():
                          "gamma": config["normalize"]["gamma"]}
 
 
+@pytest.mark.parametrize("model", ["ppo_default", "ppo_fast"])
 @pytest.mark.parametrize("env_kwargs, least", [({}, 1.0), ({"domain_randomization": "robot"}, 0.9)])
-def test_committed_default_model_rolls_the_ball(tmp_path, env_kwargs, least):
-    # whole 20 s episodes on test seeds, stepped together: docs/training.md reports 100% on both
-    folder = Path(__file__).resolve().parents[1] / "models" / "ppo_default"
+def test_committed_default_model_rolls_the_ball(tmp_path, model, env_kwargs, least):
+    # whole 20 s episodes on test seeds, stepped together: docs/training.md and
+    # docs/fast_training.md report 100% on both
+    folder = Path(__file__).resolve().parents[1] / "models" / model
     row = evaluate.evaluate("ppo", 20, tmp_path, policy=folder, env_kwargs=env_kwargs)
     assert row["success"] >= least and row["laps"] > 5.0, row
 
