@@ -121,3 +121,10 @@ def test_a_bad_target_is_named(kwargs, message):
 def test_an_unknown_library_is_named():
     with pytest.raises(ValueError, match="library must be one of"):
         ppo.algorithm("torchrl")
+
+
+def test_a_bench_rate_table_gives_each_rate_over_its_base():
+    from butterfly_gym.bench.__main__ import rate_table
+
+    lines = rate_table({"base": 40_000.0, "faster": 100_000.0}, "base", ("what", "steps/s", "/ base"))
+    assert lines == ["| what | steps/s | / base |", "|---|---|---|", "| base | 40,000 | 1.00 |", "| faster | 100,000 | 2.50 |"]

@@ -103,34 +103,34 @@ def physics_section() -> tuple[dict[str, Any], list[str]]:
     return r, lines
 
 
+def rate_table(rates: dict[str, float], base: str, columns: tuple[str, str, str]) -> list[str]:
+    """Markdown rows of ``rates`` (steps per second) with each one's ratio to ``rates[base]``,
+    under the three column titles ``columns``."""
+    lines = ["| " + " | ".join(columns) + " |", "|---|---|---|"]
+    return lines + [f"| {name} | {rate:,.0f} | {rate / rates[base]:.2f} |" for name, rate in rates.items()]
+
+
 def ppo_section() -> tuple[dict[str, Any], list[str]]:
     from butterfly_gym.bench import ppo
 
     r = ppo.table()
-    zero = r["zero-cost VecEnv"]
-    lines = ["| env (16 envs, default PPO config) | PPO steps/s | / zero-cost |", "|---|---|---|"]
-    lines += [f"| {name} | {rate:,.0f} | {rate / zero:.2f} |" for name, rate in r.items()]
-    return r, lines
+    return r, rate_table(r, "zero-cost VecEnv", ("env (16 envs, default PPO config)", "PPO steps/s", "/ zero-cost"))
 
 
 def clients_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
     from butterfly_gym.bench import clients
 
     rates = clients.table(seconds)
-    native = rates["Gymnasium make_vec (native batch)"]
-    lines = [f"| env interface ({clients.NUM_ENVS} envs, zero actions) | steps/s | / native make_vec |", "|---|---|---|"]
-    lines += [f"| {name} | {rate:,.0f} | {rate / native:.2f} |" for name, rate in rates.items()]
-    return rates, lines
+    return rates, rate_table(rates, "Gymnasium make_vec (native batch)",
+                             (f"env interface ({clients.NUM_ENVS} envs, zero actions)", "steps/s", "/ native make_vec"))
 
 
 def trainers_section() -> tuple[dict[str, Any], list[str]]:
     from butterfly_gym.bench import trainers
 
     rates = trainers.table()
-    base = rates["SB3, baseline settings (16 envs, minibatch 256, 10 epochs)"]
-    lines = ["| PPO library on the native batch | env steps/s, training end to end | / SB3 baseline |", "|---|---|---|"]
-    lines += [f"| {name} | {rate:,.0f} | {rate / base:.2f} |" for name, rate in rates.items()]
-    return rates, lines
+    return rates, rate_table(rates, trainers.BASELINE,
+                             ("PPO library on the native batch", "env steps/s, training end to end", "/ SB3 baseline"))
 
 
 def train_section(seeds: int, trainers: list[str], output: str | None) -> tuple[dict[str, Any], list[str]]:

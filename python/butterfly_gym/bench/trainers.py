@@ -17,6 +17,8 @@ from butterfly_gym.bench.train import TRAIN, TRAINERS
 
 #: Env steps each library trains for.
 STEPS = 400_000
+#: The row the others are compared with: SB3 at the baseline's own settings.
+BASELINE = "SB3, baseline settings (16 envs, minibatch 256, 10 epochs)"
 
 
 def ppo_script(config: dict[str, Any], steps: int) -> float:
@@ -105,7 +107,7 @@ def table(steps: int = STEPS) -> dict[str, float]:
     sb3_fast = dict(copy.deepcopy(fast), library="sb3")
     torch.set_num_threads(fast.get("torch_threads", torch.get_num_threads()))
     return {
-        "SB3, baseline settings (16 envs, minibatch 256, 10 epochs)": ppo_script(default, steps),
+        BASELINE: ppo_script(default, steps),
         "SB3, fast settings": ppo_script(sb3_fast, steps),
         "skrl, fast settings": skrl_rate(fast, steps),
         "sbx, fast settings (ppo_fast)": ppo_script(fast, steps),
