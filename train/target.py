@@ -6,8 +6,8 @@ and action history as trained, deterministic) and runs it on ``episodes`` valida
 (seeds ``VALIDATION_SEED + i``) of the robot distribution and of its stress end
 (``evaluation.STRESS``). The clock is the training's own: checks are timed apart and not counted.
 Training stops at the first check that reaches both targets (``stop``). ``Stopwatch`` splits the
-training's time into the physics, the rest of the env step (our Python and the VecEnv wrappers),
-the policy's inference while collecting rollouts, the update, and the rest.
+training's time into the physics, the rest of our VecEnv's step, the policy's inference while
+collecting rollouts, the update, and the rest (the VecEnv wrappers, SB3's rollout buffer, callbacks).
 """
 
 from __future__ import annotations
