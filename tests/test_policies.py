@@ -21,7 +21,7 @@ def sb3_against_ours(folder: Path, config: dict, steps: int, num_envs: int = 3):
     updating) beside the exported policy's on the raw observations, stepped with SB3's."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    model = ppo.algorithm(config.get("library", "sb3")).load(folder / "model.zip", device="cpu")
+    model = policies.algorithm(config.get("library", "sb3")).load(folder / "model.zip", device="cpu")
     venv = VecNormalize.load(str(folder / "vecnormalize.pkl"), ppo.make_env(config, num_envs, seed=77))
     venv.training, venv.norm_reward = False, False
     raw = venv.unwrapped

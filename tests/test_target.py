@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from butterfly_gym import policies
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "train"))
 
 import ppo  # noqa: E402
@@ -33,7 +35,7 @@ def test_current_policy_acts_as_the_model_does(library):
     config = small_config(library)
     config["env"]["action_history"] = 0
     env = VecNormalize(ppo.make_env(config, 4, 0))
-    model = ppo.algorithm(library)("MlpPolicy", env, seed=0, n_steps=64, batch_size=64, n_epochs=1, device="cpu",
+    model = policies.algorithm(library)("MlpPolicy", env, seed=0, n_steps=64, batch_size=64, n_epochs=1, device="cpu",
                                     policy_kwargs=config["ppo"]["policy_kwargs"])
     model.learn(512)  # moves the weights and the normalization away from their start
     policy = target.current_policy(model, config)
@@ -120,7 +122,7 @@ def test_a_bad_target_is_named(kwargs, message):
 
 def test_an_unknown_library_is_named():
     with pytest.raises(ValueError, match="library must be one of"):
-        ppo.algorithm("torchrl")
+        policies.algorithm("torchrl")
 
 
 def test_a_bench_rate_table_gives_each_rate_over_its_base():

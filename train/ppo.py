@@ -106,17 +106,6 @@ class Curriculum(BaseCallback):
         return True
 
 
-def algorithm(library: str):
-    """The PPO class of ``library`` (one of ``policies.LIBRARIES``)."""
-    if library not in policies.LIBRARIES:
-        raise ValueError(f"library must be one of {policies.LIBRARIES}, got {library!r}")
-    if library == "sbx":
-        from sbx import PPO
-    else:
-        from stable_baselines3 import PPO
-    return PPO
-
-
 def learning_rate(ppo: dict[str, Any]):
     """The learning rate, decaying linearly to 0 over training when ``anneal_lr``."""
     rate = float(ppo.pop("learning_rate"))
@@ -152,7 +141,7 @@ def train(config: dict[str, Any], output: Path, progress_bar: bool = True):
     if "torch_threads" in config:
         torch.set_num_threads(config["torch_threads"])
     policy = ppo.pop("policy")
-    model = algorithm(config.get("library", "sb3"))(POLICIES.get(policy, policy), env, learning_rate=rate, seed=config["seed"],
+    model = policies.algorithm(config.get("library", "sb3"))(POLICIES.get(policy, policy), env, learning_rate=rate, seed=config["seed"],
                                                     tensorboard_log=str(output / "tb"), verbose=0, device="cpu", **ppo)
     start = time.perf_counter()
     model.learn(total_timesteps=config["total_timesteps"], callback=callbacks, progress_bar=progress_bar)

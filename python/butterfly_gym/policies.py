@@ -192,6 +192,17 @@ def save(path: str | Path, layers: list[tuple[np.ndarray, np.ndarray, str]], nor
 LIBRARIES = ("sb3", "sbx")
 
 
+def algorithm(library: str):
+    """The PPO class of ``library`` (one of :data:`LIBRARIES`; needs that library)."""
+    if library not in LIBRARIES:
+        raise ValueError(f"library must be one of {LIBRARIES}, got {library!r}")
+    if library == "sbx":
+        from sbx import PPO
+    else:
+        from stable_baselines3 import PPO
+    return PPO
+
+
 def flax_layers(params: dict[str, Any], activation: str = "tanh") -> list[tuple[np.ndarray, np.ndarray, str]]:
     """The dense layers ``Dense_0``, ``Dense_1``, ... of a flax MLP's ``params`` (sbx's actor:
     ``activation`` after each hidden layer, none after the last)."""
@@ -229,13 +240,7 @@ def export_sb3(folder: str | Path) -> Path:
     folder = Path(folder)
     config_file = folder / "config.yaml"
     library = (yaml.safe_load(config_file.read_text()) or {}).get("library", "sb3") if config_file.exists() else "sb3"
-    if library not in LIBRARIES:
-        raise ValueError(f"{config_file}: library must be one of {LIBRARIES}, got {library!r}")
-    if library == "sbx":
-        from sbx import PPO
-    else:
-        from stable_baselines3 import PPO
-    layers = model_layers(PPO.load(folder / "model.zip", device="cpu"))
+    layers = model_layers(algorithm(library).load(folder / "model.zip", device="cpu"))
     normalization = None
     if (folder / "vecnormalize.pkl").exists():
         with open(folder / "vecnormalize.pkl", "rb") as f:

@@ -17,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
+from butterfly_gym.bench.train import TRAINERS
+
 #: The training configuration of a source checkout, whose settings the benchmark trains with.
-DEFAULT_CONFIG = Path(__file__).resolve().parents[3] / "train" / "configs" / "ppo_default.yaml"
+DEFAULT_CONFIG = TRAINERS["sb3"]
 
 
 def training_settings(path: Path = DEFAULT_CONFIG) -> tuple[int, dict[str, Any], float, dict[str, Any], int | None]:
