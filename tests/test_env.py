@@ -362,29 +362,27 @@ def test_bench_step_section_times_the_three_regimes_and_checks_its_arguments(tmp
             control_step_seconds(*args)
 
 
-def test_bench_physics_ours_is_exact_and_mujoco_is_soft():
+def test_bench_physics_judges_both_engines_against_the_independent_references():
     from butterfly_gym.bench import physics
     from butterfly_gym.bench.mujoco_peer import BUILDS
 
-    circle, rolling, rest = physics.circle(), physics.rolling(), physics.rest()
-    impact, free = physics.impact(), physics.free_frame()
-    assert abs(circle["ours, no slip"]["angle"] - circle["analytic, no slip"]) < 1e-6
-    assert circle["ours"]["contact_losses"] == 1 and circle["ours"]["slip_starts"] == 1
+    circle, rolling, rest, impact = physics.circle(), physics.rolling(), physics.rest(), physics.impact()
+    frictionless = circle["frictionless"]
+    assert abs(circle["analytic, frictionless"] - np.arccos(2.0 * np.cos(physics.CIRCLE_START) / 3.0)) < 1e-15
+    assert abs(frictionless["ours"]["angle"] - circle["analytic, frictionless"]) < 1e-8
+    assert frictionless["ours"]["contact_losses"] == 1 and circle["friction 1"]["ours"]["contact_losses"] == 1
     assert rolling["ours"]["energy_drift"] < 1e-6 and rolling["ours"]["penetration"] < 1e-12
-    assert rest["ours"]["creep"] < 1e-12
-    # the default settings against the refined reference, in every scenario
-    for ours in (circle["ours"], rolling["ours"], impact["ours"], free["ours"]):
-        assert ours["deviation"] < 1e-7, ours
-    assert impact["ours"]["impacts"] >= 1 and impact["ours"]["penetration"] < 1e-12 and free["ours"]["drops"] == 0
-    assert set(circle["mujoco"]) == {b.label for b in BUILDS}
+    assert rest["ours"]["creep"] < 1e-12 and rest["ours"]["penetration"] < 1e-12
+    assert impact["ours"]["impacts"] >= 1 and impact["ours"]["penetration"] < 1e-12
+    assert set(frictionless["mujoco"]) == {b.label for b in BUILDS}
     for b in BUILDS:
-        # MuJoCo's soft contact: the ball sinks in by more than 1 um, rolling loses energy, and
-        # every scenario ends more than 0.1 mm from the exact motion
-        assert circle["mujoco"][b.label]["contact_losses"] >= 1
+        # MuJoCo's soft contact: it separates at least 1 mrad from the analytic angle, the ball
+        # sinks in by more than 1 um, rolling loses energy
+        assert abs(frictionless["mujoco"][b.label]["angle"] - circle["analytic, frictionless"]) > 1e-3
+        assert frictionless["mujoco"][b.label]["contact_losses"] >= 1
         assert rolling["mujoco"][b.label]["penetration"] > 1e-6 and rest["mujoco"][b.label]["creep"] > 1e-6
-        assert rolling["mujoco"][b.label]["energy_drift"] > 1e-3
-        for scenario in (circle, rolling, impact, free):
-            assert scenario["mujoco"][b.label]["deviation"] > 1e-4
+        assert rolling["mujoco"][b.label]["energy_drift"] > 1e-3 and impact["mujoco"][b.label]["penetration"] > 1e-6
+    assert rolling["speed"]["ours"] > 0 and set(impact["speed"]) == {"ours", *(b.label for b in BUILDS)}
 
 
 def test_bench_ppo_section_trains_on_both_envs():

@@ -14,12 +14,13 @@ def test_ruff_finds_nothing():
     assert result.returncode == 0, result.stdout + result.stderr
 
 
-def test_every_relative_link_of_the_readme_and_docs_resolves():
+def test_every_relative_link_of_the_readme_and_changelog_resolves():
+    """The pages outside the docs site (whose links its strict build checks, tests/test_docs.py)."""
     import re
 
     root = Path(__file__).resolve().parents[1]
     missing = []
-    for page in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+    for page in [root / "README.md", root / "CHANGELOG.md"]:
         for target in re.findall(r"\]\(([^)#\s]+)", page.read_text()):
             if not target.startswith(("http://", "https://")) and not (page.parent / target).exists():
                 missing.append(f"{page.relative_to(root)} -> {target}")

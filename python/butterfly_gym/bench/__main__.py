@@ -61,7 +61,8 @@ def physics_section() -> tuple[dict[str, Any], list[str]]:
     from butterfly_gym.bench.mujoco_peer import BUILDS
 
     r = physics.table()
-    c, roll, rest, hit, free = r["circle"], r["rolling"], r["rest"], r["impact"], r["free_frame"]
+    c, roll, rest, hit = r["circle"], r["rolling"], r["rest"], r["impact"]
+    free, slip = c["frictionless"], c["friction 1"]
 
     def row(scenario: str, quantity: str, ours: str, per_build) -> str:
         return f"| {scenario} | {quantity} | {ours} | " + " | ".join(per_build(b.label) for b in BUILDS) + " |"
@@ -73,32 +74,29 @@ def physics_section() -> tuple[dict[str, Any], list[str]]:
         return row(scenario, "simulated s per wall s (10 ms calls)", f"{s['ours']:,.0f}",
                    lambda b: f"{s[b]:,.0f} (ours {s['ours'] / s[b]:.0f}x)")
 
-    lines = ["| scenario | quantity | ours | " + " | ".join(b.label for b in BUILDS) + " |", "|---|---|---|" + "---|" * len(BUILDS)]
+    def error(angle: float) -> str:
+        return f"{angle - c['analytic, frictionless']:+.1e}"
+
+    lines = ["| scenario | quantity (reference) | ours | " + " | ".join(b.label for b in BUILDS) + " |",
+             "|---|---|---|" + "---|" * len(BUILDS)]
     lines += [
-        row("circle", "separation angle [rad], friction 1", f"{c['ours']['angle']:.6f}",
-            lambda b: f"{c['mujoco'][b]['angle']:.6f} ({(c['mujoco'][b]['angle'] - c['ours']['angle']) * 57.29578:+.1f} deg)"),
-        row("circle", f"separation angle [rad], rolling (analytic {c['analytic, no slip']:.6f})",
-            f"{c['ours, no slip']['angle']:.6f}", lambda b: "-"),
-        row("circle", "contact losses up to separation", f"{c['ours']['contact_losses']}", lambda b: f"{c['mujoco'][b]['contact_losses']}"),
-        row("circle", "deviation up to separation [m]", sci(c["ours"]["deviation"]), lambda b: sci(c["mujoco"][b]["deviation"])),
-        row("rolling 10 s", "energy drift / oscillation energy", sci(roll["ours"]["energy_drift"]),
+        row("circle, frictionless", f"separation angle error [rad] (analytic {c['analytic, frictionless']:.6f})",
+            error(free["ours"]["angle"]), lambda b: error(free["mujoco"][b]["angle"])),
+        row("circle, frictionless", "contact losses up to separation (1)", f"{free['ours']['contact_losses']}",
+            lambda b: f"{free['mujoco'][b]['contact_losses']}"),
+        row("circle, friction 1", "contact losses up to separation (1)", f"{slip['ours']['contact_losses']}",
+            lambda b: f"{slip['mujoco'][b]['contact_losses']}"),
+        row("rolling 10 s", "energy drift / oscillation energy (0)", sci(roll["ours"]["energy_drift"]),
             lambda b: f"{roll['mujoco'][b]['energy_drift']:.2f}"),
-        row("rolling 10 s", "deepest penetration [m]", sci(roll["ours"]["penetration"]), lambda b: sci(roll["mujoco"][b]["penetration"])),
-        row("rolling 10 s", "contact losses", f"{roll['ours']['contact_losses']}", lambda b: f"{roll['mujoco'][b]['contact_losses']}"),
-        row("rolling 10 s", "deviation [m]", sci(roll["ours"]["deviation"]), lambda b: sci(roll["mujoco"][b]["deviation"])),
-        row("rest 10 s", "creep of the ball centre [m]", sci(rest["ours"]["creep"]), lambda b: sci(rest["mujoco"][b]["creep"])),
-        row("rest 10 s", "penetration [m]", sci(rest["ours"]["penetration"]), lambda b: sci(rest["mujoco"][b]["penetration"])),
-        row("impact 2 s", "deviation [m]", sci(hit["ours"]["deviation"]), lambda b: sci(hit["mujoco"][b]["deviation"])),
-        row("impact 2 s", "deepest penetration [m] (ours at the 10 ms samples)", sci(hit["ours"]["penetration"]),
+        row("rolling 10 s", "deepest penetration [m] (0)", sci(roll["ours"]["penetration"]),
+            lambda b: sci(roll["mujoco"][b]["penetration"])),
+        row("rolling 10 s", "contact losses (0)", f"{roll['ours']['contact_losses']}", lambda b: f"{roll['mujoco'][b]['contact_losses']}"),
+        row("rest 10 s", "creep of the ball centre [m] (0)", sci(rest["ours"]["creep"]), lambda b: sci(rest["mujoco"][b]["creep"])),
+        row("rest 10 s", "penetration [m] (0)", sci(rest["ours"]["penetration"]), lambda b: sci(rest["mujoco"][b]["penetration"])),
+        row("impact 2 s", "deepest penetration [m] (0; ours at the 10 ms samples)", sci(hit["ours"]["penetration"]),
             lambda b: sci(hit["mujoco"][b]["penetration"])),
-        row("free frame, 3 x 1.5 s", "deviation of the ball [m]", sci(free["ours"]["deviation"]),
-            lambda b: sci(free["mujoco"][b]["deviation"])),
-        row("free frame, 3 x 1.5 s", "deviation of the frame angle [rad]", sci(free["ours"]["frame_deviation"]),
-            lambda b: sci(free["mujoco"][b]["frame_deviation"])),
-        row("free frame, 3 x 1.5 s", "ball dropped (of 3)", f"{free['ours']['drops']}", lambda b: f"{free['mujoco'][b]['drops']}"),
-        speeds("rolling 10 s", r["speed"]),
+        speeds("rolling 10 s", roll["speed"]),
         speeds("impact 2 s", hit["speed"]),
-        speeds("free frame, 3 x 1.5 s", free["speed"]),
     ]
     return r, lines
 
@@ -168,7 +166,7 @@ def goals(results: dict[str, Any]) -> list[str]:
         ratio("make_vec N=256 >= 1e6 steps/s", results["vector"]["ButterflyRoll-v0 make_vec N=256"] / 1e6, 1.0)
         ratio("make_vec N=256 >= 5e5 steps/s on 1 thread", results["vector"]["ButterflyRoll-v0 make_vec N=256 (1 thread)"] / 5e5, 1.0)
     if "physics" in results:
-        speed = results["physics"]["speed"]
+        speed = results["physics"]["rolling"]["speed"]
         ratio("physics >= 20x MuJoCo 1 ms (rolling)", speed["ours"] / speed["MuJoCo 1 ms"], 20.0)
     if "ppo" in results:
         r = results["ppo"]

@@ -66,7 +66,7 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
     axis; a frame is held until the next one. A frame showing a time before the episode's start
     shows the start position. The angles and positions are the simulator's (``theta`` from the
     direction of gravity, counter-clockwise): a robot's own readings are turned into them with its
-    calibrated :class:`butterfly_gym.robot.Camera` (encoder offset, tilt).
+    calibrated ``butterfly_gym.robot.Camera`` (encoder offset, tilt).
     ``observation_noise`` and ``latency`` (below) apply to the exact-state modes only.
 
     With ``command_speeds`` (below) every mode appends one entry: the commanded speed over 5
