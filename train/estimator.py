@@ -24,8 +24,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-import butterfly_gym  # noqa: F401
-from butterfly_gym import CONTACT_MODES
+from butterfly_gym import CONTACT_MODES, MAX_EPISODE_STEPS
 from butterfly_gym.controllers import OnObservation, TransverseLQR, transverse_design
 from butterfly_gym.estimation import PROCESS_NOISE
 from evaluation import TEST_SEED, VALIDATION_SEED
@@ -36,7 +35,7 @@ GRID = [(10.0, 1.0), (10.0, 0.5), (30.0, 1.0), (30.0, 0.5), (30.0, 0.25), (30.0,
         (100.0, 4.0), (300.0, 1.0), (300.0, 4.0), (1000.0, 2.0)]
 
 
-def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = 2000, open_loop: bool = False,
+def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = MAX_EPISODE_STEPS, open_loop: bool = False,
         **estimator: Any) -> dict[str, Any]:
     """Episodes seeded ``seed + i``, the controller on the estimate (closed loop) or, with
     ``open_loop``, on the true state with the estimator beside it; the estimate's errors while

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from butterfly_gym import TASK_DEFAULTS, Params, plates
+from butterfly_gym import MAX_EPISODE_STEPS, TASK_DEFAULTS, Params, plates
 from butterfly_gym.randomization import CALIBRATED_SPREAD, ROBOT_RANGES
 from butterfly_gym.robot import as_robot
 from evaluation import (
@@ -312,7 +312,7 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     """Runs the episodes, prints the table row, writes results and pictures into ``out`` (with
     ``gait_logs``, the gait beside the real robot's too: :func:`gait_against_log`)."""
     kwargs = dict(env_kwargs or {})
-    max_steps = kwargs.pop("max_episode_steps", 2000)
+    max_steps = kwargs.pop("max_episode_steps", MAX_EPISODE_STEPS)
     out.mkdir(parents=True, exist_ok=True)
     brain = make_agent(agent, policy)
     results = run_episodes(brain, episodes, kwargs, seed=seed, max_steps=max_steps, record=True)
@@ -331,7 +331,7 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     return row
 
 
-def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000,
+def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = MAX_EPISODE_STEPS,
             cases: list[tuple[str, dict[str, Any]]] | None = None, seed: int = TEST_SEED,
             name: str = "corners", extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """One row per physics corner (``cases``, by default :data:`CORNERS`), episodes seeded
@@ -353,7 +353,7 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     return rows
 
 
-def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = 2000,
+def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = MAX_EPISODE_STEPS,
            extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """Success and mean laps against each quantity of :func:`curve_cases`: one PNG each."""
     import matplotlib

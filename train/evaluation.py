@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from butterfly_gym import policies
+from butterfly_gym import MAX_EPISODE_STEPS, policies
 from butterfly_gym.controllers import OnObservation, RandomTorque, TransverseLQR, VirtualConstraint, ZeroTorque, transverse_design
 from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig, check_count
 
@@ -85,7 +85,7 @@ class ControllerAgent:
         return np.array([c(obs[i]) for i, c in enumerate(self.controllers)])
 
 
-def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST_SEED, max_steps: int = 2000,
+def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST_SEED, max_steps: int = MAX_EPISODE_STEPS,
                  record: bool = False) -> list[dict[str, Any]]:
     """``count`` episodes seeded ``seed + i``, stepped together; one dict of gait statistics each
     (and the trajectory of the first when ``record``); with a commanded pace, the time each change

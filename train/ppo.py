@@ -28,7 +28,7 @@ import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
-from butterfly_gym import mirror, policies
+from butterfly_gym import MAX_EPISODE_STEPS, mirror, policies
 from butterfly_gym.sb3 import ButterflyVecEnv, PrivilegedCriticPolicy, VecActionHistory, VecMirror, VecPhysics
 from target import Stopwatch, TimeToTarget
 
@@ -50,7 +50,7 @@ def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str,
     physics last (for the critic of ``PrivilegedCriticPolicy``)."""
     env_config = config["env"]
     kwargs = env_config.get("kwargs", {}) if kwargs is None else kwargs
-    env = ButterflyVecEnv(num_envs, max_episode_steps=env_config["max_episode_steps"], **kwargs)
+    env = ButterflyVecEnv(num_envs, max_episode_steps=env_config.get("max_episode_steps", MAX_EPISODE_STEPS), **kwargs)
     env.seed(seed)
     env = VecMonitor(env)
     history = env_config.get("action_history", 0)

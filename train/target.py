@@ -18,7 +18,7 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
-from butterfly_gym import policies
+from butterfly_gym import MAX_EPISODE_STEPS, policies
 from butterfly_gym.envs.config import check_count
 from evaluation import STRESS, VALIDATION_SEED, PolicyAgent, run_episodes, summarize
 
@@ -79,7 +79,7 @@ class TimeToTarget(BaseCallback):
         row: dict[str, Any] = {"steps": int(self.num_timesteps), "seconds": self.training_seconds()}
         for name, kwargs in self.envs.items():
             summary = summarize(name, run_episodes(agent, self.episodes, kwargs, seed=VALIDATION_SEED,
-                                                   max_steps=self.config["env"]["max_episode_steps"]))
+                                                   max_steps=self.config["env"].get("max_episode_steps", MAX_EPISODE_STEPS)))
             row[name], row[f"{name}_clean"] = summary["success"], summary["clean_success"]
         return row
 

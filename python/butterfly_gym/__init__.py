@@ -11,9 +11,20 @@ from importlib.metadata import version
 import gymnasium
 
 from butterfly_gym import plates
-from butterfly_gym._native import COMMAND_SCALE, CONTACT_MODES, TASK_DEFAULTS, Linearization, Params, Plate, SimulationError, Simulator
+from butterfly_gym._native import (
+    COMMAND_SCALE,
+    CONTACT_MODES,
+    MAX_EPISODE_STEPS,
+    TASK_DEFAULTS,
+    Linearization,
+    Params,
+    Plate,
+    SimulationError,
+    Simulator,
+)
 
-__all__ = ["COMMAND_SCALE", "CONTACT_MODES", "TASK_DEFAULTS", "Linearization", "Params", "Plate", "SimulationError", "Simulator", "plates"]
+__all__ = ["COMMAND_SCALE", "CONTACT_MODES", "MAX_EPISODE_STEPS", "TASK_DEFAULTS", "Linearization", "Params", "Plate", "SimulationError",
+           "Simulator", "plates"]
 __version__ = version("butterfly-gym")
 
 if "ButterflyRoll-v0" not in gymnasium.registry:
@@ -21,5 +32,5 @@ if "ButterflyRoll-v0" not in gymnasium.registry:
         id="ButterflyRoll-v0",
         entry_point="butterfly_gym.envs:ButterflyRollEnv",
         vector_entry_point="butterfly_gym.envs:ButterflyRollVectorEnv",
-        max_episode_steps=2000,
+        max_episode_steps=MAX_EPISODE_STEPS,
     )

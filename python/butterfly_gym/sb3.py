@@ -23,7 +23,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor, create_
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvWrapper
 from torch import nn
 
-from butterfly_gym import mirror
+from butterfly_gym import MAX_EPISODE_STEPS, mirror
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_count
 from butterfly_gym.render import Renderer
 
@@ -87,7 +87,7 @@ _DELETED = object()
 class ButterflyVecEnv(VecEnv):
     """``num_envs`` rolling-task envs in one native batch (see the module docstring)."""
 
-    def __init__(self, num_envs: int = 8, max_episode_steps: int | None = 2000, num_threads: int | None = None,
+    def __init__(self, num_envs: int = 8, max_episode_steps: int | None = MAX_EPISODE_STEPS, num_threads: int | None = None,
                  render_mode: str | None = None, **kwargs: Any) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs = {num_envs!r} is invalid: must be an integer >= 1")

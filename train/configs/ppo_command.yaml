@@ -5,7 +5,6 @@
 # first (no distribution): whether the skill learns at all.
 env:
   num_envs: 16
-  max_episode_steps: 2000
   frame_stack: 1
   action_history: 3
   kwargs:

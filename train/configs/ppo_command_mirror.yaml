@@ -4,7 +4,6 @@
 # python train/ppo.py --config train/configs/ppo_command_mirror.yaml
 env:
   num_envs: 16
-  max_episode_steps: 2000
   frame_stack: 1
   action_history: 3
   mirror: true

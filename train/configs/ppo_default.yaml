@@ -11,7 +11,6 @@
 # the default env and its corners.
 env:
   num_envs: 16
-  max_episode_steps: 2000
   frame_stack: 1
   action_history: 3
   kwargs:

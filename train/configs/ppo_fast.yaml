@@ -7,7 +7,6 @@
 library: sbx
 env:
   num_envs: 256
-  max_episode_steps: 2000
   frame_stack: 1
   action_history: 3
   kwargs:

@@ -6,7 +6,6 @@
 # in the default recipe (the goals: mean |u| <= 0.03 N m, no flight, <= 2% of the time slipping).
 env:
   num_envs: 16
-  max_episode_steps: 2000
   frame_stack: 4
   action_history: 0
   kwargs:

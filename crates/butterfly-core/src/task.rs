@@ -20,6 +20,8 @@ use std::collections::VecDeque;
 use std::f64::consts::PI;
 use std::sync::Arc;
 
+/// The task's time limit [control steps]: 2000, 20 s at the default 0.01 s control period.
+pub const MAX_EPISODE_STEPS: usize = 2000;
 /// Length of the encoded observation.
 pub const ENCODED_DIM: usize = 13;
 /// Length of the raw observation `(q, q')`.

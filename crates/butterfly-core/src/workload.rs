@@ -7,6 +7,7 @@ use crate::error::Error;
 use crate::geometry::Outline;
 use crate::params::Params;
 use crate::simulator::Simulator;
+use crate::task::MAX_EPISODE_STEPS;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
@@ -38,7 +39,7 @@ pub enum Regime {
     /// The recorded runs (of a trained policy), each from its start state, one after the other.
     Replay(Vec<Recorded>),
     /// Uniform random torques within `RANDOM_TORQUE` (seeded), with a rolling start near the
-    /// waist after a drop (`DROP_GAP`) or 2000 steps, as the env resets.
+    /// waist after a drop (`DROP_GAP`) or `task::MAX_EPISODE_STEPS`, as the env resets.
     Random,
 }
 
@@ -94,7 +95,7 @@ impl Workload {
                 runs[self.run].torques[self.steps]
             }
             Regime::Random => {
-                if self.steps >= 2000 || self.sim.gap() > DROP_GAP {
+                if self.steps >= MAX_EPISODE_STEPS || self.sim.gap() > DROP_GAP {
                     let rng = &mut self.rng;
                     let (varphi, rate) = (rng.random_range(-0.05..0.05), rng.random_range(-2.0..2.0));
                     let (q, v) = self.sim.rolling_state(varphi, 0.0, rate, 0.0);

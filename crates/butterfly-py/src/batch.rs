@@ -11,7 +11,7 @@ use butterfly_core::randomization::RobotRanges;
 use butterfly_core::sensors::{AGE_SCALE, CAMERA_SCALE, SENSORS_DIM, SENSORS_LIMITS};
 use butterfly_core::task::{
     AsPrimitive, Episode, Observation, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, ENCODED_RATES,
-    ENCODED_RC, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
+    ENCODED_RC, MAX_EPISODE_STEPS, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
 };
 use numpy::{
     Element, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
@@ -116,7 +116,8 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 /// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds), `ENCODED_RC` and `ENCODED_RATES` (the
 /// encoded observation's scales), `CAMERA_SCALE` [m] and `AGE_SCALE` [s]
 /// (the sensor observation's units), `COMMAND_SCALE` and `MAX_COMMAND_SPEED` [rad/s] (the
-/// commanded speed's unit in the observation, and its limit), `OBSERVATION_MODES`, and
+/// commanded speed's unit in the observation, and its limit), `MAX_EPISODE_STEPS` (the time
+/// limit [control steps]), `OBSERVATION_MODES`, and
 /// `INTEGER_INFOS`, `BOOL_INFOS` (the info columns given as integers and as bools).
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
@@ -135,6 +136,7 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("AGE_SCALE", AGE_SCALE)?;
     m.add("COMMAND_SCALE", COMMAND_SCALE)?;
     m.add("MAX_COMMAND_SPEED", MAX_COMMAND_SPEED)?;
+    m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
     m.add("OBSERVATION_MODES", Observation::NAMES.to_vec())?;
     m.add("INTEGER_INFOS", INTEGER_INFOS.to_vec())?;
     m.add("BOOL_INFOS", BOOL_INFOS.to_vec())?;

@@ -30,10 +30,12 @@ CHECK_EVERY = 250_000
 def native_rate(config: dict[str, Any], seconds: float = 3.0) -> float:
     """Env steps per second of the native batch alone on one thread, with the configuration's
     env arguments and number of envs, under uniform random actions (episodes restarting)."""
+    from butterfly_gym import MAX_EPISODE_STEPS
     from butterfly_gym.sb3 import ButterflyVecEnv
 
     env = config["env"]
-    venv = ButterflyVecEnv(env["num_envs"], max_episode_steps=env["max_episode_steps"], num_threads=1, **env.get("kwargs", {}))
+    venv = ButterflyVecEnv(env["num_envs"], max_episode_steps=env.get("max_episode_steps", MAX_EPISODE_STEPS), num_threads=1,
+                           **env.get("kwargs", {}))
     venv.seed(0)
     venv.reset()
     actions = np.random.default_rng(0).uniform(-1.0, 1.0, size=(64, venv.num_envs, 1)).astype(np.float32)

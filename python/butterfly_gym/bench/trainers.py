@@ -13,6 +13,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from butterfly_gym import MAX_EPISODE_STEPS
 from butterfly_gym.bench.train import TRAIN, TRAINERS
 
 #: Env steps each library trains for.
@@ -74,7 +75,8 @@ def skrl_rate(config: dict[str, Any], steps: int) -> float:
 
     env_config, settings = config["env"], config["ppo"]
     num_envs, rollout = env_config["num_envs"], settings["n_steps"]
-    venv = gym.make_vec("ButterflyRoll-v0", num_envs=num_envs, max_episode_steps=env_config["max_episode_steps"], **env_config["kwargs"])
+    venv = gym.make_vec("ButterflyRoll-v0", num_envs=num_envs,
+                        max_episode_steps=env_config.get("max_episode_steps", MAX_EPISODE_STEPS), **env_config["kwargs"])
     env = wrap_env(venv, verbose=False)
     memory = RandomMemory(memory_size=rollout, num_envs=num_envs, device=env.device)
     models = {"policy": Policy(env.observation_space, env.action_space, env.device),

@@ -10,7 +10,7 @@ from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from butterfly_gym import checks
+from butterfly_gym import MAX_EPISODE_STEPS, checks
 from butterfly_gym.envs.config import BatchBuffers, RollConfig, check_actions, check_count, check_seeds, check_state_option
 from butterfly_gym.render import Renderer
 
@@ -52,7 +52,7 @@ class ButterflyRollVectorEnv(VectorEnv):
     def __init__(
         self,
         num_envs: int = 1,
-        max_episode_steps: int | None = 2000,
+        max_episode_steps: int | None = MAX_EPISODE_STEPS,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         num_threads: int | None = None,
         render_mode: str | None = None,
