@@ -57,10 +57,24 @@ HEADER = ("| agent | episodes | success | clean success | laps/episode | half la
 SEPARATOR = "|---" * (HEADER.count("|") - 1) + "|"
 
 
+#: The robot distribution's frame inertia range [kg m^2], its lowest friction coefficient and its
+#: longest sensing delay [control steps]: the ends the corners hold.
+INERTIA_RANGE = ROBOT_RANGES["frame_inertia"]
+LOWEST_FRICTION = ROBOT_RANGES["friction_kinetic"][0]
+LONGEST_DELAY = ROBOT_RANGES["latency"][1]
+
+
 def low_friction_delayed(frame_inertia: float) -> dict[str, Any]:
     """Env arguments of the robot at frame inertia ``frame_inertia`` [kg m^2] with the lowest
-    friction of the ranges (0.2 static and kinetic) and a sensing delay of 2 control steps."""
-    return {"params": Params(frame_inertia=frame_inertia, friction_static=0.2, friction_kinetic=0.2), "latency": 2}
+    friction of the ranges (static and kinetic) and its longest sensing delay."""
+    return {"params": Params(frame_inertia=frame_inertia, friction_static=LOWEST_FRICTION, friction_kinetic=LOWEST_FRICTION),
+            "latency": LONGEST_DELAY}
+
+
+def _low_friction_delayed_corner(frame_inertia: float) -> tuple[str, dict[str, Any]]:
+    exponent = f"{frame_inertia:.1e}".replace("e-0", "e-")
+    return (f"frame inertia {exponent}, friction {LOWEST_FRICTION:g} / {LOWEST_FRICTION:g}, latency {LONGEST_DELAY}",
+            low_friction_delayed(frame_inertia))
 
 
 #: Physics corners of the robust-learning goal: (label, env arguments).
@@ -73,8 +87,7 @@ CORNERS = [
     ("latency 1 step", {"latency": 1}),
     ("latency 2 steps", {"latency": 2}),
     ("observation noise x2", {"observation_noise": 2.0}),
-    ("frame inertia 7.5e-4, friction 0.2 / 0.2, latency 2", low_friction_delayed(7.5e-4)),
-    ("frame inertia 1.8e-3, friction 0.2 / 0.2, latency 2", low_friction_delayed(1.8e-3)),
+    *(_low_friction_delayed_corner(inertia) for inertia in INERTIA_RANGE),
     ("robot distribution", {"domain_randomization": "robot"}),
     ("stress: robot distribution, latency 2, friction 0.2-0.4 / 0.2-0.3", STRESS),
 ]
@@ -109,7 +122,7 @@ def joint_corners() -> list[tuple[str, dict[str, Any]]]:
     inertia 7.5e-4 or 1.8e-3 kg m^2, static / kinetic friction 0.2 / 0.2, 1.0 / 0.2 or 1.0 / 1.0,
     a sensing delay of 0 or 2 steps, observation noise 0 or 2 (24 corners; the rest drawn)."""
     corners = []
-    for inertia in (7.5e-4, 1.8e-3):
+    for inertia in INERTIA_RANGE:
         for static, kinetic in ((0.2, 0.2), (1.0, 0.2), (1.0, 1.0)):
             for latency in (0, 2):
                 for noise in (0.0, 2.0):
@@ -174,7 +187,7 @@ def curve_cases() -> dict[str, tuple[str, list[tuple[float | str, dict[str, Any]
     """Robustness curves: per quantity, its axis label and (value, env arguments) points, the
     rest nominal, all inside the robot distribution's ranges; ``frame_inertia_stress`` at the
     distribution's low-friction, long-delay end (friction 0.2 / 0.2, a 2-step delay)."""
-    inertias = np.linspace(7.5e-4, 1.8e-3, 8)
+    inertias = np.linspace(*INERTIA_RANGE, 8)
     return {
         "frame_inertia": ("frame inertia [kg m^2]", [(v, {"params": Params(frame_inertia=v)}) for v in inertias]),
         "frame_inertia_stress": ("frame inertia [kg m^2], friction 0.2 / 0.2, 2-step delay",

@@ -13,6 +13,7 @@ INTEGER_INFOS: list[str]  # the info columns given as integers
 BOOL_INFOS: list[str]  # the info columns given as bools
 COMMAND_SCALE: float  # [rad/s] the observation shows a commanded speed over this
 MAX_COMMAND_SPEED: float  # [rad/s] fastest commanded speed
+ROBOT_RANGES: dict[str, Any]  # the robot distribution's default ranges (butterfly_core::randomization::RobotRanges)
 MAX_EPISODE_STEPS: int  # [control steps] the task's time limit (2000, 20 s at the default control period)
 MAX_TORQUE: float  # largest motor torque a command may ask for [N m]
 #: Default of each real-valued task setting of ``Batch``, by name (the core's ``TaskConfig``).

@@ -30,31 +30,17 @@ from __future__ import annotations
 
 from typing import Any
 
+from butterfly_gym import _native
 from butterfly_gym._native import Params, Plate
 from butterfly_gym.plates import Butterfly, Measured
 
 __all__ = ["ROBOT_RANGES", "CALIBRATED_SPREAD", "calibrated_ranges", "robot_ranges"]
 
-#: Default ranges of ``domain_randomization="robot"`` (see the module docstring). ``plates``
+#: Default ranges of ``domain_randomization="robot"`` (see the module docstring), as the core
+#: defines them (``butterfly_core::randomization::RobotRanges``). ``plates``
 #: ``None`` means the nominal butterfly and the measured outline when the env's plate is the
 #: nominal butterfly, else the env's plate alone.
-ROBOT_RANGES: dict[str, Any] = {
-    "frame_inertia": (7.5e-4, 1.8e-3),
-    "friction_static": (0.2, 1.0),
-    "friction_kinetic": (0.2, 1.0),
-    "restitution": (0.0, 0.8),
-    "frame_coulomb": (0.0, 0.005),
-    "ball_mass": (0.9, 1.1),
-    "max_torque": (0.9, 1.1),
-    "plates": None,
-    "outline_deviation": 5e-4,
-    "observation_noise": (0.0, 2.0),
-    "latency": (0, 2),
-    "camera_latency": (0.5, 1.5),
-    "camera_rate": (0.9, 1.1),
-    "camera_noise": (0.5, 15.0),
-    "scale": 1.0,
-}
+ROBOT_RANGES: dict[str, Any] = dict(_native.ROBOT_RANGES)
 
 
 #: The robot distribution around a calibrated robot (an env given ``robot=``): each entry a factor

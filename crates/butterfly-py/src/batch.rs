@@ -53,6 +53,34 @@ fn randomization(value: &Bound<'_, PyAny>) -> PyResult<Randomization> {
     Ok(r)
 }
 
+/// The robot distribution's default ranges as the dict `robot_ranges` entries are given in
+/// (`plates` None: the env's own plate).
+fn robot_ranges_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let r = RobotRanges::default();
+    let d = PyDict::new(py);
+    let pairs = [
+        ("frame_inertia", r.frame_inertia),
+        ("friction_static", r.friction_static),
+        ("friction_kinetic", r.friction_kinetic),
+        ("restitution", r.restitution),
+        ("frame_coulomb", r.frame_coulomb),
+        ("ball_mass", r.ball_mass),
+        ("max_torque", r.max_torque),
+    ];
+    for (name, [low, high]) in pairs {
+        d.set_item(name, (low, high))?;
+    }
+    d.set_item("plates", py.None())?;
+    d.set_item("outline_deviation", r.outline_deviation)?;
+    d.set_item("observation_noise", (r.observation_noise[0], r.observation_noise[1]))?;
+    d.set_item("latency", (r.latency[0], r.latency[1]))?;
+    d.set_item("camera_latency", (r.camera_latency[0], r.camera_latency[1]))?;
+    d.set_item("camera_rate", (r.camera_rate[0], r.camera_rate[1]))?;
+    d.set_item("camera_noise", (r.camera_noise[0], r.camera_noise[1]))?;
+    d.set_item("scale", r.scale)?;
+    Ok(d)
+}
+
 /// The robot distribution's ranges: the defaults with the entries of `overrides` (a dict of
 /// name -> (low, high), `plates` -> list of Plate, `outline_deviation` -> float).
 fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
@@ -117,7 +145,8 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 /// encoded observation's scales), `CAMERA_SCALE` [m] and `AGE_SCALE` [s]
 /// (the sensor observation's units), `COMMAND_SCALE` and `MAX_COMMAND_SPEED` [rad/s] (the
 /// commanded speed's unit in the observation, and its limit), `MAX_EPISODE_STEPS` (the time
-/// limit [control steps]), `OBSERVATION_MODES`, and
+/// limit [control steps]), `ROBOT_RANGES` (the robot distribution's defaults, `RobotRanges`),
+/// `OBSERVATION_MODES`, and
 /// `INTEGER_INFOS`, `BOOL_INFOS` (the info columns given as integers and as bools).
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
@@ -137,6 +166,7 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("COMMAND_SCALE", COMMAND_SCALE)?;
     m.add("MAX_COMMAND_SPEED", MAX_COMMAND_SPEED)?;
     m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
+    m.add("ROBOT_RANGES", robot_ranges_defaults(m.py())?)?;
     m.add("OBSERVATION_MODES", Observation::NAMES.to_vec())?;
     m.add("INTEGER_INFOS", INTEGER_INFOS.to_vec())?;
     m.add("BOOL_INFOS", BOOL_INFOS.to_vec())?;
