@@ -240,6 +240,59 @@ def test_pufferlib_emulation_keeps_observations_and_info():
     venv.close()
 
 
+def test_the_native_puffer_env_steps_each_episode_as_a_single_env_until_it_ends():
+    vector = pytest.importorskip("pufferlib.vector")
+    from butterfly_gym.puffer import ButterflyPufferEnv
+
+    n, seed = 4, 11
+    venv = vector.make(ButterflyPufferEnv, backend=vector.Serial, num_envs=1, env_kwargs={"num_envs": n, "max_episode_steps": 60})
+    obs, _ = venv.reset(seed=seed)
+    singles = [gym.make(ID, max_episode_steps=60) for _ in range(n)]
+    for i, single in enumerate(singles):
+        np.testing.assert_array_equal(obs[i], single.reset(seed=seed + i)[0])
+    actions = np.random.default_rng(0).uniform(-1, 1, size=(60, n, 1)).astype(np.float32)
+    live = np.ones(n, dtype=bool)
+    for t in range(60):
+        obs, rewards, terminals, truncations, _ = venv.step(actions[t])
+        for i in np.flatnonzero(live):
+            o, r, terminated, truncated, _ = singles[i].step(actions[t, i])
+            assert (terminals[i], truncations[i]) == (terminated, truncated and not terminated), (t, i)
+            assert rewards[i] == np.float32(r), (t, i)
+            if terminated or truncated:
+                live[i] = False
+            else:
+                np.testing.assert_array_equal(obs[i], o)
+    assert not live.any(), "every episode ended within the time limit"
+    venv.close()
+
+
+def test_the_native_puffer_env_rejects_bad_actions():
+    pytest.importorskip("pufferlib")
+    from butterfly_gym.puffer import ButterflyPufferEnv
+
+    env = ButterflyPufferEnv(num_envs=2)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action must have shape"):
+        env.step(np.zeros((3, 1), dtype=np.float32))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.full((2, 1), np.nan, dtype=np.float32))
+    with pytest.raises(ValueError, match="num_envs"):
+        ButterflyPufferEnv(num_envs=0)
+
+
+def test_pufferl_trains_on_the_native_puffer_env():
+    pytest.importorskip("pufferlib.pufferl", reason="PuffeRL's extension needs pufferlib-core built against this torch")
+    import yaml
+
+    from butterfly_gym.bench.train import TRAINERS
+    from butterfly_gym.bench.trainers import pufferl_rate
+
+    config = yaml.safe_load(TRAINERS["sbx"].read_text())
+    config["env"]["num_envs"] = 16
+    config["ppo"].update(n_steps=16, batch_size=128, n_epochs=1)
+    assert pufferl_rate(config, 512) > 0
+
+
 def test_the_clients_bench_times_every_installed_interface(tmp_path):
     from butterfly_gym.bench.__main__ import main
 

@@ -1,6 +1,7 @@
 """PPO libraries side by side on the native batch at the same settings: env steps per second of
 training end to end (rollouts and updates) for SB3 and sbx through ``train/ppo.py`` of the
-source checkout, and skrl's PPO on the Gymnasium native vector env, each with the fast path's
+source checkout, skrl's PPO on the Gymnasium native vector env, and PufferLib 3's trainer
+(``pufferlib.pufferl.PuffeRL``) on :class:`butterfly_gym.puffer.ButterflyPufferEnv`, each with the fast path's
 batch (``train/configs/ppo_fast.yaml``: its envs, steps per rollout, minibatch size, epochs,
 64-64 tanh networks and env arguments), and SB3 also at the baseline's own settings.
 """
@@ -16,6 +17,10 @@ from typing import Any
 from butterfly_gym import MAX_EPISODE_STEPS
 from butterfly_gym.bench.train import TRAIN, TRAINERS
 
+#: How to get PuffeRL, whose C++ extension in pufferlib-core's wheels is built against another
+#: torch (and CUDA 12): built from source against the installed torch, CPU only.
+PUFFERL_INSTALL = ("PuffeRL needs pufferlib-core built against this torch: PUFFERLIB_DISABLE_CUDA=1 pip install --force-reinstall "
+                   "--no-deps --no-build-isolation --no-binary pufferlib-core pufferlib-core")
 #: Env steps each library trains for.
 STEPS = 400_000
 #: The row the others are compared with: SB3 at the baseline's own settings.
@@ -98,6 +103,76 @@ def skrl_rate(config: dict[str, Any], steps: int) -> float:
     return (steps // num_envs) * num_envs / (time.perf_counter() - start)
 
 
+def pufferl_rate(config: dict[str, Any], steps: int) -> float:
+    """Steps per second of PufferLib 3's PPO trainer (``PuffeRL``: its ``evaluate`` and ``train``
+    in turn, as ``pufferl.train`` runs them) on the native PufferLib env with the config's envs,
+    env arguments and PPO settings (steps per rollout as its ``bptt_horizon``, minibatch, epochs,
+    learning rate, clipping, entropy and value coefficients; 64-64 tanh actor and critic), after
+    one rollout and update of warm-up; its dashboard silenced. PuffeRL clips rewards to [-1, 1]
+    and normalizes no observations, so its learning is not the others': only its speed is
+    compared."""
+    import contextlib
+    import io
+    import warnings
+
+    import pufferlib.pufferl
+    import pufferlib.vector
+    import torch
+
+    from butterfly_gym.puffer import ButterflyPufferEnv
+
+    env_config, settings = config["env"], config["ppo"]
+    num_envs, rollout = env_config["num_envs"], settings["n_steps"]
+    env_kwargs = {"num_envs": num_envs, "max_episode_steps": env_config.get("max_episode_steps", MAX_EPISODE_STEPS),
+                  **env_config["kwargs"]}
+    vecenv = pufferlib.vector.make(ButterflyPufferEnv, backend=pufferlib.vector.Serial, num_envs=1, env_kwargs=env_kwargs)
+
+    def mlp(inputs: int, outputs: int) -> torch.nn.Module:
+        return torch.nn.Sequential(torch.nn.Linear(inputs, 64), torch.nn.Tanh(), torch.nn.Linear(64, 64), torch.nn.Tanh(),
+                                   torch.nn.Linear(64, outputs))
+
+    class Policy(torch.nn.Module):
+        def __init__(self, observations: int, actions: int) -> None:
+            super().__init__()
+            self.actor, self.critic = mlp(observations, actions), mlp(observations, 1)
+            self.log_std = torch.nn.Parameter(torch.zeros(1, actions))
+
+        def forward_eval(self, observations, state=None):
+            mean = self.actor(observations.float())
+            return torch.distributions.Normal(mean, self.log_std.exp().expand_as(mean)), self.critic(observations.float())
+
+        forward = forward_eval
+
+    batch = num_envs * rollout
+    lr = settings["learning_rate"]
+    with tempfile.TemporaryDirectory() as out, contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
+        # float32 is its precision: CPU autocast, which it enters either way, is then off
+        warnings.filterwarnings("ignore", "In CPU autocast", UserWarning)
+        trainer = pufferlib.pufferl.PuffeRL({
+            "seed": config.get("seed", 0), "torch_deterministic": False, "device": "cpu", "cpu_offload": False, "use_rnn": False,
+            "batch_size": batch, "bptt_horizon": rollout, "minibatch_size": settings["batch_size"],
+            "max_minibatch_size": settings["batch_size"], "update_epochs": settings["n_epochs"], "total_timesteps": steps + batch,
+            "compile": False, "compile_mode": "default", "compile_fullgraph": False, "optimizer": "adam",
+            "learning_rate": lr if isinstance(lr, float) else 1e-3, "adam_beta1": 0.9, "adam_beta2": 0.999, "adam_eps": 1e-5,
+            "anneal_lr": False, "precision": "float32", "gamma": settings.get("gamma", 0.99),
+            "gae_lambda": settings.get("gae_lambda", 0.95),
+            "vtrace_rho_clip": 1.0, "vtrace_c_clip": 1.0, "prio_alpha": 0.0, "prio_beta0": 1.0,
+            "clip_coef": settings.get("clip_range", 0.2), "vf_clip_coef": 10.0, "vf_coef": settings.get("vf_coef", 0.5),
+            "ent_coef": settings.get("ent_coef", 0.0), "max_grad_norm": settings.get("max_grad_norm", 0.5),
+            "checkpoint_interval": 10**9, "data_dir": out, "env": "ButterflyRoll-v0",
+        }, vecenv, Policy(vecenv.single_observation_space.shape[0], vecenv.single_action_space.shape[0]))
+        try:
+            trainer.evaluate()
+            trainer.train()
+            first, start = trainer.global_step, time.perf_counter()
+            while trainer.global_step < steps + first:
+                trainer.evaluate()
+                trainer.train()
+            return (trainer.global_step - first) / (time.perf_counter() - start)
+        finally:
+            trainer.utilization.stop()
+
+
 def table(steps: int = STEPS) -> dict[str, float]:
     """Env steps per second of training for each library at the fast path's batch settings, and
     SB3 at the baseline's (``train/configs/ppo_default.yaml``); torch on the configs' thread count."""
@@ -108,9 +183,14 @@ def table(steps: int = STEPS) -> dict[str, float]:
     default = yaml.safe_load(TRAINERS["sb3"].read_text())
     sb3_fast = dict(copy.deepcopy(fast), library="sb3")
     torch.set_num_threads(fast.get("torch_threads", torch.get_num_threads()))
-    return {
+    rates = {
         BASELINE: ppo_script(default, steps),
         "SB3, fast settings": ppo_script(sb3_fast, steps),
         "skrl, fast settings": skrl_rate(fast, steps),
         "sbx, fast settings (ppo_fast)": ppo_script(fast, steps),
     }
+    try:
+        rates["PufferLib 3 PuffeRL, fast settings"] = pufferl_rate(fast, steps)
+    except ImportError as err:
+        print(f"PufferLib 3 PuffeRL: skipped ({err}). {PUFFERL_INSTALL}")
+    return rates
