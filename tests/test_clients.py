@@ -284,8 +284,8 @@ def test_pufferl_trains_on_the_native_puffer_env():
     pytest.importorskip("pufferlib.pufferl", reason="PuffeRL's extension needs pufferlib-core built against this torch")
     import yaml
 
-    from butterfly_gym.bench.train import TRAINERS
-    from butterfly_gym.bench.trainers import pufferl_rate
+    from bench.train import TRAINERS
+    from bench.trainers import pufferl_rate
 
     config = yaml.safe_load(TRAINERS["sbx"].read_text())
     config["env"]["num_envs"] = 16
@@ -294,11 +294,11 @@ def test_pufferl_trains_on_the_native_puffer_env():
 
 
 def test_the_clients_bench_times_every_installed_interface(tmp_path):
-    from butterfly_gym.bench.__main__ import main
+    from bench.__main__ import main
 
     pytest.importorskip("torchrl")
     results = main(["--seconds", "0.1", "--sections", "clients", "--json", str(tmp_path / "b.json")])["clients"]
-    from butterfly_gym.bench.clients import CASES
+    from bench.clients import CASES
 
     assert list(results) == [label for label, _, _ in CASES]
     # a ratio against a peer in the same run: the native batch outsteps a SyncVectorEnv of singles

@@ -326,7 +326,7 @@ def test_human_rendering_opens_a_window(monkeypatch):
 
 
 def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
-    from butterfly_gym.bench.__main__ import main
+    from bench.__main__ import main
 
     results = main(["--seconds", "0.05", "--sections", "single,vector", "--json", str(tmp_path / "b.json")])
     assert set(results) == set(json.loads((tmp_path / "b.json").read_text()))
@@ -341,9 +341,9 @@ def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
 
 
 def test_bench_step_section_times_the_three_regimes_and_checks_its_arguments(tmp_path, capsys):
+    from bench import step
+    from bench.__main__ import main
     from butterfly_gym._native import control_step_seconds
-    from butterfly_gym.bench import step
-    from butterfly_gym.bench.__main__ import main
 
     results = main(["--sections", "step", "--json", str(tmp_path / "b.json")])
     assert set(results["step"]) == {"rolling in the waist", "replay of recorded policy torques",
@@ -363,8 +363,8 @@ def test_bench_step_section_times_the_three_regimes_and_checks_its_arguments(tmp
 
 
 def test_bench_physics_judges_both_engines_against_the_independent_references():
-    from butterfly_gym.bench import physics
-    from butterfly_gym.bench.mujoco_peer import BUILDS
+    from bench import physics
+    from butterfly_gym.mujoco_peer import BUILDS
 
     circle, rolling, rest, impact = physics.circle(), physics.rolling(), physics.rest(), physics.impact()
     frictionless = circle["frictionless"]
@@ -386,7 +386,7 @@ def test_bench_physics_judges_both_engines_against_the_independent_references():
 
 
 def test_bench_ppo_section_trains_on_both_envs():
-    from butterfly_gym.bench import ppo
+    from bench import ppo
 
     rates = ppo.table(rollouts=1, repeats=1)
     assert set(rates) == {"ButterflyVecEnv", "zero-cost VecEnv"}
@@ -395,7 +395,7 @@ def test_bench_ppo_section_trains_on_both_envs():
 
 
 def test_bench_ppo_time_split_adds_up_and_busy_envs_take_their_time():
-    from butterfly_gym.bench import ppo
+    from bench import ppo
 
     settings = {"n_steps": 16, "batch_size": 16, "n_epochs": 1}
     spinning = ppo.time_split(ppo.busy_env(2, ppo.spin(500.0)), 64, settings, 0.99)

@@ -169,7 +169,7 @@ def test_validation_command_prints_every_figure_writes_json_and_draws(tmp_path, 
 
 def test_mujoco_engine_maps_states_both_ways_and_replays_the_frame(frame_logs):
     pytest.importorskip("mujoco")
-    from butterfly_gym.bench.mujoco_peer import MujocoRobot
+    from butterfly_gym.mujoco_peer import MujocoRobot
     from butterfly_gym.validate import frame_errors
 
     robot = Robot(params=Params(**FRAME_TRUTH))

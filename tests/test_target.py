@@ -95,8 +95,8 @@ def test_sbx_training_repeats_bit_for_bit(tmp_path):
 
 
 def test_bench_names_an_unknown_trainer(capsys):
-    from butterfly_gym.bench.__main__ import main
-    from butterfly_gym.bench.train import TRAINERS
+    from bench.__main__ import main
+    from bench.train import TRAINERS
 
     with pytest.raises(SystemExit):
         main(["--sections", "train", "--trainers", "sbx,nope"])
@@ -106,7 +106,7 @@ def test_bench_names_an_unknown_trainer(capsys):
 
 def test_every_bench_trainer_config_trains_with_its_library():
     """The train section's configurations exist, and name the library each row says."""
-    from butterfly_gym.bench.train import TRAINERS
+    from bench.train import TRAINERS
 
     for label, path in TRAINERS.items():
         assert ppo.load_config(path).get("library", "sb3") == label
@@ -126,7 +126,7 @@ def test_an_unknown_library_is_named():
 
 
 def test_a_bench_rate_table_gives_each_rate_over_its_base():
-    from butterfly_gym.bench.__main__ import rate_table
+    from bench.__main__ import rate_table
 
     lines = rate_table({"base": 40_000.0, "faster": 100_000.0}, "base", ("what", "steps/s", "/ base"))
     assert lines == ["| what | steps/s | / base |", "|---|---|---|", "| base | 40,000 | 1.00 |", "| faster | 100,000 | 2.50 |"]

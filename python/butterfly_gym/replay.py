@@ -52,7 +52,7 @@ def local_fit(t: np.ndarray, y: np.ndarray, t0: float, half_width: float) -> tup
 
 #: What builds a simulator for replays from a robot's parameters and plate: this package's
 #: ``Simulator`` by default; anything with its ``set_state``, ``step``, ``get_state``,
-#: ``rolling_state`` and ``rest_state`` will do (``butterfly_gym.bench.mujoco_peer.MujocoRobot``).
+#: ``rolling_state`` and ``rest_state`` will do (``butterfly_gym.mujoco_peer.MujocoRobot``).
 Engine = Callable[[Params, Plate], Any]
 
 

@@ -28,13 +28,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", help="write every figure to this JSON file")
     parser.add_argument("--engine", choices=("butterfly-gym", "mujoco"), default="butterfly-gym",
                         help="what simulates the robot: this package, or MuJoCo's model of it (the tuned build of "
-                             "butterfly_gym.bench.mujoco_peer; needs the bench extra)")
+                             "butterfly_gym.mujoco_peer; needs the bench extra)")
     parser.add_argument("--plots", help="draw simulator-over-log pictures (PNG) into this folder (needs matplotlib)")
     args = parser.parse_args(argv)
     robot = as_robot(args.robot) if args.robot else Robot(plate_cos=(BUTTERFLY_A, 0.0, -BUTTERFLY_B))
     segments = [s for path in args.logs for s in load(path)]
     if args.engine == "mujoco":
-        from butterfly_gym.bench.mujoco_peer import MujocoRobot
+        from butterfly_gym.mujoco_peer import MujocoRobot
 
         result = validate(segments, robot, MujocoRobot)
     else:

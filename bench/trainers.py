@@ -14,8 +14,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from bench.train import TRAIN, TRAINERS
 from butterfly_gym import MAX_EPISODE_STEPS
-from butterfly_gym.bench.train import TRAIN, TRAINERS
 
 #: How to get PuffeRL, whose C++ extension in pufferlib-core's wheels is built against another
 #: torch (and CUDA 12): built from source against the installed torch, CPU only.

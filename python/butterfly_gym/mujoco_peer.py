@@ -52,7 +52,7 @@ DEFAULTS_2MS = Build("MuJoCo 2 ms")
 #: (impratio 10) and a no-slip post-solve, implicitfast, and the stiffest contact the 1 ms step
 #: allows (MuJoCo clamps the time constant to two steps). Fewer, longer capsules are cheaper but
 #: drop the ball under the policy's torques (:data:`VARIANTS`, ``python -m
-#: butterfly_gym.bench.physics``); a mesh is no option, MuJoCo collides with a mesh's convex hull
+#: bench.physics``); a mesh is no option, MuJoCo collides with a mesh's convex hull
 #: and the figure-eight is not convex.
 TUNED = Build("MuJoCo tuned", timestep=1e-3, cone="elliptic", integrator="implicitfast", solref=(0.002, 1.0), impratio=10.0,
               noslip_iterations=10)

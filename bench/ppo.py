@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from butterfly_gym.bench.train import TRAINERS
+from bench.train import TRAINERS
 
 #: The training configuration of a source checkout, whose settings the benchmark trains with.
 DEFAULT_CONFIG = TRAINERS["sb3"]

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 #: The source checkout's training scripts and configurations.
-TRAIN = Path(__file__).resolve().parents[3] / "train"
+TRAIN = Path(__file__).resolve().parents[1] / "train"
 #: The trainers compared: SB3 on the baseline's configuration, sbx on the fast one.
 TRAINERS = {"sb3": TRAIN / "configs" / "ppo_default.yaml", "sbx": TRAIN / "configs" / "ppo_fast.yaml"}
 #: Env steps between two checks of the target.

@@ -1,5 +1,5 @@
 """Physics side by side with MuJoCo: the same planar scenarios in ours and in each MuJoCo build
-of :data:`butterfly_gym.bench.mujoco_peer.BUILDS`, each engine judged against an independent
+of :data:`butterfly_gym.mujoco_peer.BUILDS`, each engine judged against an independent
 reference (an analytic result or a conservation law), never against the other or against ours
 at other settings.
 
@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from butterfly_gym._native import Params, Plate, Simulator
-from butterfly_gym.bench.mujoco_peer import BUILDS, VARIANTS, Build, MujocoBall
+from butterfly_gym.mujoco_peer import BUILDS, VARIANTS, Build, MujocoBall
 
 #: Friction coefficient of the held-frame comparisons (MuJoCo's default; ours divided by the
 #: groove factor so that both bound friction by 1 times the in-plane normal force).

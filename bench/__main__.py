@@ -1,4 +1,4 @@
-"""Command line of :mod:`butterfly_gym.bench`: run the sections, print the tables, write JSON."""
+"""Command line of :mod:`bench`: run the sections, print the tables, write JSON."""
 
 from __future__ import annotations
 
@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from butterfly_gym.bench import envs
-from butterfly_gym.bench.train import TRAINERS
+from bench import envs
+from bench.train import TRAINERS
 
 SECTIONS = ("step", "single", "vector", "physics", "ppo", "clients", "trainers", "train")
 #: Sections that run only when named (they train policies: minutes per seed).
@@ -25,7 +25,7 @@ def machine() -> str:
 
 
 def step_section() -> tuple[dict[str, Any], list[str]]:
-    from butterfly_gym.bench import step
+    from bench import step
 
     r = step.table()
     lines = ["| regime (10 ms control step, robot plate, defaults) | us per step |", "|---|---|"]
@@ -57,8 +57,8 @@ def vector_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
 
 
 def physics_section() -> tuple[dict[str, Any], list[str]]:
-    from butterfly_gym.bench import physics
-    from butterfly_gym.bench.mujoco_peer import BUILDS
+    from bench import physics
+    from butterfly_gym.mujoco_peer import BUILDS
 
     r = physics.table()
     c, roll, rest, hit = r["circle"], r["rolling"], r["rest"], r["impact"]
@@ -109,14 +109,14 @@ def rate_table(rates: dict[str, float], base: str, columns: tuple[str, str, str]
 
 
 def ppo_section() -> tuple[dict[str, Any], list[str]]:
-    from butterfly_gym.bench import ppo
+    from bench import ppo
 
     r = ppo.table()
     return r, rate_table(r, "zero-cost VecEnv", ("env (16 envs, default PPO config)", "PPO steps/s", "/ zero-cost"))
 
 
 def clients_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
-    from butterfly_gym.bench import clients
+    from bench import clients
 
     rates = clients.table(seconds)
     return rates, rate_table(rates, "Gymnasium make_vec (native batch)",
@@ -124,7 +124,7 @@ def clients_section(seconds: float) -> tuple[dict[str, Any], list[str]]:
 
 
 def trainers_section() -> tuple[dict[str, Any], list[str]]:
-    from butterfly_gym.bench import trainers
+    from bench import trainers
 
     rates = trainers.table()
     return rates, rate_table(rates, trainers.BASELINE,
@@ -132,7 +132,7 @@ def trainers_section() -> tuple[dict[str, Any], list[str]]:
 
 
 def train_section(seeds: int, trainers: list[str], output: str | None) -> tuple[dict[str, Any], list[str]]:
-    from butterfly_gym.bench import train
+    from bench import train
 
     r = train.table(seeds, trainers, output)
     lines = ["| trainer | seed | time to target [s] | steps to target | env steps/s | / native batch, 1 thread | "
@@ -184,7 +184,7 @@ def goals(results: dict[str, Any]) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
-    parser = argparse.ArgumentParser(prog="python -m butterfly_gym.bench", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__)
     parser.add_argument("--seconds", type=float, default=2.0, help="time per env-speed case [s] (default 2)")
     parser.add_argument("--sections", default=",".join(x for x in SECTIONS if x not in NAMED_ONLY),
                         help=f"comma-separated subset of {','.join(SECTIONS)} (default: all but {','.join(NAMED_ONLY)})")
@@ -201,7 +201,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     if set(trainers) - set(TRAINERS):
         parser.error(f"unknown trainers {sorted(set(trainers) - set(TRAINERS))}; choose from {', '.join(TRAINERS)}")
     if "physics" in sections and not envs.mujoco_available():
-        print("physics: skipped (MuJoCo not installed: pip install 'butterfly-gym[bench]')")
+        print("physics: skipped (MuJoCo not installed: pip install -e '.[bench]')")
         sections.remove("physics")
     start = time.perf_counter()
     results: dict[str, Any] = {"machine": machine()}

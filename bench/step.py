@@ -13,7 +13,7 @@ from pathlib import Path
 from butterfly_gym._native import control_step_seconds
 
 #: The recorded policy runs of a source checkout: a start state row, then one torque per row.
-POLICY_RUNS = [Path(__file__).resolve().parents[3] / "crates" / "butterfly-core" / "tests" / "data" / f"policy_seed{s}.csv"
+POLICY_RUNS = [Path(__file__).resolve().parents[1] / "crates" / "butterfly-core" / "tests" / "data" / f"policy_seed{s}.csv"
                for s in (9, 3, 17)]
 
 

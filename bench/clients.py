@@ -13,7 +13,7 @@ from collections.abc import Callable
 import gymnasium as gym
 import numpy as np
 
-from butterfly_gym.bench.envs import rate
+from bench.envs import rate
 
 ID = "ButterflyRoll-v0"
 #: Envs per case.
