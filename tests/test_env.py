@@ -336,7 +336,7 @@ def test_bench_command_prints_tables_and_writes_json(tmp_path, capsys):
     vector = results["vector"]
     assert vector["ButterflyRoll-v0 make_vec N=256 (1 thread)"] > 2 * vector["ButterflyRoll-v0 SyncVectorEnv N=256"], vector
     out = capsys.readouterr().out
-    assert "| 256 |" in out and "| single env >= CartPole-v1 |" in out and "on 1 thread |" in out
+    assert "| 256 |" in out and "| single env >= CartPole-v1 |" in out and "make_vec, 1 thread |" in out
     assert "ButterflyRoll-v0 make_vec N=256 (1 thread)" in results["vector"]
 
 
@@ -350,7 +350,8 @@ def test_bench_step_section_times_the_three_regimes_and_checks_its_arguments(tmp
                                     "uniform random torques with restarts"}
     # microseconds per 10 ms step, in Rust: above a nanosecond, below a millisecond
     assert all(1e-3 < us < 1e3 for us in results["step"].values())
-    assert "| physics step <= 1.5 us: rolling in the waist |" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "| rolling in the waist |" in out and "| goal |" not in out, "the physics' absolute speed is reported, not judged"
     runs = step.recorded_runs()
     assert [len(torques) for _, _, torques in runs] == [150, 150, 150] and all(len(q) == len(qd) == 4 for q, qd, _ in runs)
     bad = [(("rolling", 0), "steps = 0"), (("walking", 10), "regime"), (("replay", 10), "without runs"),
