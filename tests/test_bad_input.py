@@ -76,8 +76,8 @@ def test_run_episodes_needs_a_step_limit():
     sys.path.insert(0, str(Path(__file__).parents[1] / "train"))
     from evaluation import run_episodes
 
-    with pytest.raises(TypeError, match="max_steps"):
-        run_episodes(None, 1, {}, max_steps=None)
+    with pytest.raises(TypeError, match="max_episode_steps"):
+        run_episodes(None, 1, {}, max_episode_steps=None)
     with pytest.raises(ValueError, match="count"):
         run_episodes(None, 0, {})
 

@@ -181,14 +181,14 @@ def test_a_new_target_speed_gives_the_rewards_of_an_env_made_with_it():
 
 
 def test_corners_and_curves_write_their_outputs(tmp_path):
-    rows = evaluate.corners("zero", 2, tmp_path, max_steps=50)
+    rows = evaluate.corners("zero", 2, tmp_path, max_episode_steps=50)
     assert [r["agent"] for r in rows] == [label for label, _ in evaluate.CORNERS]
-    data = evaluate.curves("zero", 2, tmp_path, max_steps=50)
+    data = evaluate.curves("zero", 2, tmp_path, max_episode_steps=50)
     for name in ("frame_inertia", "friction", "restitution", "max_torque", "outline"):
         # no torque rolls no laps: every point of every curve is 0% success
         assert (tmp_path / f"curve_{name}.png").exists() and all(p["success"] == 0.0 for p in data[name])
     assert (tmp_path / "corners.json").exists() and (tmp_path / "curves.json").exists()
-    joint = evaluate.corners("zero", 1, tmp_path, max_steps=20, cases=evaluate.joint_corners(), name="joint_corners")
+    joint = evaluate.corners("zero", 1, tmp_path, max_episode_steps=20, cases=evaluate.joint_corners(), name="joint_corners")
     assert len(joint) == 24 == len({r["agent"] for r in joint}) and (tmp_path / "joint_corners.json").exists()
 
 
@@ -216,7 +216,7 @@ def test_policy_agent_sees_what_the_training_wrappers_give():
     agent = PolicyAgent.__new__(PolicyAgent)
     recorder = Recorder()
     agent.policy, agent.name = policies.Policy(recorder, action_history=2, frame_stack=3), "recorder"
-    run_episodes(agent, 2, {}, seed=50, max_steps=40)
+    run_episodes(agent, 2, {}, seed=50, max_episode_steps=40)
     venv = VecFrameStack(VecActionHistory(VecMonitor(ButterflyVecEnv(2, max_episode_steps=40)), 2), 3)
     venv.seed(50)
     obs = venv.reset()
@@ -238,7 +238,7 @@ def test_evaluated_controllers_act_on_the_observation_alone(mode):
     agent = ControllerAgent("classical")
     original = agent.act
     agent.act = lambda obs, states: original(obs, None)
-    episodes = run_episodes(agent, 2, {"observation_mode": mode}, seed=60, max_steps=60)
+    episodes = run_episodes(agent, 2, {"observation_mode": mode}, seed=60, max_episode_steps=60)
     assert len(episodes) == 2 and all(np.isfinite(e["mean_abs_u"]) and e["mean_abs_u"] > 0 for e in episodes)
 
 
@@ -282,7 +282,7 @@ def test_command_cases_hold_each_speed_both_ways_and_tabulate_the_speed(tmp_path
     cases = evaluate.command_cases((2.0, 4.0))
     assert [kw for _, kw in cases] == [{"command_speeds": (v, v), "direction": d} for v in (2.0, 4.0)
                                        for d in ("forward", "backward")]
-    rows = evaluate.corners("zero", 1, tmp_path, cases=cases[:2], max_steps=20, name="commands")
+    rows = evaluate.corners("zero", 1, tmp_path, cases=cases[:2], max_episode_steps=20, name="commands")
     rows[0]["half_lap_s"], rows[1]["half_lap_s"] = np.pi / 1.8, np.pi / 2.2
     lines = evaluate.command_speed_rows(rows, (2.0,))
     assert lines[2].endswith("| 1.80 | 0.90 |") and lines[3].endswith("| 2.20 | 1.10 |")
@@ -309,8 +309,8 @@ def test_clean_success_is_success_without_flight_and_with_little_slip():
     from evaluation import CLEAN_SLIP_FRACTION, ControllerAgent, run_episodes
 
     # the transverse LQR rolls 3 laps in 12 s without slipping; random torques fling the ball
-    rolled = run_episodes(ControllerAgent("transverse_lqr"), 3, {}, seed=60, max_steps=1200)
-    flung = run_episodes(ControllerAgent("random"), 3, {}, seed=60, max_steps=1200)
+    rolled = run_episodes(ControllerAgent("transverse_lqr"), 3, {}, seed=60, max_episode_steps=1200)
+    flung = run_episodes(ControllerAgent("random"), 3, {}, seed=60, max_episode_steps=1200)
     for e in rolled + flung:
         clean = e["success"] and e["flight_fraction"] == 0.0 and e["slip_fraction"] <= CLEAN_SLIP_FRACTION
         assert e["clean_success"] == clean

@@ -35,12 +35,12 @@ GRID = [(10.0, 1.0), (10.0, 0.5), (30.0, 1.0), (30.0, 0.5), (30.0, 0.25), (30.0,
         (100.0, 4.0), (300.0, 1.0), (300.0, 4.0), (1000.0, 2.0)]
 
 
-def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_steps: int = MAX_EPISODE_STEPS, open_loop: bool = False,
+def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps: int = MAX_EPISODE_STEPS, open_loop: bool = False,
         **estimator: Any) -> dict[str, Any]:
     """Episodes seeded ``seed + i``, the controller on the estimate (closed loop) or, with
     ``open_loop``, on the true state with the estimator beside it; the estimate's errors while
     rolling and the gait."""
-    env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_steps, **env_kwargs)
+    env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_episode_steps, **env_kwargs)
     config = env.unwrapped.config
     design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
     errors, success, torque = [], [], []

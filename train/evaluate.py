@@ -325,10 +325,10 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     """Runs the episodes, prints the table row, writes results and pictures into ``out`` (with
     ``gait_logs``, the gait beside the real robot's too: :func:`gait_against_log`)."""
     kwargs = dict(env_kwargs or {})
-    max_steps = kwargs.pop("max_episode_steps", MAX_EPISODE_STEPS)
+    max_episode_steps = kwargs.pop("max_episode_steps", MAX_EPISODE_STEPS)
     out.mkdir(parents=True, exist_ok=True)
     brain = make_agent(agent, policy)
-    results = run_episodes(brain, episodes, kwargs, seed=seed, max_steps=max_steps, record=True)
+    results = run_episodes(brain, episodes, kwargs, seed=seed, max_episode_steps=max_episode_steps, record=True)
     plots(results, out, policy)
     if gait_logs:
         gait_against_log(results[0], gait_logs, log_robot, out)
@@ -344,7 +344,7 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     return row
 
 
-def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = MAX_EPISODE_STEPS,
+def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_episode_steps: int = MAX_EPISODE_STEPS,
             cases: list[tuple[str, dict[str, Any]]] | None = None, seed: int = TEST_SEED,
             name: str = "corners", extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """One row per physics corner (``cases``, by default :data:`CORNERS`), episodes seeded
@@ -355,7 +355,7 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     print(HEADER.replace("| agent |", "| physics |"))
     print(SEPARATOR)
     for label, kwargs in CORNERS if cases is None else cases:
-        row = summarize(label, run_episodes(brain, episodes, {**kwargs, **(extra or {})}, seed=seed, max_steps=max_steps))
+        row = summarize(label, run_episodes(brain, episodes, {**kwargs, **(extra or {})}, seed=seed, max_episode_steps=max_episode_steps))
         print(table_row(row))
         rows.append(row)
     success, clean = [r["success"] for r in rows], [r["clean_success"] for r in rows]
@@ -366,7 +366,7 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     return rows
 
 
-def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_steps: int = MAX_EPISODE_STEPS,
+def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_episode_steps: int = MAX_EPISODE_STEPS,
            extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """Success and mean laps against each quantity of :func:`curve_cases`: one PNG each."""
     import matplotlib
@@ -378,7 +378,7 @@ def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max
     out.mkdir(parents=True, exist_ok=True)
     data: dict[str, Any] = {}
     for name, (label, points) in curve_cases().items():
-        rows = [summarize(str(v), run_episodes(brain, episodes, {**kwargs, **(extra or {})}, max_steps=max_steps))
+        rows = [summarize(str(v), run_episodes(brain, episodes, {**kwargs, **(extra or {})}, max_episode_steps=max_episode_steps))
                 for v, kwargs in points]
         values = [v for v, _ in points]
         data[name] = [{"value": v if isinstance(v, str) else float(v), "success": r["success"], "laps": r["laps"]}

@@ -85,16 +85,16 @@ class ControllerAgent:
         return np.array([c(obs[i]) for i, c in enumerate(self.controllers)])
 
 
-def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST_SEED, max_steps: int = MAX_EPISODE_STEPS,
+def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST_SEED, max_episode_steps: int = MAX_EPISODE_STEPS,
                  record: bool = False) -> list[dict[str, Any]]:
     """``count`` episodes seeded ``seed + i``, stepped together; one dict of gait statistics each
     (and the trajectory of the first when ``record``); with a commanded pace, the time each change
     of command took to follow (:func:`follow_times`)."""
-    check_count("max_steps", max_steps, 1)
+    check_count("max_episode_steps", max_episode_steps, 1)
     check_count("count", count, 1)
     config = RollConfig(**env_kwargs)
     # next-step autoreset: a finished episode's last state stays until the next step
-    batch = config.batch(count, max_episode_steps=max_steps, autoreset="next_step")
+    batch = config.batch(count, max_episode_steps=max_episode_steps, autoreset="next_step")
     buffers = BatchBuffers(batch, config.observation_space().dtype)
     for i in range(count):
         buffers.reset(i, seed + i, None)

@@ -79,7 +79,7 @@ class TimeToTarget(BaseCallback):
         row: dict[str, Any] = {"steps": int(self.num_timesteps), "seconds": self.training_seconds()}
         for name, kwargs in self.envs.items():
             summary = summarize(name, run_episodes(agent, self.episodes, kwargs, seed=VALIDATION_SEED,
-                                                   max_steps=self.config["env"].get("max_episode_steps", MAX_EPISODE_STEPS)))
+                                                   max_episode_steps=self.config["env"].get("max_episode_steps", MAX_EPISODE_STEPS)))
             row[name], row[f"{name}_clean"] = summary["success"], summary["clean_success"]
         return row
 

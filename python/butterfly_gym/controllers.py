@@ -119,9 +119,9 @@ _DESIGNS: OrderedDict[tuple[float, float, str, str], Any] = OrderedDict()
 
 def transverse_design(half_lap: float = 1.75, direction: float = 1.0, params: Params | None = None,
                       plate: Plate | None = None):
-    """The :class:`butterfly_gym.control.TransverseDesign` of a robot (default: the default robot;
+    """The :class:`butterfly_gym.vhc.TransverseDesign` of a robot (default: the default robot;
     the last :data:`DESIGN_CACHE_SIZE` cached by value: a design takes a few seconds)."""
-    from butterfly_gym.control import RollingModel, TransverseDesign, UprightConstraint
+    from butterfly_gym.vhc import RollingModel, TransverseDesign, UprightConstraint
 
     key = (float(half_lap), float(direction), repr(params.to_dict()) if params else "", repr(plate) if plate else "")
     if key not in _DESIGNS:
@@ -137,7 +137,7 @@ def transverse_design(half_lap: float = 1.75, direction: float = 1.0, params: Pa
 class TransverseLQR:
     """Orbital stabilization of rolling on a virtual constraint, as the robot's builders did:
     partial feedback linearization of the frame and a periodic LQR on the transverse
-    coordinates ``(I, y, y')`` (:mod:`butterfly_gym.control`), at a commanded half-lap time, in
+    coordinates ``(I, y, y')`` (:mod:`butterfly_gym.vhc`), at a commanded half-lap time, in
     the commanded direction. The model is the default robot unless a ``design`` is given.
 
     An episode starts with a launch from rest: the frame is tilted off the constraint by

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import butterfly_gym as bg
-from butterfly_gym.control import AtanConstraint, Orbit, RollingModel, SineConstraint, UprightConstraint, reduced_coefficients
 from butterfly_gym.controllers import TransverseLQR, transverse_design
+from butterfly_gym.vhc import AtanConstraint, Orbit, RollingModel, SineConstraint, UprightConstraint, reduced_coefficients
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +55,7 @@ def test_constraint_families_give_their_derivatives():
 
 
 def test_tuned_corrections_lower_the_gait_cost(model):
-    from butterfly_gym.control import gait_cost, tune_corrections
+    from butterfly_gym.vhc import gait_cost, tune_corrections
 
     upright = UprightConstraint(corrections=())
     start = gait_cost(model, upright.with_corrections((0.0, 0.0)))
