@@ -199,7 +199,7 @@ def rest(builds: tuple[Build, ...] = BUILDS) -> dict[str, Any]:
     creep, depth = 0.0, 0.0
     for _ in range(round(DURATION / PERIOD)):
         sim.step(0.0, PERIOD)
-        creep = max(creep, float(np.hypot(*(_world(sim.get_state()[0])[:2] - centre))))
+        creep = max(creep, float(np.hypot(*(_world(sim.state()[0])[:2] - centre))))
         depth = max(depth, -sim.gap())
     ours = {"creep": creep, "penetration": depth}
 

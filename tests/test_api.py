@@ -14,7 +14,7 @@ from butterfly_gym import plates
 
 
 def test_state_is_float64_arrays_of_shape_4(sim):
-    q, qd = sim.get_state()
+    q, qd = sim.state()
     for a in (q, qd):
         assert isinstance(a, np.ndarray) and a.dtype == np.float64 and a.shape == (4,)
     assert sim.mode == "stick" and sim.frame_mode in ("free", "stuck")
@@ -149,10 +149,10 @@ def test_a_ball_too_large_for_the_waist_is_refused():
     ],
 )
 def test_bad_states_are_value_errors_and_leave_the_state_alone(sim, q, qd, message):
-    before = [a.copy() for a in sim.get_state()]
+    before = [a.copy() for a in sim.state()]
     with pytest.raises(ValueError, match=message):
         sim.set_state(q, qd)
-    for a, b in zip(before, sim.get_state()):
+    for a, b in zip(before, sim.state()):
         np.testing.assert_array_equal(a, b)
 
 
@@ -182,7 +182,7 @@ def test_copies_are_independent_and_continue_bit_identically(sim, kind):
         torque = 0.08 * np.sin(0.1 * i)
         sim.step(torque, 0.01)
         twin.step(torque, 0.01)
-        for a, b in zip(sim.get_state(), twin.get_state()):
+        for a, b in zip(sim.state(), twin.state()):
             assert a.tobytes() == b.tobytes(), (kind, i)
         assert (sim.time, sim.mode, sim.event_counts) == (twin.time, twin.mode, twin.event_counts)
     assert sim.event_counts["lift_off"] > 0
@@ -228,7 +228,7 @@ def _end_state(sim, q, qd, command, duration):
     copy_ = bg.Simulator(sim.params.replace(tolerance=1e-13), sim.plate)
     copy_.set_state(q, qd)
     copy_.step(command, duration)
-    return np.concatenate(copy_.get_state())
+    return np.concatenate(copy_.state())
 
 
 def test_linearize_matches_differences_of_the_step_and_leaves_the_state_alone():
@@ -239,7 +239,7 @@ def test_linearize_matches_differences_of_the_step_and_leaves_the_state_alone():
     lin = sim.linearize(0.02, 0.005)
     A, B = lin
     assert A.shape == (8, 8) and B.shape == (8,) and lin.tangent.shape == (8, 8) and not lin.mode_change
-    assert np.array_equal(np.concatenate(sim.get_state()), np.concatenate([q, qd])) and sim.time == 0.0
+    assert np.array_equal(np.concatenate(sim.state()), np.concatenate([q, qd])) and sim.time == 0.0
     h = 1e-5
     x = np.concatenate([q, qd])
     columns = []

@@ -104,7 +104,7 @@ def test_params_and_simulator(field, value, plate):
     sim = named(bg.Simulator, [field, "plate", "ball"], params, plate)
     if sim is not None:
         sim.step(0.01, 0.01)
-        finite(*sim.get_state())
+        finite(*sim.state())
 
 
 @given(method=st.sampled_from(["rest_state", "rolling_state", "set_state", "step", "linearize", "energy_of"]),
@@ -117,7 +117,7 @@ def test_simulator_methods(method, a, b):
         return
     out = named(getattr(sim, method), names, a, b)
     if out is not None and method == "step":
-        finite(*sim.get_state())
+        finite(*sim.state())
 
 
 @given(kind=st.sampled_from(["Butterfly", "Circle", "Ellipse", "Fourier"]), a=ANYTHING, b=ANYTHING)

@@ -35,9 +35,9 @@ def test_random_runs_stay_finite_and_out_of_the_plate(varphi, gap, rates, torque
         assert gap < 0 and "penetrates" in str(err)
         return
     for u in torques:
-        energy, theta = sim.energy(), sim.get_state()[0][0]
+        energy, theta = sim.energy(), sim.state()[0][0]
         sim.step(u, 0.01)
-        q, qd = sim.get_state()
+        q, qd = sim.state()
         assert np.isfinite(q).all() and np.isfinite(qd).all()
         assert sim.gap() > -1e-12, f"penetration {sim.gap()} m in mode {sim.mode}"
         if sim.mode != "flight":

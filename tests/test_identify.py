@@ -176,7 +176,7 @@ def test_mujoco_engine_maps_states_both_ways_and_replays_the_frame(frame_logs):
     mj = MujocoRobot(robot.params, robot.plate())
     q, qd = mj.rolling_state(0.3, 0.2, 1.5, -0.7)
     mj.set_state(q, qd)
-    back_q, back_qd = mj.get_state()
+    back_q, back_qd = mj.state()
     np.testing.assert_allclose(back_q, q, rtol=0, atol=1e-12)
     np.testing.assert_allclose(back_qd, qd, rtol=0, atol=1e-12)
     # MuJoCo's frame on the same logs: its soft bearing friction within a few tenths of a rad/s

@@ -79,7 +79,7 @@ def test_call_and_get_attr_give_one_value_per_sub_env():
         assert torques[i] == env.unwrapped.episode_max_torque
         assert venv.call("sensors")[i] == env.unwrapped.sensors
     sims = venv.call("simulator")
-    np.testing.assert_array_equal(sims[2].get_state()[0], singles[2].unwrapped.simulator().get_state()[0])
+    np.testing.assert_array_equal(sims[2].state()[0], singles[2].unwrapped.simulator().state()[0])
     assert gym.make_vec(ID, num_envs=2).call("render") == (None, None)
     with pytest.raises(AttributeError, match="no attribute 'gravity'.*available"):
         venv.get_attr("gravity")

@@ -30,7 +30,7 @@ def test_rolling_model_gives_the_simulators_accelerations(model, varphi, theta, 
     sim.set_state(*sim.rolling_state(varphi, theta, rate, theta_rate))
     sim.step(torque, 1e-9)
     assert sim.mode == "stick"
-    q, qd = sim.get_state()
+    q, qd = sim.state()
     ours = RollingModel(p).accelerations(q[0], q[2], qd[0], qd[2], torque)
     theirs = sim.accelerations()[[0, 2]]
     assert np.allclose(ours, theirs, rtol=1e-6, atol=1e-6), (ours, theirs)
@@ -101,12 +101,12 @@ def test_transverse_lqr_stays_on_the_orbit_from_an_orbit_state(design):
     controller.launched = True
     worst = np.zeros(3)
     for _ in range(700):
-        q, qd = sim.get_state()
+        q, qd = sim.state()
         sim.step(controller(q, qd) * controller.max_torque, 0.01)
         assert sim.mode == "stick"
         worst = np.maximum(worst, np.abs(design.transverse(q[0], q[2], qd[0], qd[2])))
     # 7 s at a half lap of 1.75 s: two laps
-    assert sim.get_state()[0][2] / (2 * np.pi) == pytest.approx(2.0, abs=0.05)
+    assert sim.state()[0][2] / (2 * np.pi) == pytest.approx(2.0, abs=0.05)
     # the frame within 0.01 rad of the constraint, the level within 10% of the orbit's largest W
     assert worst[1] < 0.01 and worst[0] < 0.1 * design.orbit.w.max(), worst
 
@@ -117,14 +117,14 @@ def test_transverse_lqr_launches_from_the_env_start_and_rolls_in_the_commanded_d
     env.reset(seed=11)
     sign = 1.0 if direction == "forward" else -1.0
     controller = TransverseLQR(direction=sign)
-    start = env.unwrapped.simulator().get_state()[0][2]
+    start = env.unwrapped.simulator().state()[0][2]
     for _ in range(1000):
-        q, qd = env.unwrapped.simulator().get_state()
+        q, qd = env.unwrapped.simulator().state()
         _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
         assert not terminated
         assert bg.CONTACT_MODES[info["mode"]] != "flight"
     assert info["laps"] > 2.0
-    assert sign * (env.unwrapped.simulator().get_state()[0][2] - start) > 4 * np.pi
+    assert sign * (env.unwrapped.simulator().state()[0][2] - start) > 4 * np.pi
 
 
 def test_transverse_designs_are_cached_by_value_and_bounded(monkeypatch):

@@ -8,7 +8,7 @@
 #![no_main]
 
 use arbitrary::Arbitrary;
-use butterfly_core::{ContactMode, FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{ContactMode, FrameDrive, Plate, Params, Simulator};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Vector4;
 
@@ -24,7 +24,7 @@ struct Input {
     velocity_drive: bool,
     plate: (u8, f64, f64),
     q: [f64; 4],
-    v: [f64; 4],
+    qd: [f64; 4],
     commands: Vec<(f64, u8)>,
 }
 
@@ -43,13 +43,13 @@ fuzz_target!(|input: Input| {
     };
     let (kind, a, b) = input.plate;
     let plate = match kind % 3 {
-        0 => Outline::butterfly(a, b),
-        1 => Outline::circle(a),
-        _ => Outline::ellipse(a, b),
+        0 => Plate::butterfly(a, b),
+        1 => Plate::circle(a),
+        _ => Plate::ellipse(a, b),
     };
     let Ok(plate) = plate else { return };
     let Ok(mut sim) = Simulator::new(params, plate) else { return };
-    if sim.set_state(Vector4::from(input.q), Vector4::from(input.v)).is_err() {
+    if sim.set_state(Vector4::from(input.q), Vector4::from(input.qd)).is_err() {
         return;
     }
     let mut dense = Some(sim.clone());
@@ -73,8 +73,8 @@ fuzz_target!(|input: Input| {
             Err(e) if e.to_string().starts_with("simulation failed") || e.to_string().starts_with("command") => return,
             Err(e) => panic!("unexpected error {e}"),
         }
-        let (q, v) = sim.state();
-        assert!(q.iter().chain(v.iter()).all(|x| x.is_finite()), "non-finite state {q:?} {v:?}");
+        let (q, qd) = sim.state();
+        assert!(q.iter().chain(qd.iter()).all(|x| x.is_finite()), "non-finite state {q:?} {qd:?}");
         if q[0].abs() > 1e6 {
             // the frame turned more than 1e6 rad: angles keep only 1e-10 rad of resolution
             return;
@@ -83,7 +83,7 @@ fuzz_target!(|input: Input| {
         if sim.modes().contact != ContactMode::Flight {
             assert!(sim.gap().abs() < 1e-9, "gap {} m in contact", sim.gap());
         }
-        let physical = q.iter().chain(v.iter()).chain([&command]).all(|x| x.abs() < 1e3);
+        let physical = q.iter().chain(qd.iter()).chain([&command]).all(|x| x.abs() < 1e3);
         if !input.velocity_drive && physical {
             let work = command * (q[0] - theta);
             let scale = energy.abs() + work.abs() + sim.energy().abs();

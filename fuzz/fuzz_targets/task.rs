@@ -10,7 +10,7 @@
 
 use arbitrary::Arbitrary;
 use butterfly_core::randomization::RobotRanges;
-use butterfly_core::{ContactMode, Outline, Params, Simulator};
+use butterfly_core::{ContactMode, Plate, Params, Simulator};
 use libfuzzer_sys::fuzz_target;
 use nalgebra::Vector4;
 use rand::SeedableRng;
@@ -38,9 +38,9 @@ fn within(x: u16, low: f64, high: f64) -> f64 {
 fuzz_target!(|input: Input| {
     let nominal = Params::default();
     let plate = if input.measured_plate {
-        Outline::measured()
+        Plate::measured()
     } else {
-        Outline::robot()
+        Plate::robot()
     };
     let mut rng = ChaCha8Rng::seed_from_u64(input.seed);
     let ranges = RobotRanges { plates: vec![Arc::new(plate)], ..RobotRanges::default() };
@@ -50,14 +50,14 @@ fuzz_target!(|input: Input| {
     let params = Params { rolling_resistance, ..draw.params };
     let mut sim = Simulator::with_outline(params, draw.outline).expect("a drawn robot is valid");
     let [a, b, c, d, e] = input.start;
-    let (mut q, mut v) = sim.rolling_state(within(a, -1.0, 1.0), within(b, -1.0, 1.0), within(c, -3.0, 3.0), within(d, -3.0, 3.0));
+    let (mut q, mut qd) = sim.rolling_state(within(a, -1.0, 1.0), within(b, -1.0, 1.0), within(c, -3.0, 3.0), within(d, -3.0, 3.0));
     // a lift of up to 10 mm along the radius: the ball then falls back onto the plate
     let lift = within(e, -0.01, 0.01).max(0.0);
     q[1] += lift;
     if lift > 0.0 {
-        v[3] = 0.0;
+        qd[3] = 0.0;
     }
-    sim.set_state(Vector4::from(q), Vector4::from(v)).expect("a rolling or lifted start is valid");
+    sim.set_state(Vector4::from(q), Vector4::from(qd)).expect("a rolling or lifted start is valid");
     for (fraction, length) in input.commands.into_iter().take(200) {
         let torque = draw.max_torque * f64::from(fraction) / 127.0;
         let duration = 1e-3 * f64::from(1 + length % 50);
@@ -65,8 +65,8 @@ fuzz_target!(|input: Input| {
         if let Err(e) = sim.step(torque, duration) {
             panic!("step failed inside the documented ranges: {e}");
         }
-        let (q, v) = sim.state();
-        assert!(q.iter().chain(v.iter()).all(|x| x.is_finite()), "non-finite state {q:?} {v:?}");
+        let (q, qd) = sim.state();
+        assert!(q.iter().chain(qd.iter()).all(|x| x.is_finite()), "non-finite state {q:?} {qd:?}");
         assert!(sim.gap() > -1e-9, "penetration {} m in {:?}", sim.gap(), sim.modes());
         if sim.modes().contact != ContactMode::Flight {
             assert!(sim.gap().abs() < 1e-9, "gap {} m in contact", sim.gap());

@@ -217,7 +217,7 @@ class RollingEstimator:
             self.sim.step(end_rate, duration)
         except (SimulationError, ValueError):
             return np.array([frame[0], varphi + duration * dvarphi, frame[1], dvarphi, accel])
-        q, qd = self.sim.get_state()
+        q, qd = self.sim.state()
         return np.array([frame[0], q[2], frame[1], qd[2], accel])
 
     def _jacobian(self, x: np.ndarray) -> np.ndarray:

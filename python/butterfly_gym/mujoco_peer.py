@@ -194,7 +194,7 @@ class MujocoBall:
 
 class MujocoRobot:
     """A robot (:class:`butterfly_gym.robot.Robot`) in MuJoCo, stepped as :class:`butterfly_gym.Simulator`
-    is (``set_state``, ``step(torque, duration)``, ``get_state``, ``rolling_state``), so that
+    is (``set_state``, ``step(torque, duration)``, ``state``, ``rolling_state``), so that
     :mod:`butterfly_gym.validate` judges it by the same replays of a robot's logs. The frame is
     free on its bearing (inertia, viscous and Coulomb friction; the torque bias added to the
     motor's), friction is the static coefficient times the groove factor, and the Coulomb
@@ -230,7 +230,7 @@ class MujocoRobot:
         self.ball.model.opt.timestep = duration / steps
         self.ball.step(steps, torque + self.bias)
 
-    def get_state(self) -> tuple[np.ndarray, np.ndarray]:
+    def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Our ``(q, qd)`` of MuJoCo's state (``varphi`` continued from the last one, unwrapped)."""
         theta, x, z, spin = self.ball.data.qpos[:4]
         dtheta, dx, dz, dspin = self.ball.data.qvel[:4]

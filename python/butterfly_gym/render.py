@@ -51,7 +51,7 @@ class Renderer:
         if self._outline is None:
             phi = np.linspace(0.0, 2 * np.pi, 721)
             self._outline = np.array([sim.plate.point(p) for p in phi])
-        q, _ = sim.get_state()
+        q, _ = sim.state()
         theta, rc, varphi, psi = q
         rot = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
         outline = self._outline @ rot.T

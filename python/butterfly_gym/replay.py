@@ -51,7 +51,7 @@ def local_fit(t: np.ndarray, y: np.ndarray, t0: float, half_width: float) -> tup
 
 
 #: What builds a simulator for replays from a robot's parameters and plate: this package's
-#: ``Simulator`` by default; anything with its ``set_state``, ``step``, ``get_state``,
+#: ``Simulator`` by default; anything with its ``set_state``, ``step``, ``state``,
 #: ``rolling_state`` and ``rest_state`` will do (``butterfly_gym.mujoco_peer.MujocoRobot``).
 Engine = Callable[[Params, Plate], Any]
 
@@ -85,7 +85,7 @@ def replay(sim: Any, segment: LogSegment, robot: Robot, start: int, stop: int) -
         sim.set_state(q, qd)
     except (ValueError, SimulationError):
         return Replay(t[start:stop], qs, qds)
-    qs[0], qds[0] = sim.get_state()
+    qs[0], qds[0] = sim.state()
     for i in range(1, n):
         dt = t[start + i] - t[start + i - 1]
         if dt > 0.0:
@@ -93,5 +93,5 @@ def replay(sim: Any, segment: LogSegment, robot: Robot, start: int, stop: int) -
                 sim.step(float(segment.torque[start + i - 1]), float(dt))
             except (ValueError, SimulationError):
                 return Replay(t[start:stop], qs, qds)
-        qs[i], qds[i] = sim.get_state()
+        qs[i], qds[i] = sim.state()
     return Replay(t[start:stop], qs, qds)

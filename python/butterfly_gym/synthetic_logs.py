@@ -42,7 +42,7 @@ def write_log(path: str | Path, robot: Robot, torque: Callable[[float, np.ndarra
     times = times[times <= duration]
     states, torques = [], []
     for i, t in enumerate(times):
-        q, qd = sim.get_state()
+        q, qd = sim.state()
         states.append(q)
         torques.append(float(torque(float(t), q, qd)))
         if i + 1 < len(times):

@@ -6,14 +6,14 @@
 use butterfly_core::batch::{Batch, BatchOptions, BufferSet};
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::task::TaskConfig;
-use butterfly_core::{Outline, Params};
+use butterfly_core::{Plate, Params};
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::sync::Arc;
 
 fn plate_draw(c: &mut Criterion) {
-    let (ranges, base, plate) = (RobotRanges::default(), Params::default(), Arc::new(Outline::robot()));
+    let (ranges, base, plate) = (RobotRanges::default(), Params::default(), Arc::new(Plate::robot()));
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     c.bench_function("robot_plate_draw_with_outer_reach", |b| {
         b.iter(|| ranges.draw(&mut rng, &base, &plate, 0.1).outline.outer_reach())
@@ -24,7 +24,7 @@ fn batch_step(c: &mut Criterion) {
     const N: usize = 16;
     let task = TaskConfig { robot: Some(RobotRanges::default()), ..TaskConfig::default() };
     let options = BatchOptions { max_steps: Some(2000), threads: Some(1), ..BatchOptions::default() };
-    let mut batch = Batch::new(N, Params::default(), Outline::robot(), task, options).unwrap();
+    let mut batch = Batch::new(N, Params::default(), Plate::robot(), task, options).unwrap();
     let dim = batch.obs_dim();
     let mut out = BufferSet::<f32>::new(N, dim);
     for i in 0..N {

@@ -5,7 +5,7 @@
 //! steps, the relative energy drift of 200 s of rolling in the waist (frame held by stiction),
 //! and the wall time per 10 ms step of each.
 
-use butterfly_core::{FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{FrameDrive, Plate, Params, Simulator};
 use nalgebra::Vector4;
 use std::time::Instant;
 
@@ -17,14 +17,14 @@ fn reference(name: &str) -> Vec<Row> {
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
         .map(|l| {
-            let x: Vec<f64> = l.split(',').map(|v| v.parse().expect("number")).collect();
+            let x: Vec<f64> = l.split(',').map(|qd| qd.parse().expect("number")).collect();
             (x[0], Vector4::new(x[1], x[2], x[3], x[4]), Vector4::new(x[5], x[6], x[7], x[8]))
         })
         .collect()
 }
 
-fn plate() -> Outline {
-    Outline::robot()
+fn plate() -> Plate {
+    Plate::robot()
 }
 
 /// Worst coordinate error against `rows` and microseconds per step.
@@ -51,8 +51,8 @@ fn against_reference(rows: &[Row], command: f64, tolerance: f64) -> (f64, f64) {
 /// Worst relative energy drift over 200 s rolling in the waist and microseconds per step.
 fn waist_drift(tolerance: f64) -> (f64, f64) {
     let mut sim = Simulator::new(Params { tolerance, ..Params::default() }, plate()).expect("simulator");
-    let (q, v) = sim.rest_state(0.3, 0.0);
-    sim.set_state(q, v).expect("rest state");
+    let (q, qd) = sim.rest_state(0.3, 0.0);
+    sim.set_state(q, qd).expect("rest state");
     let (e0, mut worst, start) = (sim.energy(), 0.0f64, Instant::now());
     for _ in 0..20_000 {
         sim.step(0.0, 0.01).expect("step");

@@ -4,7 +4,7 @@
 //! 1) samples, which throws the ball more often. Prints the time per env step.
 use butterfly_core::batch::{Batch, BatchOptions, BufferSet};
 use butterfly_core::task::TaskConfig;
-use butterfly_core::{Outline, Params};
+use butterfly_core::{Plate, Params};
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use std::time::Instant;
@@ -18,7 +18,7 @@ fn main() {
         Some(other) => panic!("actions {other:?}: uniform or gaussian"),
     };
     let options = BatchOptions { max_steps: Some(2000), threads: Some(threads), ..BatchOptions::default() };
-    let outline = Outline::robot();
+    let outline = Plate::robot();
     let mut batch = Batch::new(n, Params::default(), outline, TaskConfig::default(), options).unwrap();
     let dim = batch.obs_dim();
     let mut out = BufferSet::<f32>::new(n, dim);

@@ -9,7 +9,7 @@
 //! energy balance (energy gained above the motor's work `u * dtheta`). Prints a markdown table.
 
 use butterfly_core::task::{Episode, Randomization, TaskConfig};
-use butterfly_core::{ContactMode, Outline, Params};
+use butterfly_core::{ContactMode, Plate, Params};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -52,12 +52,12 @@ impl Tally {
     }
 }
 
-fn draw_plate(rng: &mut ChaCha8Rng) -> Outline {
+fn draw_plate(rng: &mut ChaCha8Rng) -> Plate {
     match rng.random_range(0..4) {
-        0 => Ok(Outline::robot()),
-        1 => Outline::butterfly(rng.random_range(0.10..0.12), rng.random_range(0.03..0.045)),
-        2 => Outline::circle(rng.random_range(0.08..0.15)),
-        _ => Outline::ellipse(rng.random_range(0.09..0.14), rng.random_range(0.09..0.14)),
+        0 => Ok(Plate::robot()),
+        1 => Plate::butterfly(rng.random_range(0.10..0.12), rng.random_range(0.03..0.045)),
+        2 => Plate::circle(rng.random_range(0.08..0.15)),
+        _ => Plate::ellipse(rng.random_range(0.09..0.14), rng.random_range(0.09..0.14)),
     }
     .expect("plates drawn within valid ranges")
 }
@@ -93,8 +93,8 @@ fn episode(seed: u64, budget: u64) -> Tally {
             t.panics += 1;
             break;
         };
-        let (q, v) = ep.sim.state();
-        if !q.iter().chain(v.iter()).all(|x| x.is_finite()) || !ep.sim.energy().is_finite() {
+        let (q, qd) = ep.sim.state();
+        if !q.iter().chain(qd.iter()).all(|x| x.is_finite()) || !ep.sim.energy().is_finite() {
             t.non_finite += 1;
             break;
         }

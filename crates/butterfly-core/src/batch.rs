@@ -4,7 +4,7 @@
 
 use crate::dynamics::Coords;
 use crate::error::Error;
-use crate::geometry::Outline;
+use crate::geometry::Plate;
 use crate::params::Params;
 use crate::task::{AsPrimitive, Episode, Observation, StepInfo, TaskConfig};
 use serde::{Deserialize, Serialize};
@@ -241,7 +241,7 @@ impl Batch {
     pub fn new(
         num_envs: usize,
         params: Params,
-        outline: Outline,
+        outline: Plate,
         config: TaskConfig,
         options: BatchOptions,
     ) -> Result<Self, Error> {

@@ -7,7 +7,7 @@
 //! `dg/dc = n`) and `W_t = d v_t / d q'`, where `v_t = c' . tau + R psi'` is the slip velocity.
 
 use crate::dynamics::{Coords, Mobility};
-use crate::geometry::{ClosestPoint, Outline};
+use crate::geometry::{ClosestPoint, Plate};
 use nalgebra::{Matrix2, Vector2, Vector4};
 use serde::{Deserialize, Serialize};
 
@@ -36,13 +36,13 @@ pub struct Kinematics {
 }
 
 impl Kinematics {
-    /// Kinematics at `(q, v)` for a ball of effective radius `radius` [m], closest point searched
+    /// Kinematics at `(q, qd)` for a ball of effective radius `radius` [m], closest point searched
     /// from the contact-angle hint `hint` [rad].
     #[inline(always)]
-    pub fn new(outline: &Outline, radius: f64, q: &Coords, v: &Coords, hint: f64) -> Self {
+    pub fn new(outline: &Plate, radius: f64, q: &Coords, qd: &Coords, hint: f64) -> Self {
         let (s, c) = q[2].sin_cos();
         let closest = outline.closest_point_near(q[1] * s, q[1] * c, hint);
-        Self::at(closest, radius, q, v, [s, c])
+        Self::at(closest, radius, q, qd, [s, c])
     }
 
     /// Kinematics taking the outline point at contact angle `phi` [rad] (given
@@ -51,29 +51,29 @@ impl Kinematics {
     /// the integrator carries `phi` along with the state at the rate `contact_angle_rate`, which
     /// keeps it the closest point's angle on the exact solution.
     #[inline(always)]
-    pub fn along(outline: &Outline, radius: f64, q: &Coords, v: &Coords, phi: f64, (sp, cp): (f64, f64)) -> Self {
+    pub fn along(outline: &Plate, radius: f64, q: &Coords, qd: &Coords, phi: f64, (sp, cp): (f64, f64)) -> Self {
         let (s, c) = q[2].sin_cos();
         let frame = outline.frame_sin_cos(sp, cp);
         let distance = (q[1] * s - frame.point[0]) * frame.normal[0] + (q[1] * c - frame.point[1]) * frame.normal[1];
-        Self::at(ClosestPoint { phi, frame, distance }, radius, q, v, [s, c])
+        Self::at(ClosestPoint { phi, frame, distance }, radius, q, qd, [s, c])
     }
 
     /// Kinematics given the closest outline point.
     #[inline(always)]
-    pub fn with_closest(closest: ClosestPoint, radius: f64, q: &Coords, v: &Coords) -> Self {
-        Self::at(closest, radius, q, v, q[2].sin_cos().into())
+    pub fn with_closest(closest: ClosestPoint, radius: f64, q: &Coords, qd: &Coords) -> Self {
+        Self::at(closest, radius, q, qd, q[2].sin_cos().into())
     }
 
     /// Kinematics with the closest point found by a global search (for a ball far from the plate).
-    pub fn new_global(outline: &Outline, radius: f64, q: &Coords, v: &Coords) -> Self {
+    pub fn new_global(outline: &Plate, radius: f64, q: &Coords, qd: &Coords) -> Self {
         let (s, c) = q[2].sin_cos();
         let closest = outline.closest_point_global(q[1] * s, q[1] * c);
-        Self::at(closest, radius, q, v, [s, c])
+        Self::at(closest, radius, q, qd, [s, c])
     }
 
     #[inline(always)]
-    fn at(closest: ClosestPoint, radius: f64, q: &Coords, v: &Coords, [s, c]: [f64; 2]) -> Self {
-        let (rc, drc, dvarphi) = (q[1], v[1], v[2]);
+    fn at(closest: ClosestPoint, radius: f64, q: &Coords, qd: &Coords, [s, c]: [f64; 2]) -> Self {
+        let (rc, drc, dvarphi) = (q[1], qd[1], qd[2]);
         let f = &closest.frame;
         let (n, tau) = (f.normal, f.tangent);
         let e_r = [s, c];
@@ -95,7 +95,7 @@ impl Kinematics {
             w_n,
             w_t,
             gap_rate: cn,
-            slip_velocity: ct + radius * v[3],
+            slip_velocity: ct + radius * qd[3],
             bias_n: n_r * a_r + n_phi * a_phi + contact_point_rate * ct,
             bias_t: t_r * a_r + t_phi * a_phi - contact_point_rate * cn,
             contact_angle_rate: ct / ((1.0 + rho * f.curvature) * f.speed),
@@ -288,41 +288,41 @@ mod tests {
     use crate::params::Params;
     use approx::assert_relative_eq;
 
-    fn setup() -> (Params, Outline, f64) {
+    fn setup() -> (Params, Plate, f64) {
         let p = Params::default();
         let r = p.effective_radius();
-        (p, Outline::robot(), r)
+        (p, Plate::robot(), r)
     }
 
     /// State in contact at contact angle `phi` moving along the outline at `rate` [rad/s] of
     /// `phi`, rolling, frame spinning at `omega`.
-    fn rolling_state(o: &Outline, r: f64, phi: f64, rate: f64, omega: f64) -> (Coords, Coords) {
+    fn rolling_state(o: &Plate, r: f64, phi: f64, rate: f64, omega: f64) -> (Coords, Coords) {
         let h = 1e-6;
         let (rc, varphi) = o.center_of_ball(phi, r);
         let (rc1, varphi1) = o.center_of_ball(phi + h, r);
         let (rc0, varphi0) = o.center_of_ball(phi - h, r);
         let (drc, dvarphi) = ((rc1 - rc0) / (2.0 * h) * rate, (varphi1 - varphi0) / (2.0 * h) * rate);
         let q = Vector4::new(0.3, rc, varphi, 0.0);
-        let mut v = Vector4::new(omega, drc, dvarphi, 0.0);
-        let k = Kinematics::new(o, r, &q, &v, phi);
-        v[3] = -k.slip_velocity / r;
-        (q, v)
+        let mut qd = Vector4::new(omega, drc, dvarphi, 0.0);
+        let k = Kinematics::new(o, r, &q, &qd, phi);
+        qd[3] = -k.slip_velocity / r;
+        (q, qd)
     }
 
     #[test]
     fn jacobians_match_finite_differences_of_gap_and_slip() {
         let (_, o, r) = setup();
-        let (q, v) = rolling_state(&o, r, 0.4, 2.0, 0.5);
+        let (q, qd) = rolling_state(&o, r, 0.4, 2.0, 0.5);
         let q = q + Vector4::new(0.0, 1e-3, 0.0, 0.0);
-        let k = Kinematics::new(&o, r, &q, &v, 0.4);
+        let k = Kinematics::new(&o, r, &q, &qd, 0.4);
         let h = 1e-7;
         for i in 0..4 {
             let e = Coords::ith(i, h);
-            let gp = Kinematics::new(&o, r, &(q + e), &v, 0.4).gap;
-            let gm = Kinematics::new(&o, r, &(q - e), &v, 0.4).gap;
+            let gp = Kinematics::new(&o, r, &(q + e), &qd, 0.4).gap;
+            let gm = Kinematics::new(&o, r, &(q - e), &qd, 0.4).gap;
             assert_relative_eq!(k.w_n[i], (gp - gm) / (2.0 * h), epsilon = 1e-7);
-            let sp = Kinematics::new(&o, r, &q, &(v + e), 0.4).slip_velocity;
-            let sm = Kinematics::new(&o, r, &q, &(v - e), 0.4).slip_velocity;
+            let sp = Kinematics::new(&o, r, &q, &(qd + e), 0.4).slip_velocity;
+            let sm = Kinematics::new(&o, r, &q, &(qd - e), 0.4).slip_velocity;
             assert_relative_eq!(k.w_t[i], (sp - sm) / (2.0 * h), epsilon = 1e-7);
         }
     }
@@ -331,10 +331,10 @@ mod tests {
     fn kinematics_along_the_closest_angle_are_the_searched_ones() {
         // off the manifold too (2 mm out, 0.01 rad on)
         let (_, o, r) = setup();
-        let (q, v) = rolling_state(&o, r, 0.4, 2.0, 0.5);
+        let (q, qd) = rolling_state(&o, r, 0.4, 2.0, 0.5);
         let q = q + Vector4::new(0.0, 2e-3, 0.01, 0.0);
-        let k = Kinematics::new(&o, r, &q, &v, 0.4);
-        let a = Kinematics::along(&o, r, &q, &v, k.closest.phi, k.closest.phi.sin_cos());
+        let k = Kinematics::new(&o, r, &q, &qd, 0.4);
+        let a = Kinematics::along(&o, r, &q, &qd, k.closest.phi, k.closest.phi.sin_cos());
         for (x, y) in [
             (a.gap, k.gap),
             (a.gap_rate, k.gap_rate),
@@ -350,14 +350,14 @@ mod tests {
 
     #[test]
     fn bias_terms_match_the_time_derivative_of_gap_rate_and_slip() {
-        // g'' = W_n q'' + bias_n: differentiate along q(t) = q + v t + a t^2 / 2
+        // g'' = W_n q'' + bias_n: differentiate along q(t) = q + qd t + a t^2 / 2
         let (_, o, r) = setup();
-        let (q, v) = rolling_state(&o, r, -0.7, 3.0, -0.4);
+        let (q, qd) = rolling_state(&o, r, -0.7, 3.0, -0.4);
         let q = q + Vector4::new(0.0, 2e-3, 0.0, 0.0);
         let a = Vector4::new(0.5, -0.2, 1.5, 4.0);
-        let k = Kinematics::new(&o, r, &q, &v, -0.7);
+        let k = Kinematics::new(&o, r, &q, &qd, -0.7);
         let h = 1e-6;
-        let at = |t: f64| Kinematics::new(&o, r, &(q + v * t + a * (0.5 * t * t)), &(v + a * t), -0.7);
+        let at = |t: f64| Kinematics::new(&o, r, &(q + qd * t + a * (0.5 * t * t)), &(qd + a * t), -0.7);
         let (kp, km) = (at(h), at(-h));
         assert_relative_eq!(k.w_n.dot(&a) + k.bias_n, (kp.gap_rate - km.gap_rate) / (2.0 * h), epsilon = 1e-7);
         assert_relative_eq!(
@@ -370,10 +370,10 @@ mod tests {
     #[test]
     fn stick_solution_keeps_the_ball_on_the_outline() {
         let (p, o, r) = setup();
-        let (q, v) = rolling_state(&o, r, 0.2, 1.0, 0.8);
+        let (q, qd) = rolling_state(&o, r, 0.2, 1.0, 0.8);
         let mob = Mobility::new(&p, &q, FrameMotion::Free);
-        let free = crate::dynamics::free_accelerations(&p, &q, &v, FrameMotion::Free, 0.01);
-        let k = Kinematics::new(&o, r, &q, &v, 0.2);
+        let free = crate::dynamics::free_accelerations(&p, &q, &qd, FrameMotion::Free, 0.01);
+        let k = Kinematics::new(&o, r, &q, &qd, 0.2);
         let sol = solve_stick(&k, &mob, &free, 0.0);
         assert!(k.gap.abs() < 1e-15 && k.slip_velocity.abs() < 1e-12);
         assert!((k.w_n.dot(&sol.accel) + k.bias_n).abs() < 1e-12);
@@ -384,15 +384,15 @@ mod tests {
     #[test]
     fn normal_impact_on_a_locked_frame_reverses_normal_speed_by_restitution() {
         let p = Params::default();
-        let o = Outline::circle(0.1).unwrap();
+        let o = Plate::circle(0.1).unwrap();
         let r = p.effective_radius();
         let q = Vector4::new(0.0, 0.1 + r, 0.0, 0.0);
-        let v = Vector4::new(0.0, -0.5, 0.0, 0.0);
-        let k = Kinematics::new(&o, r, &q, &v, 0.0);
+        let qd = Vector4::new(0.0, -0.5, 0.0, 0.0);
+        let k = Kinematics::new(&o, r, &q, &qd, 0.0);
         let mob = Mobility::new(&p, &q, FrameMotion::Prescribed(0.0));
         let imp = impact(&k, &mob, 0.6, 0.5, 0.4);
         assert!(imp.sticks);
-        assert_relative_eq!(v[1] + imp.dv[1], 0.3, max_relative = 1e-14);
+        assert_relative_eq!(qd[1] + imp.dv[1], 0.3, max_relative = 1e-14);
         assert_relative_eq!(imp.normal, p.ball_mass * 0.8, max_relative = 1e-14);
     }
 
@@ -403,16 +403,16 @@ mod tests {
         // through the ball's inverse mass along the tangent, 1/m + R^2/J_b; a slip whose
         // stopping impulse fits the static cone ends rolling
         let p = Params::default();
-        let o = Outline::circle(0.1).unwrap();
+        let o = Plate::circle(0.1).unwrap();
         let r = p.effective_radius();
         let (m, jb, e, mu_s, mu_k) = (p.ball_mass, p.ball_inertia, 0.5, 0.3, 0.2);
         let mob = Mobility::new(&p, &Vector4::new(0.0, 0.1 + r, 0.0, 0.0), FrameMotion::Prescribed(0.0));
         for (approach, slip) in [(-0.5, 2.0), (-0.5, -2.0), (-1.0, 3.0)] {
             let q = Vector4::new(0.0, 0.1 + r, 0.0, 0.0);
-            let v = Vector4::new(0.0, approach, slip / q[1], 0.0);
-            let k = Kinematics::new(&o, r, &q, &v, 0.0);
+            let qd = Vector4::new(0.0, approach, slip / q[1], 0.0);
+            let k = Kinematics::new(&o, r, &q, &qd, 0.0);
             let imp = impact(&k, &mob, e, mu_s, mu_k);
-            let after = Kinematics::new(&o, r, &q, &(v + imp.dv), 0.0);
+            let after = Kinematics::new(&o, r, &q, &(qd + imp.dv), 0.0);
             let normal = (1.0 + e) * m * -approach;
             let slip_after = k.slip_velocity - k.slip_velocity.signum() * mu_k * normal * (1.0 / m + r * r / jb);
             assert!(!imp.sticks && !imp.frictionless_fallback);
@@ -423,11 +423,11 @@ mod tests {
         }
         // a slow slip: stopped within the cone, the ball rolls off
         let q = Vector4::new(0.0, 0.1 + r, 0.0, 0.0);
-        let v = Vector4::new(0.0, -0.5, 0.02 / q[1], 0.0);
-        let k = Kinematics::new(&o, r, &q, &v, 0.0);
+        let qd = Vector4::new(0.0, -0.5, 0.02 / q[1], 0.0);
+        let k = Kinematics::new(&o, r, &q, &qd, 0.0);
         let imp = impact(&k, &mob, e, mu_s, mu_k);
         assert!(imp.sticks);
-        assert!(Kinematics::new(&o, r, &q, &(v + imp.dv), 0.0).slip_velocity.abs() < 1e-15);
+        assert!(Kinematics::new(&o, r, &q, &(qd + imp.dv), 0.0).slip_velocity.abs() < 1e-15);
     }
 
     #[test]
@@ -441,8 +441,8 @@ mod tests {
             frame_inertia: 5e-4,
             ..Params::default()
         };
-        let (o, r) = (Outline::robot(), p.effective_radius());
-        let energy = |q: &Coords, v: &Coords| crate::dynamics::kinetic_energy(&p, q, v);
+        let (o, r) = (Plate::robot(), p.effective_radius());
+        let energy = |q: &Coords, qd: &Coords| crate::dynamics::kinetic_energy(&p, q, qd);
         let (mut worst, mut impacts, mut fallbacks) = (f64::NEG_INFINITY, 0, 0);
         for i in 0..4000 {
             let x = i as f64;
@@ -450,8 +450,8 @@ mod tests {
             let phi = o.contact_angle(varphi, r);
             let (rc, varphi) = o.center_of_ball(phi, r);
             let q = Vector4::new(0.0, rc, varphi, 0.0);
-            let v = Vector4::new(5.0 * (0.13 * x).sin(), -0.5 * (0.71 * x).cos().abs(), 3.0 * (0.29 * x).sin(), 0.0);
-            let k = Kinematics::new(&o, r, &q, &v, phi);
+            let qd = Vector4::new(5.0 * (0.13 * x).sin(), -0.5 * (0.71 * x).cos().abs(), 3.0 * (0.29 * x).sin(), 0.0);
+            let k = Kinematics::new(&o, r, &q, &qd, phi);
             if k.gap_rate >= 0.0 {
                 continue;
             }
@@ -460,8 +460,8 @@ mod tests {
             let (e, mu) = ((0.47 * x).sin().abs(), 1.5 * (0.11 * x).cos().abs());
             let imp = impact(&k, &mob, e, mu, mu * (0.23 * x).sin().abs());
             fallbacks += imp.frictionless_fallback as usize;
-            let after = v + imp.dv;
-            worst = worst.max(energy(&q, &after) - energy(&q, &v));
+            let after = qd + imp.dv;
+            worst = worst.max(energy(&q, &after) - energy(&q, &qd));
             let kin = Kinematics::new(&o, r, &q, &after, phi);
             assert!(kin.gap_rate >= -1e-12, "still closing at {} m/s", kin.gap_rate);
         }

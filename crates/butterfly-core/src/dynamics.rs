@@ -49,10 +49,10 @@ pub fn mass_matrix(p: &Params, q: &Coords) -> Matrix4<f64> {
 }
 
 /// Coriolis and centripetal matrix `C(q, q')`, eq. (3.27).
-pub fn coriolis_matrix(p: &Params, q: &Coords, v: &Coords) -> Matrix4<f64> {
+pub fn coriolis_matrix(p: &Params, q: &Coords, qd: &Coords) -> Matrix4<f64> {
     let m = p.ball_mass;
-    let (rc, drc) = (q[1], v[1]);
-    let w = v[2] - v[0];
+    let (rc, drc) = (q[1], qd[1]);
+    let w = qd[2] - qd[0];
     m * Matrix4::new(
         rc * drc,
         -rc * w,
@@ -82,10 +82,10 @@ pub fn gravity_vector(p: &Params, q: &Coords) -> Coords {
 
 /// `C(q, q') q' + G(q)` in closed form (what the integrator uses).
 #[inline]
-pub fn bias(p: &Params, q: &Coords, v: &Coords) -> Coords {
+pub fn bias(p: &Params, q: &Coords, qd: &Coords) -> Coords {
     let m = p.ball_mass;
-    let (rc, drc) = (q[1], v[1]);
-    let w = v[2] - v[0];
+    let (rc, drc) = (q[1], qd[1]);
+    let w = qd[2] - qd[0];
     let (s, c) = (q[2] - q[0]).sin_cos();
     let g = p.gravity;
     let coriolis = 2.0 * m * rc * drc * w;
@@ -137,8 +137,8 @@ impl Mobility {
 /// Accelerations of the unconstrained model (no contact) under frame torque `torque` [N m]
 /// (all torques on the frame, motor and friction) or a prescribed frame acceleration.
 #[inline]
-pub fn free_accelerations(p: &Params, q: &Coords, v: &Coords, frame: FrameMotion, torque: f64) -> Coords {
-    let mut f = -bias(p, q, v);
+pub fn free_accelerations(p: &Params, q: &Coords, qd: &Coords, frame: FrameMotion, torque: f64) -> Coords {
+    let mut f = -bias(p, q, qd);
     let mob = Mobility::new(p, q, frame);
     match frame {
         FrameMotion::Free => {
@@ -151,12 +151,12 @@ pub fn free_accelerations(p: &Params, q: &Coords, v: &Coords, frame: FrameMotion
 }
 
 /// Kinetic energy `1/2 q'^T M q'` [J].
-pub fn kinetic_energy(p: &Params, q: &Coords, v: &Coords) -> f64 {
-    let w = v[2] - v[0];
-    let spin = v[0] + v[3];
-    0.5 * (p.frame_inertia * v[0] * v[0]
+pub fn kinetic_energy(p: &Params, q: &Coords, qd: &Coords) -> f64 {
+    let w = qd[2] - qd[0];
+    let spin = qd[0] + qd[3];
+    0.5 * (p.frame_inertia * qd[0] * qd[0]
         + p.ball_inertia * spin * spin
-        + p.ball_mass * (v[1] * v[1] + q[1] * q[1] * w * w))
+        + p.ball_mass * (qd[1] * qd[1] + q[1] * q[1] * w * w))
 }
 
 /// Potential energy `m g R_c cos(varphi - theta)` [J] (zero at the axis height).
@@ -164,11 +164,11 @@ pub fn potential_energy(p: &Params, q: &Coords) -> f64 {
     p.ball_mass * p.gravity * q[1] * (q[2] - q[0]).cos()
 }
 
-/// Frame torque that produces accelerations `a` at state `(q, v)`: row 0 of `M a + C v + G` [N m].
+/// Frame torque that produces accelerations `a` at state `(q, qd)`: row 0 of `M a + C qd + G` [N m].
 /// Contact forces act on the relative coordinates only, so they do not enter it.
-pub fn frame_torque(p: &Params, q: &Coords, v: &Coords, a: &Coords) -> f64 {
+pub fn frame_torque(p: &Params, q: &Coords, qd: &Coords, a: &Coords) -> f64 {
     let m = mass_matrix(p, q);
-    (m.row(0) * a)[0] + bias(p, q, v)[0]
+    (m.row(0) * a)[0] + bias(p, q, qd)[0]
 }
 
 #[cfg(test)]
@@ -184,22 +184,22 @@ mod tests {
         )
     }
 
-    fn lagrangian(p: &Params, q: &Coords, v: &Coords) -> f64 {
-        kinetic_energy(p, q, v) - potential_energy(p, q)
+    fn lagrangian(p: &Params, q: &Coords, qd: &Coords) -> f64 {
+        kinetic_energy(p, q, qd) - potential_energy(p, q)
     }
 
     /// Euler-Lagrange residual by central finite differences of the Lagrangian, independent of
-    /// the closed-form matrices: d/dt dL/dq' - dL/dq along the trajectory through (q, v, a).
-    fn lagrange_residual(p: &Params, q: &Coords, v: &Coords, a: &Coords) -> Coords {
+    /// the closed-form matrices: d/dt dL/dq' - dL/dq along the trajectory through (q, qd, a).
+    fn lagrange_residual(p: &Params, q: &Coords, qd: &Coords, a: &Coords) -> Coords {
         let (h, dt) = (1e-5, 1e-4);
         let mut out = Coords::zeros();
         for i in 0..4 {
             let e = Coords::ith(i, h);
-            let dl_dv = |q: &Coords, v: &Coords| (lagrangian(p, q, &(v + e)) - lagrangian(p, q, &(v - e))) / (2.0 * h);
-            let path = |t: f64| (q + v * t + a * (0.5 * t * t), v + a * t);
+            let dl_dv = |q: &Coords, qd: &Coords| (lagrangian(p, q, &(qd + e)) - lagrangian(p, q, &(qd - e))) / (2.0 * h);
+            let path = |t: f64| (q + qd * t + a * (0.5 * t * t), qd + a * t);
             let ((qp, vp), (qm, vm)) = (path(dt), path(-dt));
             let ddt = (dl_dv(&qp, &vp) - dl_dv(&qm, &vm)) / (2.0 * dt);
-            let dl_dq = (lagrangian(p, &(q + e), v) - lagrangian(p, &(q - e), v)) / (2.0 * h);
+            let dl_dq = (lagrangian(p, &(q + e), qd) - lagrangian(p, &(q - e), qd)) / (2.0 * h);
             out[i] = ddt - dl_dq;
         }
         out
@@ -209,10 +209,10 @@ mod tests {
     fn matrices_satisfy_euler_lagrange_by_finite_differences() {
         let p = Params::default();
         for i in 0..40 {
-            let (q, v) = state(i);
+            let (q, qd) = state(i);
             let a = Vector4::new((0.3 * i as f64).sin(), 0.5, -1.0, 2.0);
-            let lhs = mass_matrix(&p, &q) * a + coriolis_matrix(&p, &q, &v) * v + gravity_vector(&p, &q);
-            let fd = lagrange_residual(&p, &q, &v, &a);
+            let lhs = mass_matrix(&p, &q) * a + coriolis_matrix(&p, &q, &qd) * qd + gravity_vector(&p, &q);
+            let fd = lagrange_residual(&p, &q, &qd, &a);
             for k in 0..4 {
                 assert!(
                     (lhs[k] - fd[k]).abs() < 1e-9 + 1e-6 * lhs[k].abs(),
@@ -221,8 +221,8 @@ mod tests {
                     fd[k]
                 );
             }
-            let closed = bias(&p, &q, &v);
-            let matrices = coriolis_matrix(&p, &q, &v) * v + gravity_vector(&p, &q);
+            let closed = bias(&p, &q, &qd);
+            let matrices = coriolis_matrix(&p, &q, &qd) * qd + gravity_vector(&p, &q);
             for k in 0..4 {
                 assert_relative_eq!(closed[k], matrices[k], epsilon = 1e-15, max_relative = 1e-12);
             }
@@ -233,10 +233,10 @@ mod tests {
     fn frame_torque_is_row_zero_of_the_equations_of_motion() {
         let p = Params::default();
         for i in 0..20 {
-            let (q, v) = state(i);
+            let (q, qd) = state(i);
             let a = Vector4::new(0.4 * (i as f64).cos(), -0.3, 1.2, 5.0 * (0.7 * i as f64).sin());
-            let rows = mass_matrix(&p, &q) * a + coriolis_matrix(&p, &q, &v) * v + gravity_vector(&p, &q);
-            assert_relative_eq!(frame_torque(&p, &q, &v, &a), rows[0], epsilon = 1e-15, max_relative = 1e-12);
+            let rows = mass_matrix(&p, &q) * a + coriolis_matrix(&p, &q, &qd) * qd + gravity_vector(&p, &q);
+            assert_relative_eq!(frame_torque(&p, &q, &qd, &a), rows[0], epsilon = 1e-15, max_relative = 1e-12);
         }
     }
 
@@ -261,11 +261,11 @@ mod tests {
     #[test]
     fn prescribed_frame_accelerations_solve_the_ball_rows() {
         let p = Params::default();
-        let (q, v) = state(3);
+        let (q, qd) = state(3);
         let alpha = 1.7;
-        let a = free_accelerations(&p, &q, &v, FrameMotion::Prescribed(alpha), 0.0);
+        let a = free_accelerations(&p, &q, &qd, FrameMotion::Prescribed(alpha), 0.0);
         assert_eq!(a[0], alpha);
-        let residual = mass_matrix(&p, &q) * a + bias(&p, &q, &v);
+        let residual = mass_matrix(&p, &q) * a + bias(&p, &q, &qd);
         for k in 1..4 {
             assert!(residual[k].abs() < 1e-15, "row {k}: {}", residual[k]);
         }
@@ -275,9 +275,9 @@ mod tests {
     fn free_frame_obeys_its_torque_when_ball_is_absent_of_coupling() {
         // J_f theta'' = u in free flight: the ball's rows carry no torque onto the frame
         let p = Params::default();
-        let (q, v) = state(5);
+        let (q, qd) = state(5);
         let u = 0.02;
-        let a = free_accelerations(&p, &q, &v, FrameMotion::Free, u);
+        let a = free_accelerations(&p, &q, &qd, FrameMotion::Free, u);
         assert_relative_eq!(a[0] * p.frame_inertia, u, max_relative = 1e-12);
     }
 }

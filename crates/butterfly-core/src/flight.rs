@@ -55,24 +55,24 @@ pub struct RelativeBounds {
     pub jerk: f64,
 }
 
-/// Bounds over a flight of `h` [s] from `(q, v)` under gravity `g` [m/s^2] of the ball centre's
+/// Bounds over a flight of `h` [s] from `(q, qd)` under gravity `g` [m/s^2] of the ball centre's
 /// motion relative to the plate. With `z` the centre in the inertial frame as a complex number
 /// (a parabola: `|z''| = g` and no jerk), `w`, `a` and `a'` the frame's rate, acceleration and
 /// the rate of that, the relative centre `e^{-i theta} z` has the derivatives `z' - i w z`,
 /// `z'' - 2 i w z' - i a z - w^2 z` and `-3 i w z'' - 3 (i a + w^2) z' - (i a' + 3 w a - i w^3) z`
 /// (each turned by `e^{-i theta}`), bounded term by term; the frame's rate and acceleration are
 /// monotone over the flight under either law, so their largest values are at the ends.
-pub fn relative_bounds(q: &Coords, v: &Coords, h: f64, g: f64, law: FrameLaw) -> RelativeBounds {
-    let (rc, drc, dbeta) = (q[1], v[1], v[2] - v[0]);
+pub fn relative_bounds(q: &Coords, qd: &Coords, h: f64, g: f64, law: FrameLaw) -> RelativeBounds {
+    let (rc, drc, dbeta) = (q[1], qd[1], qd[2] - qd[0]);
     let speed0 = drc.hypot(rc * dbeta);
     let centre = rc + speed0 * h + 0.5 * g * h * h;
     let speed = speed0 + g * h;
-    let (_, omega1) = frame_after(law, q[0], v[0], h);
-    let omega = v[0].abs().max(omega1.abs());
+    let (_, omega1) = frame_after(law, q[0], qd[0], h);
+    let omega = qd[0].abs().max(omega1.abs());
     let (alpha, alpha_rate) = match law {
         FrameLaw::Accel(alpha) => (alpha.abs(), 0.0),
         FrameLaw::Free { torque, viscous, inertia } => {
-            let alpha = (torque - viscous * v[0]).abs().max((torque - viscous * omega1).abs()) / inertia;
+            let alpha = (torque - viscous * qd[0]).abs().max((torque - viscous * omega1).abs()) / inertia;
             (alpha, viscous / inertia * alpha)
         }
     };
@@ -85,18 +85,18 @@ pub fn relative_bounds(q: &Coords, v: &Coords, h: f64, g: f64, law: FrameLaw) ->
     }
 }
 
-/// State after flying for `t` [s] from `(q, v)` under gravity `g` [m/s^2].
+/// State after flying for `t` [s] from `(q, qd)` under gravity `g` [m/s^2].
 #[inline(always)]
-pub fn propagate(q: &Coords, v: &Coords, t: f64, g: f64, law: FrameLaw) -> (Coords, Coords) {
+pub fn propagate(q: &Coords, qd: &Coords, t: f64, g: f64, law: FrameLaw) -> (Coords, Coords) {
     let (rc, beta) = (q[1], q[2] - q[0]);
-    let (drc, dbeta) = (v[1], v[2] - v[0]);
+    let (drc, dbeta) = (qd[1], qd[2] - qd[0]);
     let (s, c) = beta.sin_cos();
     let (x, y) = (rc * s, rc * c);
     let (vx, vy) = (drc * s + rc * dbeta * c, drc * c - rc * dbeta * s);
     let (x1, y1) = (x + vx * t, y + vy * t - 0.5 * g * t * t);
     let (vx1, vy1) = (vx, vy - g * t);
-    let (theta, omega) = frame_after(law, q[0], v[0], t);
-    let spin = v[0] + v[3];
+    let (theta, omega) = frame_after(law, q[0], qd[0], t);
+    let spin = qd[0] + qd[3];
     let r2 = x1 * x1 + y1 * y1;
     let rc1 = r2.sqrt();
     let beta1 = beta + wrap_angle(x1.atan2(y1) - beta);
@@ -134,7 +134,7 @@ mod tests {
 
     #[test]
     fn relative_bounds_hold_along_a_flight_with_a_turning_frame() {
-        let (q, v) = (Coords::new(0.4, 0.12, 0.9, 1.0), Coords::new(-3.0, 1.5, 4.0, -3.0));
+        let (q, qd) = (Coords::new(0.4, 0.12, 0.9, 1.0), Coords::new(-3.0, 1.5, 4.0, -3.0));
         // the acceleration bound within 3 times the largest acceleration under slight bearing
         // friction, within 4 where the frame's acceleration changes fast or is prescribed
         let laws = [
@@ -144,10 +144,10 @@ mod tests {
         ];
         for (law, accel_factor) in laws {
             let h = 0.05;
-            let b = relative_bounds(&q, &v, h, 9.81, law);
+            let b = relative_bounds(&q, &qd, h, 9.81, law);
             // the centre in the plate frame, by finite differences of the exact flight
             let centre = |t: f64| {
-                let (q, _) = propagate(&q, &v, t, 9.81, law);
+                let (q, _) = propagate(&q, &qd, t, 9.81, law);
                 [q[1] * q[2].sin(), q[1] * q[2].cos()]
             };
             let dt = 1e-4;
@@ -173,13 +173,13 @@ mod tests {
 
     #[test]
     fn flight_round_trip_keeps_energy_of_the_ball() {
-        let (q, v) = (Coords::new(0.4, 0.1, 0.2, 1.0), Coords::new(2.0, 6.0, 13.0, -3.0));
-        let (q1, v1) = propagate(&q, &v, 0.05, 9.81, FrameLaw::Accel(0.0));
-        let energy = |q: &Coords, v: &Coords| {
-            let w = v[2] - v[0];
-            0.5 * (v[1] * v[1] + q[1] * q[1] * w * w) + 9.81 * q[1] * (q[2] - q[0]).cos()
+        let (q, qd) = (Coords::new(0.4, 0.1, 0.2, 1.0), Coords::new(2.0, 6.0, 13.0, -3.0));
+        let (q1, v1) = propagate(&q, &qd, 0.05, 9.81, FrameLaw::Accel(0.0));
+        let energy = |q: &Coords, qd: &Coords| {
+            let w = qd[2] - qd[0];
+            0.5 * (qd[1] * qd[1] + q[1] * q[1] * w * w) + 9.81 * q[1] * (q[2] - q[0]).cos()
         };
-        assert_relative_eq!(energy(&q, &v), energy(&q1, &v1), max_relative = 1e-14);
-        assert_eq!(v1[0] + v1[3], v[0] + v[3]);
+        assert_relative_eq!(energy(&q, &qd), energy(&q1, &v1), max_relative = 1e-14);
+        assert_eq!(v1[0] + v1[3], qd[0] + qd[3]);
     }
 }

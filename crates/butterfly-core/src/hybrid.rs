@@ -6,7 +6,7 @@
 use crate::contact::{self, ContactSolution, Kinematics};
 use crate::dynamics::{self, Coords, FrameMotion, Mobility};
 use crate::flight::FrameLaw;
-use crate::geometry::{wrap_angle, ClosestPoint, Outline};
+use crate::geometry::{wrap_angle, ClosestPoint, Plate};
 use crate::params::{FrameDrive, Params};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -188,7 +188,7 @@ pub struct Model {
     /// Parameters.
     pub params: Params,
     /// The plate outline (shared between simulators of one batch).
-    pub outline: Arc<Outline>,
+    pub outline: Arc<Plate>,
     /// Effective rolling radius [m].
     pub radius: f64,
     /// Static friction coefficient times the groove factor [-].
@@ -202,11 +202,11 @@ pub struct Model {
 impl Model {
     /// Frame motion and the torque on a free frame (motor and bearing friction) [N m].
     #[inline]
-    fn frame_motion(&self, frame: FrameMode, drive: &Drive, v: &Coords) -> (FrameMotion, f64) {
+    fn frame_motion(&self, frame: FrameMode, drive: &Drive, qd: &Coords) -> (FrameMotion, f64) {
         match frame {
             FrameMode::Free(dir) => {
                 let p = &self.params;
-                (FrameMotion::Free, self.frame_load(drive) - p.frame_viscous * v[0] - p.frame_coulomb * dir)
+                (FrameMotion::Free, self.frame_load(drive) - p.frame_viscous * qd[0] - p.frame_coulomb * dir)
             }
             FrameMode::Stuck => (FrameMotion::Prescribed(0.0), 0.0),
             FrameMode::Driven => (FrameMotion::Prescribed(drive.alpha), 0.0),
@@ -225,19 +225,19 @@ impl Model {
         }
     }
 
-    /// Rolling resistance at rates `v` in spin mode `spin` (docs/physics.md section 6): the
+    /// Rolling resistance at rates `qd` in spin mode `spin` (docs/physics.md section 6): the
     /// couple on the ball per newton of normal force [m], and the generalized force of the
     /// viscous part, a couple on `psi` [N m] (both 0 without rolling resistance).
     #[inline(always)]
-    fn rolling_resistance(&self, v: &Coords, spin: f64) -> (f64, f64) {
+    fn rolling_resistance(&self, qd: &Coords, spin: f64) -> (f64, f64) {
         let lever = if self.rolling_lever == 0.0 {
             0.0
         } else if spin != 0.0 {
             -self.rolling_lever * spin
         } else {
-            -self.rolling_lever * (v[3] / self.params.rolling_resistance_rate).clamp(-1.0, 1.0)
+            -self.rolling_lever * (qd[3] / self.params.rolling_resistance_rate).clamp(-1.0, 1.0)
         };
-        (lever, -self.params.rolling_damping * v[3])
+        (lever, -self.params.rolling_damping * qd[3])
     }
 
     /// How the frame moves while the ball flies, for exact flight propagation.
@@ -264,10 +264,10 @@ impl Model {
         Mobility::new(&self.params, q, motion)
     }
 
-    /// Accelerations and contact forces at `(q, v)`.
+    /// Accelerations and contact forces at `(q, qd)`.
     #[inline]
-    pub fn evaluate(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> Eval {
-        self.evaluate_with(q, v, modes, drive, || Kinematics::new(&self.outline, self.radius, q, v, hint))
+    pub fn evaluate(&self, q: &Coords, qd: &Coords, modes: Modes, drive: &Drive, hint: f64) -> Eval {
+        self.evaluate_with(q, qd, modes, drive, || Kinematics::new(&self.outline, self.radius, q, qd, hint))
     }
 
     /// [`Model::evaluate`] with the outline point at contact angle `phi` [rad] (given its
@@ -276,33 +276,33 @@ impl Model {
     pub fn evaluate_along(
         &self,
         q: &Coords,
-        v: &Coords,
+        qd: &Coords,
         modes: Modes,
         drive: &Drive,
         phi: f64,
         sc: (f64, f64),
     ) -> Eval {
-        self.evaluate_with(q, v, modes, drive, || Kinematics::along(&self.outline, self.radius, q, v, phi, sc))
+        self.evaluate_with(q, qd, modes, drive, || Kinematics::along(&self.outline, self.radius, q, qd, phi, sc))
     }
 
     /// [`Model::evaluate`] where the closest outline point is known (after a projection).
     #[inline]
-    pub fn evaluate_known(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, closest: ClosestPoint) -> Eval {
-        self.evaluate_with(q, v, modes, drive, || Kinematics::with_closest(closest, self.radius, q, v))
+    pub fn evaluate_known(&self, q: &Coords, qd: &Coords, modes: Modes, drive: &Drive, closest: ClosestPoint) -> Eval {
+        self.evaluate_with(q, qd, modes, drive, || Kinematics::with_closest(closest, self.radius, q, qd))
     }
 
     #[inline(always)]
     fn evaluate_with(
         &self,
         q: &Coords,
-        v: &Coords,
+        qd: &Coords,
         modes: Modes,
         drive: &Drive,
         kinematics: impl FnOnce() -> Kinematics,
     ) -> Eval {
         let p = &self.params;
-        let (motion, torque) = self.frame_motion(modes.frame, drive, v);
-        let free = dynamics::free_accelerations(p, q, v, motion, torque);
+        let (motion, torque) = self.frame_motion(modes.frame, drive, qd);
+        let free = dynamics::free_accelerations(p, q, qd, motion, torque);
         let mob = Mobility::new(p, q, motion);
         if modes.contact == ContactMode::Flight {
             let forces = ContactSolution { accel: free, normal_force: 0.0, friction_force: 0.0, consistent: true };
@@ -310,7 +310,7 @@ impl Model {
         }
         // one call of `kinematics`, which the compiler then inlines
         let k = kinematics();
-        let (couple, damping) = self.rolling_resistance(v, modes.spin);
+        let (couple, damping) = self.rolling_resistance(qd, modes.spin);
         let free = if damping == 0.0 { free } else { free + mob.apply(&Coords::new(0.0, 0.0, 0.0, damping)) };
         let forces = match modes.contact {
             ContactMode::Slip(dir) => contact::solve_slip(&k, &mob, &free, self.mu_kinetic, dir, couple),
@@ -320,15 +320,15 @@ impl Model {
     }
 
     /// Stuck: the bearing torque that holds the frame; driven: the motor torque; free: the
-    /// bearing friction torque [N m]; at `(q, v)` with accelerations `accel`.
+    /// bearing friction torque [N m]; at `(q, qd)` with accelerations `accel`.
     #[inline(always)]
-    pub fn frame_torque(&self, q: &Coords, v: &Coords, frame: FrameMode, drive: &Drive, accel: &Coords) -> f64 {
+    pub fn frame_torque(&self, q: &Coords, qd: &Coords, frame: FrameMode, drive: &Drive, accel: &Coords) -> f64 {
         let p = &self.params;
         match frame {
-            FrameMode::Free(_) => self.frame_motion(frame, drive, v).1 - self.frame_load(drive),
-            FrameMode::Stuck => dynamics::frame_torque(p, q, v, accel) - self.frame_load(drive),
+            FrameMode::Free(_) => self.frame_motion(frame, drive, qd).1 - self.frame_load(drive),
+            FrameMode::Stuck => dynamics::frame_torque(p, q, qd, accel) - self.frame_load(drive),
             FrameMode::Driven => {
-                dynamics::frame_torque(p, q, v, accel) + p.frame_viscous * v[0] + p.frame_coulomb * v[0].signum()
+                dynamics::frame_torque(p, q, qd, accel) + p.frame_viscous * qd[0] + p.frame_coulomb * qd[0].signum()
                     - p.frame_torque_bias
             }
         }
@@ -337,10 +337,10 @@ impl Model {
     /// Contact kinematics of a ball in flight (global search once it is farther from the hint's
     /// point than the ball's radius or than the smooth band of [`Model::flight_band`]).
     #[inline(always)]
-    pub fn flight_kinematics(&self, q: &Coords, v: &Coords, hint: f64) -> Kinematics {
-        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+    pub fn flight_kinematics(&self, q: &Coords, qd: &Coords, hint: f64) -> Kinematics {
+        let k = Kinematics::new(&self.outline, self.radius, q, qd, hint);
         if k.gap > self.radius.min(self.flight_band().0) {
-            Kinematics::new_global(&self.outline, self.radius, q, v)
+            Kinematics::new_global(&self.outline, self.radius, q, qd)
         } else {
             k
         }
@@ -365,7 +365,7 @@ impl Model {
     #[inline(always)]
     pub fn events(
         &self,
-        v: &Coords,
+        qd: &Coords,
         modes: Modes,
         eval: &Eval,
         frame_torque: f64,
@@ -392,15 +392,15 @@ impl Model {
         }
         let tau_c = self.params.frame_coulomb;
         match modes.frame {
-            FrameMode::Free(dir) if dir != 0.0 => e[Frame as usize] = dir * v[0] + FRAME_HYSTERESIS,
+            FrameMode::Free(dir) if dir != 0.0 => e[Frame as usize] = dir * qd[0] + FRAME_HYSTERESIS,
             FrameMode::Stuck => e[Frame as usize] = tau_c - frame_torque.abs(),
             _ => {}
         }
         if self.rolling_lever != 0.0 && modes.contact != ContactMode::Flight {
             e[Spin as usize] = if modes.spin != 0.0 {
-                modes.spin * v[3] + SPIN_HYSTERESIS
+                modes.spin * qd[3] + SPIN_HYSTERESIS
             } else {
-                self.params.rolling_resistance_rate - v[3].abs()
+                self.params.rolling_resistance_rate - qd[3].abs()
             };
         }
         e
@@ -409,7 +409,7 @@ impl Model {
     /// Moves the ball centre along the normal onto the offset curve (zero gap); returns the
     /// contact kinematics there.
     #[inline(always)]
-    pub fn project_position(&self, q: &mut Coords, v: &Coords, hint: f64) -> Kinematics {
+    pub fn project_position(&self, q: &mut Coords, qd: &Coords, hint: f64) -> Kinematics {
         let (s, c) = q[2].sin_cos();
         let (x, y) = (q[1] * s, q[1] * c);
         let closest = self.outline.closest_point_near(x, y, hint);
@@ -418,18 +418,18 @@ impl Model {
         q[1] = centre[0].hypot(centre[1]);
         q[2] += wrap_angle(centre[0].atan2(centre[1]) - q[2]);
         // moved along the normal, the centre keeps its closest outline point
-        Kinematics::with_closest(ClosestPoint { distance: self.radius, ..closest }, self.radius, q, v)
+        Kinematics::with_closest(ClosestPoint { distance: self.radius, ..closest }, self.radius, q, qd)
     }
 
     /// Puts a contact state back on the constraint manifold: the centre onto the offset curve,
     /// then the constrained velocity components (normal; and slip, when rolling) removed in
     /// the metric of the mass matrix. Returns the closest outline point (`None` in flight).
     #[inline(always)]
-    pub fn project(&self, q: &mut Coords, v: &mut Coords, modes: Modes, hint: f64) -> Option<ClosestPoint> {
+    pub fn project(&self, q: &mut Coords, qd: &mut Coords, modes: Modes, hint: f64) -> Option<ClosestPoint> {
         if modes.contact == ContactMode::Flight {
             return None;
         }
-        let k = self.project_position(q, v, hint);
+        let k = self.project_position(q, qd, hint);
         let mob = self.mobility(q, modes.frame);
         let mn = mob.apply(&k.w_n);
         if modes.contact == ContactMode::Stick {
@@ -438,9 +438,9 @@ impl Model {
             let det = a * d - b * b;
             let ln = (d * k.gap_rate - b * k.slip_velocity) / det;
             let lt = (a * k.slip_velocity - b * k.gap_rate) / det;
-            *v -= mn * ln + mt * lt;
+            *qd -= mn * ln + mt * lt;
         } else {
-            *v -= mn * (k.gap_rate / k.w_n.dot(&mn));
+            *qd -= mn * (k.gap_rate / k.w_n.dot(&mn));
         }
         Some(k.closest)
     }
@@ -448,11 +448,11 @@ impl Model {
     /// Contact mode of a ball touching the plate with zero normal velocity: `slip_velocity`
     /// [m/s] decides between rolling and slipping; rolling must fit the friction cone and both
     /// need a pushing normal force, else the ball flies.
-    pub fn classify_contact(&self, q: &Coords, v: &Coords, frame: FrameMode, drive: &Drive, hint: f64) -> ContactMode {
-        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+    pub fn classify_contact(&self, q: &Coords, qd: &Coords, frame: FrameMode, drive: &Drive, hint: f64) -> ContactMode {
+        let k = Kinematics::new(&self.outline, self.radius, q, qd, hint);
         let slip = |dir: f64| {
-            let modes = Modes { contact: ContactMode::Slip(dir), frame, spin: self.spin_sign(v) };
-            let e = self.evaluate(q, v, modes, drive, hint);
+            let modes = Modes { contact: ContactMode::Slip(dir), frame, spin: self.spin_sign(qd) };
+            let e = self.evaluate(q, qd, modes, drive, hint);
             if e.forces.consistent && e.forces.normal_force < 0.0 {
                 ContactMode::Flight
             } else {
@@ -462,7 +462,7 @@ impl Model {
         if k.slip_velocity.abs() > SLIP_HYSTERESIS {
             return slip(k.slip_velocity.signum());
         }
-        let e = self.evaluate(q, v, Modes { contact: ContactMode::Stick, frame, spin: self.spin_sign(v) }, drive, hint);
+        let e = self.evaluate(q, qd, Modes { contact: ContactMode::Stick, frame, spin: self.spin_sign(qd) }, drive, hint);
         let f = e.forces;
         if f.normal_force < 0.0 {
             ContactMode::Flight
@@ -475,7 +475,7 @@ impl Model {
 
     /// Bearing mode of a frame in torque drive: moving, or at rest and held if the torque
     /// needed to hold it fits the stiction limit.
-    pub fn classify_frame(&self, q: &Coords, v: &Coords, contact: ContactMode, drive: &Drive, hint: f64) -> FrameMode {
+    pub fn classify_frame(&self, q: &Coords, qd: &Coords, contact: ContactMode, drive: &Drive, hint: f64) -> FrameMode {
         let p = &self.params;
         if p.frame_drive == FrameDrive::Velocity {
             return FrameMode::Driven;
@@ -483,11 +483,11 @@ impl Model {
         if p.frame_coulomb == 0.0 {
             return FrameMode::Free(0.0);
         }
-        if v[0] != 0.0 {
-            return FrameMode::Free(v[0].signum());
+        if qd[0] != 0.0 {
+            return FrameMode::Free(qd[0].signum());
         }
-        let e = self.evaluate(q, v, Modes { contact, frame: FrameMode::Stuck, spin: self.spin_sign(v) }, drive, hint);
-        let holding = self.frame_torque(q, v, FrameMode::Stuck, drive, &e.accel);
+        let e = self.evaluate(q, qd, Modes { contact, frame: FrameMode::Stuck, spin: self.spin_sign(qd) }, drive, hint);
+        let holding = self.frame_torque(q, qd, FrameMode::Stuck, drive, &e.accel);
         if holding.abs() <= p.frame_coulomb {
             FrameMode::Stuck
         } else {
@@ -498,35 +498,35 @@ impl Model {
     /// The spin mode of a spinning ball: the sign of its relative spin (0 at rest or without
     /// Coulomb rolling resistance).
     #[inline(always)]
-    fn spin_sign(&self, v: &Coords) -> f64 {
-        if self.rolling_lever == 0.0 || v[3] == 0.0 {
+    fn spin_sign(&self, qd: &Coords) -> f64 {
+        if self.rolling_lever == 0.0 || qd[3] == 0.0 {
             0.0
         } else {
-            v[3].signum()
+            qd[3].signum()
         }
     }
 
-    /// Spin mode of a ball in modes `modes` (their spin ignored) at `(q, v)`: the sign of its
+    /// Spin mode of a ball in modes `modes` (their spin ignored) at `(q, qd)`: the sign of its
     /// relative spin; where that is zero, the direction in which it starts to spin against the
     /// resistance, or 0 when the resistance holds it. 0 in flight.
-    pub fn classify_spin(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> f64 {
+    pub fn classify_spin(&self, q: &Coords, qd: &Coords, modes: Modes, drive: &Drive, hint: f64) -> f64 {
         if modes.contact == ContactMode::Flight {
             return 0.0;
         }
-        let sign = self.spin_sign(v);
+        let sign = self.spin_sign(qd);
         if sign != 0.0 || self.rolling_lever == 0.0 {
             return sign;
         }
         [1.0, -1.0]
             .into_iter()
-            .find(|&dir| self.starts_spinning(q, v, Modes { spin: dir, ..modes }, drive, hint))
+            .find(|&dir| self.starts_spinning(q, qd, Modes { spin: dir, ..modes }, drive, hint))
             .unwrap_or(0.0)
     }
 
-    /// Whether a ball at `(q, v)` in `modes` spins up in the direction of `modes.spin` against
+    /// Whether a ball at `(q, qd)` in `modes` spins up in the direction of `modes.spin` against
     /// the resistance that opposes it.
-    pub fn starts_spinning(&self, q: &Coords, v: &Coords, modes: Modes, drive: &Drive, hint: f64) -> bool {
-        modes.spin * self.evaluate(q, v, modes, drive, hint).accel[3] > 0.0
+    pub fn starts_spinning(&self, q: &Coords, qd: &Coords, modes: Modes, drive: &Drive, hint: f64) -> bool {
+        modes.spin * self.evaluate(q, qd, modes, drive, hint).accel[3] > 0.0
     }
 
     /// Whether a free frame turning at `rate` [rad/s] stops within [`FRAME_STOP_TIME`] under its
@@ -537,17 +537,17 @@ impl Model {
     }
 
     /// Resolves an impact at a state with zero gap and closing normal velocity: applies the
-    /// impulse to `v` and returns whether the ball was captured (plastic impact, stays in
+    /// impulse to `qd` and returns whether the ball was captured (plastic impact, stays in
     /// contact) rather than bouncing off, and whether the impulse fell back to the frictionless
     /// one.
-    pub fn impact(&self, q: &Coords, v: &mut Coords, frame: FrameMode, hint: f64) -> (bool, bool) {
+    pub fn impact(&self, q: &Coords, qd: &mut Coords, frame: FrameMode, hint: f64) -> (bool, bool) {
         let p = &self.params;
-        let k = Kinematics::new(&self.outline, self.radius, q, v, hint);
+        let k = Kinematics::new(&self.outline, self.radius, q, qd, hint);
         let mob = self.mobility(q, if frame == FrameMode::Driven { frame } else { FrameMode::Free(0.0) });
         let rebound = -p.restitution * k.gap_rate;
         let e = if rebound >= p.capture_speed { p.restitution } else { 0.0 };
         let imp = contact::impact(&k, &mob, e, self.mu_static, self.mu_kinetic);
-        *v += imp.dv;
+        *qd += imp.dv;
         (e == 0.0, imp.frictionless_fallback)
     }
 }

@@ -22,14 +22,14 @@ pub struct Dopri5Step {
     /// Coordinates at the end of the step.
     pub q: Coords,
     /// Rates at the end of the step.
-    pub v: Coords,
+    pub qd: Coords,
     /// `h sum_i e_i k_i` over stages 1..6 for the coordinates; add `h END_ERROR_WEIGHT v_end`.
     pub error_q: Coords,
     /// The same for the rates; add `h END_ERROR_WEIGHT a_end`.
     pub error_v: Coords,
 }
 
-/// One step of length `h` [s] of the fifth-order Dormand-Prince method from `(q, v)` whose
+/// One step of length `h` [s] of the fifth-order Dormand-Prince method from `(q, qd)` whose
 /// acceleration `a0` is known: five new evaluations of `accel`, which takes the stage's time
 /// offset [s], state and the stage value of a scalar `x` carried along, and returns the
 /// acceleration and the rate of `x` (the contact angle, whose stage values are the stages'
@@ -37,7 +37,7 @@ pub struct Dopri5Step {
 #[inline]
 pub fn dopri5(
     q: &Coords,
-    v: &Coords,
+    qd: &Coords,
     a0: &Coords,
     (x0, x_rate0): (f64, f64),
     h: f64,
@@ -55,9 +55,9 @@ pub fn dopri5(
     let mut kq = [Coords::zeros(); 6];
     let mut kv = [Coords::zeros(); 6];
     let mut kx = [0.0; 6];
-    (kq[0], kv[0], kx[0]) = (*v, *a0, x_rate0);
+    (kq[0], kv[0], kx[0]) = (*qd, *a0, x_rate0);
     for stage in 0..5 {
-        let (mut qs, mut vs, mut xs) = (*q, *v, x0);
+        let (mut qs, mut vs, mut xs) = (*q, *qd, x0);
         for j in 0..=stage {
             qs += kq[j] * (h * A[stage][j]);
             vs += kv[j] * (h * A[stage][j]);
@@ -66,7 +66,7 @@ pub fn dopri5(
         kq[stage + 1] = vs;
         (kv[stage + 1], kx[stage + 1]) = accel(C[stage] * h, &qs, &vs, xs);
     }
-    let (mut q1, mut v1, mut x1) = (*q, *v, x0);
+    let (mut q1, mut v1, mut x1) = (*q, *qd, x0);
     let (mut error_q, mut error_v) = (Coords::zeros(), Coords::zeros());
     for j in 0..6 {
         q1 += kq[j] * (h * A[5][j]);
@@ -75,7 +75,7 @@ pub fn dopri5(
         error_q += kq[j] * (h * ERROR_WEIGHTS[j]);
         error_v += kv[j] * (h * ERROR_WEIGHTS[j]);
     }
-    (Dopri5Step { q: q1, v: v1, error_q, error_v }, x1)
+    (Dopri5Step { q: q1, qd: v1, error_q, error_v }, x1)
 }
 
 /// Locates the first root of `f` on `[0, h]` given `f(h) < 0`, by the Illinois variant of
@@ -130,13 +130,13 @@ mod tests {
         let accel = |t: f64, q: &Coords, _: &Coords| -q + Vector4::repeat((2.0 * t).cos());
         let exact = |t: f64| (4.0 * t.cos() - (2.0 * t).cos()) / 3.0;
         let run = |h: f64| {
-            let (mut q, mut v) = (Vector4::repeat(1.0), Vector4::zeros());
+            let (mut q, mut qd) = (Vector4::repeat(1.0), Vector4::zeros());
             let n = (1.0 / h).round() as usize;
             for i in 0..n {
                 let t0 = i as f64 * h;
-                let a0 = accel(t0, &q, &v);
-                let (step, _) = dopri5(&q, &v, &a0, (0.0, 0.0), h, |t, q, v, _| (accel(t0 + t, q, v), 0.0));
-                (q, v) = (step.q, step.v);
+                let a0 = accel(t0, &q, &qd);
+                let (step, _) = dopri5(&q, &qd, &a0, (0.0, 0.0), h, |t, q, qd, _| (accel(t0 + t, q, qd), 0.0));
+                (q, qd) = (step.q, step.qd);
             }
             (q[0] - exact(1.0)).abs()
         };
@@ -147,10 +147,10 @@ mod tests {
     #[test]
     fn error_estimate_is_fifth_order_and_bounds_the_actual_local_error() {
         let accel = |_: f64, q: &Coords, _: &Coords| -q;
-        let (q, v) = (Vector4::repeat(1.0), Vector4::repeat(0.7));
+        let (q, qd) = (Vector4::repeat(1.0), Vector4::repeat(0.7));
         let estimate = |h: f64| {
-            let (step, _) = dopri5(&q, &v, &accel(0.0, &q, &v), (0.0, 0.0), h, |t, q, v, _| (accel(t, q, v), 0.0));
-            let error = step.error_q + step.v * (h * END_ERROR_WEIGHT);
+            let (step, _) = dopri5(&q, &qd, &accel(0.0, &q, &qd), (0.0, 0.0), h, |t, q, qd, _| (accel(t, q, qd), 0.0));
+            let error = step.error_q + step.qd * (h * END_ERROR_WEIGHT);
             let actual = (step.q[0] - h.cos() - 0.7 * h.sin()).abs();
             (error[0].abs(), actual)
         };

@@ -25,7 +25,7 @@ pub mod task;
 pub mod workload;
 
 pub use error::Error;
-pub use geometry::Outline;
+pub use geometry::Plate;
 pub use hybrid::{ContactMode, EventKind, FrameMode, Modes, EVENT_KINDS};
 pub use params::{FrameDrive, Params};
 pub use simulator::{Event, Simulator};

@@ -3,7 +3,7 @@
 //! uncertain about a real Butterfly robot, its plate outline, sensing noise and delay included.
 
 use crate::error::Error;
-use crate::geometry::{Outline, Shape};
+use crate::geometry::{Plate, Shape};
 use crate::params::Params;
 use crate::sensors::SensorSpec;
 use crate::simulator::MAX_TORQUE;
@@ -64,7 +64,7 @@ pub struct RobotRanges {
     /// Factor on the torque limit (default [0.9, 1.1]).
     pub max_torque: [f64; 2],
     /// Plates drawn with equal probability (default empty: the env's own plate).
-    pub plates: Vec<Arc<Outline>>,
+    pub plates: Vec<Arc<Plate>>,
     /// Largest deviation [m] of the drawn plate's polar radius (default 5e-4, a manufacturing
     /// tolerance): harmonics 1 to 6 with random phases and weights falling as 1/k, scaled to a
     /// peak drawn uniformly up to this; a deviation the ball does not fit is halved (at most
@@ -114,7 +114,7 @@ pub struct RobotDraw {
     /// Parameters of the episode.
     pub params: Params,
     /// Its plate.
-    pub outline: Arc<Outline>,
+    pub outline: Arc<Plate>,
     /// Its torque limit [N m].
     pub max_torque: f64,
     /// Its observation noise scale.
@@ -172,7 +172,7 @@ impl RobotRanges {
 
     /// One episode's draw around `base` parameters on the env's `outline` with torque limit
     /// `max_torque` [N m].
-    pub fn draw(&self, rng: &mut ChaCha8Rng, base: &Params, outline: &Arc<Outline>, max_torque: f64) -> RobotDraw {
+    pub fn draw(&self, rng: &mut ChaCha8Rng, base: &Params, outline: &Arc<Plate>, max_torque: f64) -> RobotDraw {
         let s = self.scale;
         let scaled = |[lo, hi]: [f64; 2], nominal: f64| [nominal + s * (lo - nominal), nominal + s * (hi - nominal)];
         let mut p = base.clone();
@@ -215,7 +215,7 @@ impl RobotRanges {
 
     /// `plate` with a random smooth deviation of its radius (see `outline_deviation`) that a
     /// ball of effective radius `radius` [m] fits.
-    fn deviate(&self, rng: &mut ChaCha8Rng, plate: &Arc<Outline>, radius: f64) -> Arc<Outline> {
+    fn deviate(&self, rng: &mut ChaCha8Rng, plate: &Arc<Plate>, radius: f64) -> Arc<Plate> {
         let Shape::Fourier { cos, sin } = plate.shape() else { return plate.clone() };
         if self.outline_deviation * self.scale == 0.0 {
             return plate.clone();
@@ -246,7 +246,7 @@ impl RobotRanges {
                 c[i + 1] += scale * a;
                 s[i + 1] += scale * b;
             }
-            if let Some(o) = Outline::fourier_for_ball(c, s, radius) {
+            if let Some(o) = Plate::fourier_for_ball(c, s, radius) {
                 return Arc::new(o);
             }
             scale *= 0.5;

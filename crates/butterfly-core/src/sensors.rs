@@ -43,7 +43,7 @@ pub struct SensorSpec {
 struct Sample {
     time: f64,
     q: [f64; 3],
-    v: [f64; 3],
+    qd: [f64; 3],
 }
 
 /// The sensors' state within an episode: this episode's spec, the camera's phase, the recent
@@ -88,27 +88,27 @@ impl Sensors {
         self.spec
     }
 
-    /// Starts an episode at time `time` [s] in state `(q, v)` (the first three coordinates are
+    /// Starts an episode at time `time` [s] in state `(q, qd)` (the first three coordinates are
     /// used) with sensors `spec`: draws the camera's phase; the ball is taken to have been at its
     /// start before.
-    pub fn reset(&mut self, spec: SensorSpec, time: f64, q: &[f64], v: &[f64]) {
+    pub fn reset(&mut self, spec: SensorSpec, time: f64, q: &[f64], qd: &[f64]) {
         self.spec = spec;
         self.phase = self.rng.random_range(0.0..1.0) / spec.camera_rate;
         self.history.clear();
-        self.record(time, q, v);
+        self.record(time, q, qd);
         self.frame = None;
         self.actions = [0.0; ACTION_HISTORY];
     }
 
     /// Records the state at a control step and the action `action` (clipped) that led to it.
-    pub fn step(&mut self, time: f64, q: &[f64], v: &[f64], action: f64) {
+    pub fn step(&mut self, time: f64, q: &[f64], qd: &[f64], action: f64) {
         self.actions.rotate_right(1);
         self.actions[0] = action;
-        self.record(time, q, v);
+        self.record(time, q, qd);
     }
 
-    fn record(&mut self, time: f64, q: &[f64], v: &[f64]) {
-        self.history.push_back(Sample { time, q: [q[0], q[1], q[2]], v: [v[0], v[1], v[2]] });
+    fn record(&mut self, time: f64, q: &[f64], qd: &[f64]) {
+        self.history.push_back(Sample { time, q: [q[0], q[1], q[2]], qd: [qd[0], qd[1], qd[2]] });
         let oldest = time - self.spec.camera_latency - 1.0 / self.spec.camera_rate;
         while self.history.len() > 2 && self.history[1].time <= oldest {
             self.history.pop_front();
@@ -179,7 +179,7 @@ fn hermite(a: &Sample, b: &Sample, time: f64) -> [f64; 3] {
     let t = (time - a.time) / h;
     let (t2, t3) = (t * t, t * t * t);
     let (h00, h10, h01, h11) = (2.0 * t3 - 3.0 * t2 + 1.0, t3 - 2.0 * t2 + t, -2.0 * t3 + 3.0 * t2, t3 - t2);
-    std::array::from_fn(|i| h00 * a.q[i] + h10 * h * a.v[i] + h01 * b.q[i] + h11 * h * b.v[i])
+    std::array::from_fn(|i| h00 * a.q[i] + h10 * h * a.qd[i] + h01 * b.q[i] + h11 * h * b.qd[i])
 }
 
 #[cfg(test)]

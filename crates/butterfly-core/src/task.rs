@@ -5,7 +5,7 @@
 use crate::command::{Command, CommandSpec, COMMAND_SCALE};
 use crate::dynamics::Coords;
 use crate::error::Error;
-use crate::geometry::Outline;
+use crate::geometry::Plate;
 use crate::hybrid::{ContactMode, EventKind};
 use crate::params::Params;
 pub use crate::randomization::Randomization;
@@ -326,7 +326,7 @@ pub struct StepInfo {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Episode {
     base: Params,
-    outline: Arc<Outline>,
+    outline: Arc<Plate>,
     /// The simulator of this episode.
     pub sim: Simulator,
     rng: ChaCha8Rng,
@@ -341,7 +341,7 @@ pub struct Episode {
 
 impl Episode {
     /// An episode with base parameters `base` on `outline`, reset with seed 0.
-    pub fn new(base: Params, outline: Arc<Outline>, config: &TaskConfig) -> Result<Self, Error> {
+    pub fn new(base: Params, outline: Arc<Plate>, config: &TaskConfig) -> Result<Self, Error> {
         config.validate()?;
         let sim = Simulator::with_outline(base.clone(), outline.clone())?;
         let mut episode = Episode {
@@ -404,7 +404,7 @@ impl Episode {
         } else if self.sim.model().params != self.base || !Arc::ptr_eq(&self.sim.model().outline, &self.outline) {
             self.sim = Simulator::with_outline(self.base.clone(), self.outline.clone())?;
         }
-        let (q, v) = match state {
+        let (q, qd) = match state {
             Some(s) => s,
             None => {
                 let (a, r) = (config.reset_angle, config.reset_rate);
@@ -414,15 +414,15 @@ impl Episode {
             }
         };
         self.sim.reset_time();
-        self.sim.set_state(q, v)?;
-        let (q, v) = self.sim.state();
+        self.sim.set_state(q, qd)?;
+        let (q, qd) = self.sim.state();
         self.start_varphi = q[2];
-        self.sensors.reset(sensors, self.sim.time(), q.as_slice(), v.as_slice());
+        self.sensors.reset(sensors, self.sim.time(), q.as_slice(), qd.as_slice());
         if let Some(c) = &config.command {
             self.command.start(c, config.direction);
         }
         self.history.clear();
-        let raw = raw(q, v);
+        let raw = raw(q, qd);
         for _ in 0..=self.latency {
             self.history.push_back(raw);
         }
@@ -516,9 +516,9 @@ impl Episode {
             // the command the next step tracks, which the observation shows
             self.command.advance(c, config.direction, self.sim.time());
         }
-        let (q, v) = self.sim.state();
-        self.sensors.step(self.sim.time(), q.as_slice(), v.as_slice(), a);
-        self.history.push_back(raw(q, v));
+        let (q, qd) = self.sim.state();
+        self.sensors.step(self.sim.time(), q.as_slice(), qd.as_slice(), a);
+        self.history.push_back(raw(q, qd));
         while self.history.len() > self.latency + 1 {
             self.history.pop_front();
         }
@@ -602,8 +602,8 @@ impl Episode {
 }
 
 /// The raw observation `(q, q')` of a state.
-fn raw(q: Coords, v: Coords) -> [f64; RAW_DIM] {
-    [q[0], q[1], q[2], q[3], v[0], v[1], v[2], v[3]]
+fn raw(q: Coords, qd: Coords) -> [f64; RAW_DIM] {
+    [q[0], q[1], q[2], q[3], qd[0], qd[1], qd[2], qd[3]]
 }
 
 /// Conversion of an observation value to the output element type.

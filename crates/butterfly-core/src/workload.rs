@@ -4,7 +4,7 @@
 
 use crate::dynamics::Coords;
 use crate::error::Error;
-use crate::geometry::Outline;
+use crate::geometry::Plate;
 use crate::params::Params;
 use crate::simulator::Simulator;
 use crate::task::MAX_EPISODE_STEPS;
@@ -25,7 +25,7 @@ pub struct Recorded {
     /// Start coordinates `q`.
     pub q: Coords,
     /// Start rates `q'`.
-    pub v: Coords,
+    pub qd: Coords,
     /// Motor torques [N m], one per control step.
     pub torques: Vec<f64>,
 }
@@ -58,20 +58,20 @@ impl Workload {
     /// The workload of `regime` on the robot's plate with `params`; refuses a replay without
     /// runs or with an empty or invalid run.
     pub fn new(regime: Regime, params: Params) -> Result<Self, Error> {
-        let mut sim = Simulator::new(params, Outline::robot())?;
+        let mut sim = Simulator::new(params, Plate::robot())?;
         if let Regime::Replay(runs) = &regime {
             if runs.is_empty() || runs.iter().any(|r| r.torques.is_empty()) {
                 return Err(Error::parameter_msg("runs", "a replay needs at least one run of at least one torque"));
             }
             for run in runs {
-                sim.set_state(run.q, run.v)?;
+                sim.set_state(run.q, run.qd)?;
                 if let Some(torque) = run.torques.iter().find(|t| !t.is_finite()) {
                     return Err(Error::parameter("torques", *torque, "finite"));
                 }
             }
         }
-        let (q, v) = sim.rest_state(0.3, 0.0);
-        sim.set_state(q, v)?;
+        let (q, qd) = sim.rest_state(0.3, 0.0);
+        sim.set_state(q, qd)?;
         let start = sim.clone();
         Ok(Workload { sim, start, regime, rng: ChaCha8Rng::seed_from_u64(7), run: 0, steps: usize::MAX })
     }
@@ -89,7 +89,7 @@ impl Workload {
             Regime::Replay(runs) => {
                 if self.steps >= runs[self.run].torques.len() {
                     self.run = (self.run + 1) % runs.len();
-                    self.sim.set_state(runs[self.run].q, runs[self.run].v)?;
+                    self.sim.set_state(runs[self.run].q, runs[self.run].qd)?;
                     self.steps = 0;
                 }
                 runs[self.run].torques[self.steps]
@@ -98,8 +98,8 @@ impl Workload {
                 if self.steps >= MAX_EPISODE_STEPS || self.sim.gap() > DROP_GAP {
                     let rng = &mut self.rng;
                     let (varphi, rate) = (rng.random_range(-0.05..0.05), rng.random_range(-2.0..2.0));
-                    let (q, v) = self.sim.rolling_state(varphi, 0.0, rate, 0.0);
-                    self.sim.set_state(q, v)?;
+                    let (q, qd) = self.sim.rolling_state(varphi, 0.0, rate, 0.0);
+                    self.sim.set_state(q, qd)?;
                     self.steps = 0;
                 }
                 self.rng.random_range(-RANDOM_TORQUE..RANDOM_TORQUE)
@@ -143,14 +143,14 @@ mod tests {
         }
         assert_eq!(rolling.simulator().state(), fresh.simulator().state(), "restarted every 200 steps");
 
-        let (q, v) = rolling.simulator().rolling_state(0.1, 0.0, 1.0, 0.0);
-        let run = Recorded { q, v, torques: vec![0.05, -0.05] };
+        let (q, qd) = rolling.simulator().rolling_state(0.1, 0.0, 1.0, 0.0);
+        let run = Recorded { q, qd, torques: vec![0.05, -0.05] };
         let mut replay = Workload::new(Regime::Replay(vec![run.clone()]), Params::default()).unwrap();
         for _ in 0..3 {
             replay.step().unwrap();
         }
-        let mut by_hand = Simulator::new(Params::default(), Outline::robot()).unwrap();
-        by_hand.set_state(q, v).unwrap();
+        let mut by_hand = Simulator::new(Params::default(), Plate::robot()).unwrap();
+        by_hand.set_state(q, qd).unwrap();
         by_hand.step(0.05, CONTROL_PERIOD).unwrap();
         assert_eq!(replay.simulator().state(), by_hand.state(), "the run restarts after its last torque");
 

@@ -2,7 +2,7 @@
 //! from the parameters, not against the simulator itself.
 
 mod common;
-use butterfly_core::{ContactMode, EventKind, FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{ContactMode, EventKind, FrameDrive, Plate, Params, Simulator};
 use common::*;
 use nalgebra::Vector4;
 use std::f64::consts::PI;
@@ -13,7 +13,7 @@ fn locked_rolling() -> Params {
 }
 
 fn circle_sim(radius: f64, params: Params) -> Simulator {
-    Simulator::new(params, Outline::circle(radius).unwrap()).unwrap()
+    Simulator::new(params, Plate::circle(radius).unwrap()).unwrap()
 }
 
 /// Steps of `dt` until an event of `kind` (or `t_max`); the first such event.
@@ -34,8 +34,8 @@ fn small_oscillation_in_the_waist_has_the_rolling_period() {
     let r = p.effective_radius();
     let k = p.inertia_ratio();
     let period = 2.0 * PI * ((1.0 + k) * (waist_curvature_radius() - r) / p.gravity).sqrt();
-    let (q, v) = sim.rest_state(2e-4, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(2e-4, 0.0);
+    sim.set_state(q, qd).unwrap();
     let dt = 1e-4;
     let mut crossings = Vec::new();
     let mut last = sim.state().0[2];
@@ -57,8 +57,8 @@ fn ball_rolling_off_a_circle_separates_where_cos_alpha_is_2_over_3_plus_k() {
     let p = locked_rolling();
     let (k, alpha0) = (p.inertia_ratio(), 0.01f64);
     let mut sim = circle_sim(0.1, p);
-    let (q, v) = sim.rest_state(alpha0, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(alpha0, 0.0);
+    sim.set_state(q, qd).unwrap();
     let lift = run_until(&mut sim, 0.0, 0.01, 5.0, EventKind::LiftOff);
     // energy with the correct no-slip condition: v^2 (1 + k) = 2 g (r + R)(cos a0 - cos a)
     let expected = (2.0 * alpha0.cos() / (3.0 + k)).acos();
@@ -72,14 +72,14 @@ fn frictionless_ball_separates_where_cos_alpha_is_2_over_3() {
     let p = Params { friction_static: 0.0, friction_kinetic: 0.0, ..locked_rolling() };
     let alpha0 = 0.01f64;
     let mut sim = circle_sim(0.1, p);
-    let (q, v) = sim.rest_state(alpha0, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(alpha0, 0.0);
+    sim.set_state(q, qd).unwrap();
     assert!(matches!(sim.modes().contact, ContactMode::Slip(_)), "without friction the ball slides");
     let lift = run_until(&mut sim, 0.0, 0.01, 5.0, EventKind::LiftOff);
     let expected = (2.0 * alpha0.cos() / 3.0).acos();
     eprintln!("frictionless separation: {:.9} rad, analytic {expected:.9} rad", lift.q[2]);
     assert!((lift.q[2] - expected).abs() < 1e-6, "separated at {} rad, analytic {expected} rad", lift.q[2]);
-    assert_eq!(lift.v[3], 0.0, "no friction, no spin");
+    assert_eq!(lift.qd[3], 0.0, "no friction, no spin");
 }
 
 #[test]
@@ -89,8 +89,8 @@ fn rolling_acceleration_on_a_circle_is_g_sin_alpha_over_1_plus_k() {
     let mut sim = circle_sim(0.5, p.clone());
     let (mut worst, mut radial) = (0.0f64, 0.0f64);
     for alpha in [0.1f64, 0.3, -0.7] {
-        let (q, v) = sim.rest_state(alpha, 0.0);
-        sim.set_state(q, v).unwrap();
+        let (q, qd) = sim.rest_state(alpha, 0.0);
+        sim.set_state(q, qd).unwrap();
         let a = sim.accelerations();
         let tangential = q[1] * a[2];
         let expected = p.gravity * alpha.sin() / (1.0 + k);
@@ -117,13 +117,13 @@ fn sliding_ball_starts_rolling_at_the_coulomb_time_and_speed() {
     eprintln!(
         "slip to roll: t = {:.9} s (analytic {t_star:.9}), v = {:.9} m/s (analytic {v_star:.9})",
         stick.time,
-        stick.q[1] * stick.v[2]
+        stick.q[1] * stick.qd[2]
     );
     assert!((stick.time / t_star - 1.0).abs() < 1e-4, "rolls from {} s, analytic {t_star} s", stick.time);
     assert!(
-        (stick.q[1] * stick.v[2] / v_star - 1.0).abs() < 1e-4,
+        (stick.q[1] * stick.qd[2] / v_star - 1.0).abs() < 1e-4,
         "speed {}, analytic {v_star}",
-        stick.q[1] * stick.v[2]
+        stick.q[1] * stick.qd[2]
     );
 }
 
@@ -137,7 +137,7 @@ fn dropped_ball_rebounds_to_e_squared_h_and_comes_to_rest() {
     let hit = run_until(&mut sim, 0.0, 0.01, 1.0, EventKind::Impact);
     assert!((hit.time / (2.0 * h / g).sqrt() - 1.0).abs() < 1e-9, "impact at {} s", hit.time);
     // free-flight apex above the contact height after the bounce
-    let apex = hit.q[1] + hit.v[1] * hit.v[1] / (2.0 * g) - (plate + r);
+    let apex = hit.q[1] + hit.qd[1] * hit.qd[1] / (2.0 * g) - (plate + r);
     eprintln!("rebound: {apex:.12} m, analytic e^2 h = {:.12} m", e * e * h);
     assert!((apex / (e * e * h) - 1.0).abs() < 1e-9, "rebound {apex} m, analytic {} m", e * e * h);
     for _ in 0..200 {
@@ -158,17 +158,17 @@ fn free_flight_is_a_parabola_with_constant_spin_and_the_frame_obeys_its_torque()
     let (u, t) = (0.01, 0.05);
     sim.step(u, t).unwrap();
     assert_eq!(sim.modes().contact, ContactMode::Flight);
-    let inertial = |q: &Vector4<f64>, v: &Vector4<f64>| {
-        let (beta, dbeta) = (q[2] - q[0], v[2] - v[0]);
+    let inertial = |q: &Vector4<f64>, qd: &Vector4<f64>| {
+        let (beta, dbeta) = (q[2] - q[0], qd[2] - qd[0]);
         let (x, y) = (q[1] * beta.sin(), q[1] * beta.cos());
-        let (vx, vy) = (v[1] * beta.sin() + q[1] * dbeta * beta.cos(), v[1] * beta.cos() - q[1] * dbeta * beta.sin());
+        let (vx, vy) = (qd[1] * beta.sin() + q[1] * dbeta * beta.cos(), qd[1] * beta.cos() - q[1] * dbeta * beta.sin());
         (x, y, vx, vy)
     };
     let (x0, y0, vx0, vy0) = inertial(&q0, &v0);
-    let (q, v) = sim.state();
-    let (x, y, ..) = inertial(&q, &v);
+    let (q, qd) = sim.state();
+    let (x, y, ..) = inertial(&q, &qd);
     let position = (x - (x0 + vx0 * t)).abs().max((y - (y0 + vy0 * t - 0.5 * g * t * t)).abs());
-    let spin = (v[0] + v[3] - (v0[0] + v0[3])).abs();
+    let spin = (qd[0] + qd[3] - (v0[0] + v0[3])).abs();
     let frame = (q[0] - (q0[0] + v0[0] * t + 0.5 * u / jf * t * t)).abs();
     eprintln!("free flight: centre off the parabola by {position:.1e} m, spin by {spin:.1e} rad/s, frame angle by {frame:.1e} rad");
     assert!(position < 1e-15 && spin < 1e-13 && frame < 1e-14, "{position:e} m, {spin:e} rad/s, {frame:e} rad");
@@ -182,11 +182,11 @@ fn pure_rolling_conserves_energy_for_60_s_and_stays_on_the_manifold() {
     let mut sim = sim(p);
     // released in the concave waist: the normal force stays positive (reference file 1)
     // the motion's own energy: above the ball at rest at the bottom of the waist
-    let (q, v) = sim.rest_state(0.0, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(0.0, 0.0);
+    sim.set_state(q, qd).unwrap();
     let rest = sim.energy();
-    let (q, v) = sim.rest_state(0.23, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(0.23, 0.0);
+    sim.set_state(q, qd).unwrap();
     let e0 = sim.energy();
     let motion = e0 - rest;
     let (mut drift, mut gap, mut slip) = (0.0f64, 0.0f64, 0.0f64);
@@ -216,8 +216,8 @@ fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipa
     // briefly as the normal force vanishes, lifts off and flies
     let p = Params { friction_static: 1e3, friction_kinetic: 1e3, ..frictionless_frame(FrameDrive::Torque) };
     let mut sim = sim(p.clone());
-    let (q, v) = sim.rest_state(0.23, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(0.23, 0.0);
+    sim.set_state(q, qd).unwrap();
     let e0 = sim.energy();
     let (mut rolling, mut rolling_kinetic, mut flying, mut kinetic) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut at_lift_off: Option<f64> = None;
@@ -227,13 +227,13 @@ fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipa
         match (sim.modes().contact, sim.events().is_empty(), at_lift_off) {
             (ContactMode::Stick, true, None) => {
                 rolling = rolling.max((sim.energy() - e0).abs());
-                let (q, v) = sim.state();
-                rolling_kinetic = rolling_kinetic.max(butterfly_core::dynamics::kinetic_energy(&p, &q, &v));
+                let (q, qd) = sim.state();
+                rolling_kinetic = rolling_kinetic.max(butterfly_core::dynamics::kinetic_energy(&p, &q, &qd));
             }
             (ContactMode::Flight, true, Some(e)) => {
                 flying = flying.max((sim.energy() - e).abs());
-                let (q, v) = sim.state();
-                kinetic = kinetic.max(butterfly_core::dynamics::kinetic_energy(&p, &q, &v));
+                let (q, qd) = sim.state();
+                kinetic = kinetic.max(butterfly_core::dynamics::kinetic_energy(&p, &q, &qd));
             }
             (ContactMode::Flight, false, None) => {
                 assert!(sim.energy() <= before, "energy rose across slip and lift-off");
@@ -256,7 +256,7 @@ fn free_frame_conserves_energy_while_rolling_and_in_flight_and_slip_only_dissipa
 
 /// Arc length of the ball-centre curve from contact angle `a` to `b` [rad], by composite
 /// Simpson quadrature of `(1 + R kappa) |P'|`.
-fn centre_arc_length(o: &Outline, radius: f64, a: f64, b: f64) -> f64 {
+fn centre_arc_length(o: &Plate, radius: f64, a: f64, b: f64) -> f64 {
     let n = 2 * ((b - a).abs() * 5_000.0) as usize + 2;
     let h = (b - a) / n as f64;
     let f = |x: f64| {
@@ -283,9 +283,9 @@ fn rolling_turns_the_ball_by_the_centre_arc_length_over_a_lap() {
     let mut worst = 0.0f64;
     while sim.state().0[2].abs() < 2.0 * PI + 0.5 {
         assert!(sim.time() < 40.0, "no lap in 40 s: varphi = {}", sim.state().0[2]);
-        let (q, v) = sim.state();
+        let (q, qd) = sim.state();
         let target = q[2] - 0.3 * (2.0 * q[2]).sin();
-        let rate = (1.0 - 0.6 * (2.0 * q[2]).cos()) * v[2];
+        let rate = (1.0 - 0.6 * (2.0 * q[2]).cos()) * qd[2];
         sim.step(rate + 5.0 * (target - q[0]), 0.01).unwrap();
         assert_eq!(sim.modes().contact, ContactMode::Stick, "left rolling at t = {} s", sim.time());
         if sim.events().is_empty() && ((sim.time() * 100.0).round() as u64).is_multiple_of(50) {

@@ -5,14 +5,14 @@
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, BufferSet, INFO_DIM};
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::task::TaskConfig;
-use butterfly_core::{Outline, Params};
+use butterfly_core::{Plate, Params};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn batch(num_envs: usize, threads: usize, autoreset: Autoreset) -> Batch {
     let config = TaskConfig { robot: Some(RobotRanges::default()), ..TaskConfig::default() };
     let options = BatchOptions { max_steps: Some(40), autoreset, threads: Some(threads), ..BatchOptions::default() };
-    Batch::new(num_envs, Params::default(), Outline::robot(), config, options).unwrap()
+    Batch::new(num_envs, Params::default(), Plate::robot(), config, options).unwrap()
 }
 
 fn step(b: &mut Batch, actions: &[f64]) -> BufferSet<f64> {
@@ -23,7 +23,7 @@ fn step(b: &mut Batch, actions: &[f64]) -> BufferSet<f64> {
 
 /// Row `i` of a step's outputs, as a one-episode batch writes it.
 fn row(o: &BufferSet<f64>, i: usize, dim: usize) -> BufferSet<f64> {
-    let rows = |v: &[f64], w: usize| v[i * w..(i + 1) * w].to_vec();
+    let rows = |qd: &[f64], w: usize| qd[i * w..(i + 1) * w].to_vec();
     BufferSet {
         obs: rows(&o.obs, dim),
         final_obs: rows(&o.final_obs, dim),

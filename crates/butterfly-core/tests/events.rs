@@ -1,7 +1,7 @@
 //! Event location against finely resolved references, and bit-for-bit determinism.
 
 mod common;
-use butterfly_core::{EventKind, FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{EventKind, FrameDrive, Plate, Params, Simulator};
 use common::*;
 use nalgebra::Vector4;
 
@@ -43,7 +43,7 @@ fn impact_time_of_a_dropped_ball_is_exact() {
     // free fall from height h above the top of a circle: t = sqrt(2 h / g)
     let p = frictionless_frame(FrameDrive::Velocity);
     let (g, r) = (p.gravity, p.effective_radius());
-    let mut sim = Simulator::new(p, Outline::circle(0.1).unwrap()).unwrap();
+    let mut sim = Simulator::new(p, Plate::circle(0.1).unwrap()).unwrap();
     for h in [1e-3, 0.01, 0.05] {
         sim.set_state(Vector4::new(0.0, 0.1 + r + h, 0.0, 0.0), Vector4::zeros()).unwrap();
         let start = sim.time();
@@ -82,8 +82,8 @@ fn assert_continue_alike(mut a: Simulator, mut b: Simulator) {
 
 fn rolling_for_half_a_second() -> Simulator {
     let mut sim = sim(Params::default());
-    let (q, v) = sim.rest_state(0.2, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(0.2, 0.0);
+    sim.set_state(q, qd).unwrap();
     for _ in 0..50 {
         sim.step(0.02, 0.01).unwrap();
     }
@@ -132,12 +132,12 @@ fn frame_stiction_holds_under_small_torque_and_releases_above_the_limit() {
 #[test]
 fn rolling_state_starts_rolling_with_the_requested_rates() {
     let mut sim = sim(Params::default());
-    let (q, v) = sim.rolling_state(0.3, 0.1, -1.5, 0.4);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rolling_state(0.3, 0.1, -1.5, 0.4);
+    sim.set_state(q, qd).unwrap();
     assert_eq!(sim.modes().contact, butterfly_core::ContactMode::Stick);
     let (q1, v1) = sim.state();
     assert!(sim.slip_velocity().abs() < 1e-14, "slip {}", sim.slip_velocity());
-    assert!((v1 - v).norm() < 1e-12 && (q1 - q).norm() < 1e-15, "set_state kept the rolling state");
+    assert!((v1 - qd).norm() < 1e-12 && (q1 - q).norm() < 1e-15, "set_state kept the rolling state");
     assert!(v1[0] == 0.4 && (v1[2] + 1.5).abs() < 1e-15, "rates {v1:?}");
 }
 
@@ -150,13 +150,13 @@ fn a_ball_captured_on_a_stopping_frame_does_not_chatter() {
     use butterfly_core::randomization::RobotRanges;
     use rand::SeedableRng;
     use std::sync::Arc;
-    let ranges = RobotRanges { plates: vec![Arc::new(Outline::robot())], ..RobotRanges::default() };
+    let ranges = RobotRanges { plates: vec![Arc::new(Plate::robot())], ..RobotRanges::default() };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17_096_272_963_946_812);
     let draw = ranges.draw(&mut rng, &Params::default(), &ranges.plates[0], 0.1);
     let mut sim = Simulator::with_outline(draw.params, draw.outline).unwrap();
-    let (mut q, v) = sim.rolling_state(1.0, 1.0, -3.0, 0.5058);
+    let (mut q, qd) = sim.rolling_state(1.0, 1.0, -3.0, 0.5058);
     q[1] += 0.0016859;
-    sim.set_state(q, Vector4::new(v[0], v[1], v[2], 0.0)).unwrap();
+    sim.set_state(q, Vector4::new(qd[0], qd[1], qd[2], 0.0)).unwrap();
     let fractions = [1, -1, -1, -1, 59, -68, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1];
     for fraction in fractions {
         sim.step(draw.max_torque * f64::from(fraction) / 127.0, 0.006).unwrap();

@@ -2,7 +2,7 @@
 //! a large torque.
 
 mod common;
-use butterfly_core::{ContactMode, EventKind, FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{ContactMode, EventKind, FrameDrive, Plate, Params, Simulator};
 use common::*;
 use nalgebra::Vector4;
 
@@ -14,7 +14,7 @@ fn bouncing_on_the_apex_follows_the_geometric_series_and_ends_captured() {
     let (e, g, r, h) = (p.restitution, p.gravity, p.effective_radius(), 0.02);
     let v0 = (2.0 * g * h).sqrt();
     let capture_speed = p.capture_speed;
-    let mut sim = Simulator::new(p, Outline::circle(0.1).unwrap()).unwrap();
+    let mut sim = Simulator::new(p, Plate::circle(0.1).unwrap()).unwrap();
     sim.set_state(Vector4::new(0.0, 0.1 + r + h, 0.0, 0.0), Vector4::zeros()).unwrap();
     let mut impacts = Vec::new();
     while sim.time() < 2.0 {
@@ -38,15 +38,15 @@ fn bouncing_on_the_apex_follows_the_geometric_series_and_ends_captured() {
 fn a_frame_spun_fast_flings_the_ball_off_and_the_run_goes_on() {
     // velocity drive: the frame reaches 60 rad/s within 0.3 s with the ball in the waist
     let mut sim = sim(Params { frame_drive: FrameDrive::Velocity, ..Params::default() });
-    let (q, v) = sim.rest_state(0.0, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(0.0, 0.0);
+    sim.set_state(q, qd).unwrap();
     let mut events = 0;
     for i in 0..200 {
         let speed = (200.0 * 0.01 * (i + 1) as f64).min(60.0);
         sim.step(speed, 0.01).unwrap();
         events += sim.events().len();
-        let (q, v) = sim.state();
-        assert!(q.iter().chain(v.iter()).all(|x| x.is_finite()));
+        let (q, qd) = sim.state();
+        assert!(q.iter().chain(qd.iter()).all(|x| x.is_finite()));
         assert!(sim.gap() > -1e-12);
     }
     assert!(sim.count(EventKind::LiftOff) >= 1, "the ball leaves the plate");
@@ -66,8 +66,8 @@ fn slip_under_a_large_torque_obeys_coulomb_and_the_work_bound() {
     let (mu, m, g, r, jb) =
         (p.friction_kinetic * p.groove_factor(), p.ball_mass, p.gravity, p.effective_radius(), p.ball_inertia);
     let mut sim = sim(p);
-    let (q, v) = sim.rolling_state(0.0, 0.0, 0.5, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rolling_state(0.0, 0.0, 0.5, 0.0);
+    sim.set_state(q, qd).unwrap();
     let (mut slipping, mut worst_coulomb, mut worst_agreement) = (0, 0.0f64, 0.0f64);
     for _ in 0..30 {
         let (energy, theta) = (sim.energy(), sim.state().0[0]);
@@ -76,10 +76,10 @@ fn slip_under_a_large_torque_obeys_coulomb_and_the_work_bound() {
         assert!(sim.energy() - energy <= work + 1e-9, "energy above the motor work");
         if let ContactMode::Slip(dir) = sim.modes().contact {
             slipping += 1;
-            let ((q, v), a) = (sim.state(), sim.accelerations());
-            let (beta, dbeta, ddbeta) = (q[2] - q[0], v[2] - v[0], a[2] - a[0]);
+            let ((q, qd), a) = (sim.state(), sim.accelerations());
+            let (beta, dbeta, ddbeta) = (q[2] - q[0], qd[2] - qd[0], a[2] - a[0]);
             let (e_r, e_beta) = ([beta.sin(), beta.cos()], [beta.cos(), -beta.sin()]);
-            let (radial, along) = (a[1] - q[1] * dbeta * dbeta, q[1] * ddbeta + 2.0 * v[1] * dbeta);
+            let (radial, along) = (a[1] - q[1] * dbeta * dbeta, q[1] * ddbeta + 2.0 * qd[1] * dbeta);
             let accel = [radial * e_r[0] + along * e_beta[0], radial * e_r[1] + along * e_beta[1]];
             // the contact frame, rotated from the plate into the inertial frame by theta
             let f = sim.model().outline.frame(sim.contact_angle());

@@ -1,16 +1,16 @@
 //! Property tests of the plate geometry over random points and outlines.
 
 use butterfly_core::geometry::wrap_angle;
-use butterfly_core::Outline;
+use butterfly_core::Plate;
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
-fn outlines() -> Vec<Outline> {
-    vec![Outline::robot(), Outline::measured(), Outline::ellipse(0.13, 0.09).unwrap(), Outline::circle(0.1).unwrap()]
+fn outlines() -> Vec<Plate> {
+    vec![Plate::robot(), Plate::measured(), Plate::ellipse(0.13, 0.09).unwrap(), Plate::circle(0.1).unwrap()]
 }
 
 /// Squared distance from `(x, y)` to the outline point at `phi`.
-fn dist2(o: &Outline, x: f64, y: f64, phi: f64) -> f64 {
+fn dist2(o: &Plate, x: f64, y: f64, phi: f64) -> f64 {
     let p = o.frame(phi).point;
     (x - p[0]).powi(2) + (y - p[1]).powi(2)
 }

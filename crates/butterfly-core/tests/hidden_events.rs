@@ -2,7 +2,7 @@
 //! flight, found at the default settings as at refined ones.
 
 mod common;
-use butterfly_core::{EventKind, FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{EventKind, FrameDrive, Plate, Params, Simulator};
 use common::*;
 use nalgebra::Vector4;
 use proptest::prelude::*;
@@ -11,12 +11,12 @@ use proptest::prelude::*;
 fn replay(params: Params, name: &str, steps: usize) -> (Vec<[f64; 8]>, Vec<EventKind>) {
     let run = recorded(name);
     let mut sim = sim(params);
-    sim.set_state(run.q, run.v).unwrap();
+    sim.set_state(run.q, run.qd).unwrap();
     let (mut states, mut kinds) = (Vec::new(), Vec::new());
     for &u in run.torques.iter().take(steps) {
         sim.step(u, 0.01).unwrap();
-        let (q, v) = sim.state();
-        states.push(std::array::from_fn(|i| if i < 4 { q[i] } else { v[i - 4] }));
+        let (q, qd) = sim.state();
+        states.push(std::array::from_fn(|i| if i < 4 { q[i] } else { qd[i - 4] }));
         kinds.extend(sim.events().iter().map(|e| e.kind));
     }
     (states, kinds)
@@ -43,7 +43,7 @@ fn recorded_policy_torques_give_the_refined_trajectory_at_the_defaults() {
 fn skim(depth: f64, speed: f64, angle: f64, omega: f64, lead: f64) -> (Simulator, Vector4<f64>, Vector4<f64>) {
     let p = frictionless_frame(FrameDrive::Velocity);
     let (g, contact) = (p.gravity, 0.1 + p.effective_radius());
-    let sim = Simulator::new(p, Outline::circle(0.1).unwrap()).unwrap();
+    let sim = Simulator::new(p, Plate::circle(0.1).unwrap()).unwrap();
     let (s, c) = angle.sin_cos();
     let r = contact - depth;
     let (x, y, vx, vy) = (r * s, r * c, speed * c, -speed * s);
@@ -52,21 +52,21 @@ fn skim(depth: f64, speed: f64, angle: f64, omega: f64, lead: f64) -> (Simulator
     let rc = x.hypot(y);
     let beta_rate = (y * vx - x * vy) / (rc * rc);
     let q = Vector4::new(0.0, rc, x.atan2(y), 0.0);
-    let v = Vector4::new(omega, (x * vx + y * vy) / rc, beta_rate + omega, -omega);
-    (sim, q, v)
+    let qd = Vector4::new(omega, (x * vx + y * vy) / rc, beta_rate + omega, -omega);
+    (sim, q, qd)
 }
 
 /// Runs `n` control periods of 10 ms in steps of `dt` [s] at frame speed `omega`; returns the
 /// final state and the number of impacts.
-fn run(mut sim: Simulator, q: Vector4<f64>, v: Vector4<f64>, omega: f64, n: usize, dt: f64) -> ([f64; 8], u64) {
-    sim.set_state(q, v).unwrap();
+fn run(mut sim: Simulator, q: Vector4<f64>, qd: Vector4<f64>, omega: f64, n: usize, dt: f64) -> ([f64; 8], u64) {
+    sim.set_state(q, qd).unwrap();
     let per = (0.01 / dt).round() as usize;
     for _ in 0..n * per {
         sim.step(omega, dt).unwrap();
         assert!(sim.gap() > -1e-10, "penetration {}", sim.gap());
     }
-    let (q, v) = sim.state();
-    (std::array::from_fn(|i| if i < 4 { q[i] } else { v[i - 4] }), sim.count(EventKind::Impact))
+    let (q, qd) = sim.state();
+    (std::array::from_fn(|i| if i < 4 { q[i] } else { qd[i - 4] }), sim.count(EventKind::Impact))
 }
 
 /// Largest difference of two states `(q, qd)`, the rates' relative to `1 + |rate|`.
@@ -77,9 +77,9 @@ fn relative_difference(a: &[f64; 8], b: &[f64; 8]) -> f64 {
 #[test]
 fn a_touch_shorter_than_the_step_is_an_impact() {
     // thrown flat at 2 m/s over the top of a held circle, 0.05 mm deep at 5 ms for about 4 ms
-    let (sim, q, v) = skim(5e-5, 2.0, 0.0, 0.0, 0.005);
-    let (coarse, impacts) = run(sim.clone(), q, v, 0.0, 1, 0.01);
-    let (fine, fine_impacts) = run(sim, q, v, 0.0, 1, 1e-5);
+    let (sim, q, qd) = skim(5e-5, 2.0, 0.0, 0.0, 0.005);
+    let (coarse, impacts) = run(sim.clone(), q, qd, 0.0, 1, 0.01);
+    let (fine, fine_impacts) = run(sim, q, qd, 0.0, 1, 1e-5);
     assert_eq!((impacts, fine_impacts), (1, 1));
     let worst = relative_difference(&coarse, &fine);
     eprintln!("0.05 mm throw: psi' = {:.6} rad/s after one step, one step vs 1,000 differ by {worst:.1e}", coarse[7]);
@@ -104,11 +104,11 @@ proptest! {
         prop_assume!(curving > 1.0);
         let lead = 2.0 * (2.0 * depth / curving).sqrt();
         let n = ((2.0 * lead + 1e-3) / 0.01).ceil() as usize;
-        let (sim, q, v) = skim(depth, speed, angle, omega, lead);
+        let (sim, q, qd) = skim(depth, speed, angle, omega, lead);
         // and to start clear of the plate (the parabola is only near a circle at its deepest point)
         prop_assume!(q[1] > contact + 0.5 * depth);
-        let (coarse, impacts) = run(sim.clone(), q, v, omega, n, 0.01);
-        let (fine, fine_impacts) = run(sim, q, v, omega, n, 1e-5);
+        let (coarse, impacts) = run(sim.clone(), q, qd, omega, n, 0.01);
+        let (fine, fine_impacts) = run(sim, q, qd, omega, n, 1e-5);
         prop_assert!(impacts >= 1 && impacts == fine_impacts, "impacts {impacts} vs {fine_impacts}");
         // rates relative to 1 + |rate|, as the integrator's tolerance
         let worst = relative_difference(&coarse, &fine);

@@ -39,16 +39,16 @@ fn waist_of_a_locked_frame_oscillates_with_the_rolling_period() {
 /// Central differences of the step at a coarser step (1e-4) and its Richardson extrapolation
 /// with 2e-4, independent of the method's own step, along the basis vectors.
 fn reference_derivatives(s: &Simulator, t: &DMatrix<f64>, command: f64, dt: f64) -> DMatrix<f64> {
-    let (q, v) = s.state();
+    let (q, qd) = s.state();
     let mut p = s.model().params.clone();
     p.tolerance = 1e-13;
     let outline = s.model().outline.clone();
     let (modes, hint) = (s.modes(), s.contact_angle());
     let end = |dq: Vector4<f64>, dv: Vector4<f64>| {
         let mut sim = Simulator::with_outline(p.clone(), outline.clone()).unwrap();
-        let (mut q, mut v) = (q + dq, v + dv);
-        s.model().project(&mut q, &mut v, modes, hint);
-        sim.set_state(q, v).unwrap();
+        let (mut q, mut qd) = (q + dq, qd + dv);
+        s.model().project(&mut q, &mut qd, modes, hint);
+        sim.set_state(q, qd).unwrap();
         sim.step(command, dt).unwrap();
         let (q1, v1) = sim.state();
         DMatrix::from_iterator(8, 1, q1.iter().chain(v1.iter()).copied())
@@ -77,14 +77,14 @@ fn agrees_with_independent_differences_rolling_slipping_and_in_flight() {
     ];
     for (label, p, varphi, rate, command) in cases {
         let mut s = sim(p);
-        let (q, v) = if label == "flight" {
+        let (q, qd) = if label == "flight" {
             (Vector4::new(0.1, 0.13, 0.2, 0.0), Vector4::new(0.5, 0.1, -1.0, 3.0))
         } else {
             s.rolling_state(varphi, 0.0, rate, 1.0)
         };
         // a slipping start: the ball spinning 20 rad/s faster than rolling
         let spin = if label == "slipping" { Vector4::new(0.0, 0.0, 0.0, 20.0) } else { Vector4::zeros() };
-        s.set_state(q, v + spin).unwrap();
+        s.set_state(q, qd + spin).unwrap();
         let mode = s.modes().contact;
         let dims = match mode {
             ContactMode::Flight => 8,

@@ -19,10 +19,10 @@ fn compare(name: &str, command: f64, tolerance: f64) -> (f64, f64) {
     for pair in rows.windows(2) {
         sim.step(command, pair[1].0 - pair[0].0).unwrap();
         assert_eq!(sim.modes().contact, ContactMode::Stick, "{name}: left rolling at t = {}", pair[1].0);
-        let (q, v) = sim.state();
+        let (q, qd) = sim.state();
         for i in 0..4 {
             worst_q = worst_q.max((q[i] - pair[1].1[i]).abs());
-            worst_v = worst_v.max((v[i] - pair[1].2[i]).abs());
+            worst_v = worst_v.max((qd[i] - pair[1].2[i]).abs());
         }
     }
     (worst_q, worst_v)
@@ -30,10 +30,10 @@ fn compare(name: &str, command: f64, tolerance: f64) -> (f64, f64) {
 
 fn check(name: &str, label: &str, command: f64) {
     for tolerance in [Params::default().tolerance, 1e-11] {
-        let (q, v) = compare(name, command, tolerance);
-        eprintln!("{label}, tolerance {tolerance:.0e}: worst |dq| = {q:.3e}, worst |dqd| = {v:.3e}");
+        let (q, qd) = compare(name, command, tolerance);
+        eprintln!("{label}, tolerance {tolerance:.0e}: worst |dq| = {q:.3e}, worst |dqd| = {qd:.3e}");
         assert!(q < 100.0 * tolerance, "{label}: worst coordinate error {q:.3e} at tolerance {tolerance:.0e}");
-        assert!(v < 1000.0 * tolerance, "{label}: worst rate error {v:.3e} at tolerance {tolerance:.0e}");
+        assert!(qd < 1000.0 * tolerance, "{label}: worst rate error {qd:.3e} at tolerance {tolerance:.0e}");
     }
 }
 

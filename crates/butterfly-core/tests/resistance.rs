@@ -19,8 +19,8 @@ fn locked(params: Params) -> Simulator {
 /// The successive maxima of `varphi` [rad] of a ball released at rest at `varphi0`, with their
 /// times [s], sampled every `dt` [s] (a parabola through the three samples around each).
 fn peaks(sim: &mut Simulator, varphi0: f64, count: usize, dt: f64) -> Vec<(f64, f64)> {
-    let (q, v) = sim.rest_state(varphi0, 0.0);
-    sim.set_state(q, v).unwrap();
+    let (q, qd) = sim.rest_state(varphi0, 0.0);
+    sim.set_state(q, qd).unwrap();
     let mut window = [(0.0, f64::NAN); 3];
     let mut out = Vec::new();
     while out.len() < count {
@@ -89,8 +89,8 @@ fn coulomb_rolling_resistance_holds_a_ball_inside_its_dead_band() {
     let dead_band = lever * p.groove_factor() * (waist_curvature_radius() - r) / r / rc0;
     for (factor, held) in [(0.5, true), (1.5, false)] {
         let varphi0 = factor * dead_band;
-        let (q, v) = s.rest_state(varphi0, 0.0);
-        s.set_state(q, v).unwrap();
+        let (q, qd) = s.rest_state(varphi0, 0.0);
+        s.set_state(q, qd).unwrap();
         let mut fastest: f64 = 0.0;
         for _ in 0..200 {
             s.step(0.0, 0.01).unwrap();

@@ -3,19 +3,19 @@
 //! inside them, rolling without slip, energy never above the start's plus the work the motor
 //! did, and the default settings following refined ones.
 
-use butterfly_core::{ContactMode, FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{ContactMode, FrameDrive, Plate, Params, Simulator};
 use nalgebra::Vector4;
 use proptest::prelude::*;
 
 /// Contact gap [m] and slip speed [m/s] allowed in contact: round-off of the projection.
 const ROUND_OFF: f64 = 1e-10;
 
-fn plate(which: usize) -> Outline {
+fn plate(which: usize) -> Plate {
     match which {
-        0 => Ok(Outline::robot()),
-        1 => Outline::circle(0.1),
-        2 => Outline::ellipse(0.13, 0.09),
-        _ => Ok(Outline::measured()),
+        0 => Ok(Plate::robot()),
+        1 => Plate::circle(0.1),
+        2 => Plate::ellipse(0.13, 0.09),
+        _ => Ok(Plate::measured()),
     }
     .unwrap()
 }
@@ -62,14 +62,14 @@ proptest! {
         let torque_drive = p.frame_drive == FrameDrive::Torque;
         let mut sim = Simulator::new(p, plate(which)).unwrap();
         // rolling at random rates, or anywhere on or above the plate moving at random
-        let (q, v) = if rolling {
+        let (q, qd) = if rolling {
             sim.rolling_state(varphi, 0.0, rates[2], rates[0])
         } else {
             let (mut q, _) = sim.rest_state(varphi, 0.0);
             q[1] += lift;
             (q, Vector4::new(rates[0], 0.2 * rates[1], rates[2], rates[3]))
         };
-        sim.set_state(q, v).unwrap();
+        sim.set_state(q, qd).unwrap();
         // the same run in steps of 1 ms, to look for penetration inside the 10 ms steps
         let mut dense = sim.clone();
         for &c in &commands {
@@ -89,8 +89,8 @@ proptest! {
             if let Err(err) = sim.step(command, 0.01) {
                 prop_assert!(false, "step refused inside the documented ranges: {err}");
             }
-            let (q, v) = sim.state();
-            prop_assert!(q.iter().chain(v.iter()).all(|x| x.is_finite()), "{q:?} {v:?}");
+            let (q, qd) = sim.state();
+            prop_assert!(q.iter().chain(qd.iter()).all(|x| x.is_finite()), "{q:?} {qd:?}");
             prop_assert!(sim.gap() > -ROUND_OFF, "penetration {} m in {:?}", sim.gap(), sim.modes());
             match sim.modes().contact {
                 // dropped: the rest of the run is a parabola
@@ -132,9 +132,9 @@ proptest! {
             .iter()
             .map(|&(time_step, tolerance)| Simulator::new(Params { time_step, tolerance, ..p.clone() }, plate(which)).unwrap())
             .collect();
-        let (q, v) = runs[0].rolling_state(varphi, 0.0, rates[0], rates[1]);
+        let (q, qd) = runs[0].rolling_state(varphi, 0.0, rates[0], rates[1]);
         for sim in &mut runs {
-            sim.set_state(q, v).unwrap();
+            sim.set_state(q, qd).unwrap();
         }
         for &c in &commands {
             let command = if torque_drive { 0.1 * c } else { 10.0 * c };

@@ -524,8 +524,8 @@ impl PyBatch {
 
     /// State `(q, qd)` of episode `index`.
     fn state<'py>(&self, py: Python<'py>, index: usize) -> PyResult<State<'py>> {
-        let (q, v) = self.episode(index)?.sim.state();
-        Ok((array4(py, &q), array4(py, &v)))
+        let (q, qd) = self.episode(index)?.sim.state();
+        Ok((array4(py, &q), array4(py, &qd)))
     }
 
     /// A copy of the simulator of episode `index` (for rendering and analysis).

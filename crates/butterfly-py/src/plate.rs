@@ -2,7 +2,7 @@
 
 use crate::convert::{finite, to_py};
 use butterfly_core::geometry::{Shape, BUTTERFLY_A, BUTTERFLY_B};
-use butterfly_core::Outline;
+use butterfly_core::Plate;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -12,7 +12,7 @@ use pyo3::types::PyTuple;
 #[pyclass(name = "Plate", module = "butterfly_gym._native", frozen)]
 #[derive(Clone)]
 pub struct PyPlate {
-    pub inner: Outline,
+    pub inner: Plate,
     /// Constructor name and arguments, for `repr` and pickling.
     kind: &'static str,
     args: Vec<Vec<f64>>,
@@ -29,7 +29,7 @@ impl PyPlate {
     }
 
     /// The plate of an outline (a randomized episode's, say), as a Fourier or ellipse plate.
-    pub fn from_outline(outline: &Outline) -> Self {
+    pub fn from_outline(outline: &Plate) -> Self {
         let (kind, args) = match outline.shape() {
             Shape::Fourier { cos, sin } => ("fourier", vec![cos.clone(), sin.clone()]),
             Shape::Ellipse { semi_x, semi_y } => ("ellipse", vec![vec![*semi_x], vec![*semi_y]]),
@@ -39,10 +39,10 @@ impl PyPlate {
 
     fn build(kind: &'static str, args: Vec<Vec<f64>>) -> PyResult<Self> {
         let inner = match kind {
-            "butterfly" => Outline::butterfly(scalar(&args, 0), scalar(&args, 1)),
-            "circle" => Outline::circle(scalar(&args, 0)),
-            "ellipse" => Outline::ellipse(scalar(&args, 0), scalar(&args, 1)),
-            _ => Outline::fourier(args[0].clone(), args.get(1).cloned().unwrap_or_default()),
+            "butterfly" => Plate::butterfly(scalar(&args, 0), scalar(&args, 1)),
+            "circle" => Plate::circle(scalar(&args, 0)),
+            "ellipse" => Plate::ellipse(scalar(&args, 0), scalar(&args, 1)),
+            _ => Plate::fourier(args[0].clone(), args.get(1).cloned().unwrap_or_default()),
         }
         .map_err(to_py)?;
         Ok(PyPlate { inner, kind, args })
@@ -77,7 +77,7 @@ impl PyPlate {
         Self::build("fourier", vec![cos, sin])
     }
 
-    /// Outline radius `delta(phi_p)` [m].
+    /// Plate radius `delta(phi_p)` [m].
     fn radius(&self, phi_p: f64) -> PyResult<f64> {
         Ok(self.inner.radius(finite("phi_p", phi_p)?).r)
     }
@@ -88,7 +88,7 @@ impl PyPlate {
         Ok((r.r, r.dr, r.ddr))
     }
 
-    /// Outline point `(x, y)` [m] in the plate frame.
+    /// Plate point `(x, y)` [m] in the plate frame.
     fn point(&self, phi_p: f64) -> PyResult<(f64, f64)> {
         let f = self.inner.frame(finite("phi_p", phi_p)?);
         Ok((f.point[0], f.point[1]))

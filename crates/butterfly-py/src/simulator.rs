@@ -66,8 +66,8 @@ impl PySimulator {
     /// `(q, qd)` as numpy arrays. Does not change the simulator's state.
     #[pyo3(signature = (varphi = 0.0, theta = 0.0))]
     fn rest_state<'py>(&self, py: Python<'py>, varphi: f64, theta: f64) -> PyResult<State<'py>> {
-        let (q, v) = self.sim.rest_state(finite("varphi", varphi)?, finite("theta", theta)?);
-        Ok((array4(py, &q), array4(py, &v)))
+        let (q, qd) = self.sim.rest_state(finite("varphi", varphi)?, finite("theta", theta)?);
+        Ok((array4(py, &q), array4(py, &qd)))
     }
 
     /// Ball rolling in contact at `varphi` [rad] with rate `varphi_rate` [rad/s] relative to the
@@ -82,25 +82,25 @@ impl PySimulator {
         varphi_rate: f64,
         theta_rate: f64,
     ) -> PyResult<State<'py>> {
-        let (q, v) = self.sim.rolling_state(
+        let (q, qd) = self.sim.rolling_state(
             finite("varphi", varphi)?,
             finite("theta", theta)?,
             finite("varphi_rate", varphi_rate)?,
             finite("theta_rate", theta_rate)?,
         );
-        Ok((array4(py, &q), array4(py, &v)))
+        Ok((array4(py, &q), array4(py, &qd)))
     }
 
     /// Sets `q = (theta, R_c, varphi, psi)` and `qd`; ValueError on NaN or penetration.
     fn set_state(&mut self, q: Vec<f64>, qd: Vec<f64>) -> PyResult<()> {
-        let (q, v) = (vector4("q", q)?, vector4("qd", qd)?);
-        self.sim.set_state(q, v).map_err(to_py)
+        let (q, qd) = (vector4("q", q)?, vector4("qd", qd)?);
+        self.sim.set_state(q, qd).map_err(to_py)
     }
 
     /// `(q, qd)` as new numpy float64 arrays of shape (4,).
-    fn get_state<'py>(&self, py: Python<'py>) -> State<'py> {
-        let (q, v) = self.sim.state();
-        (array4(py, &q), array4(py, &v))
+    fn state<'py>(&self, py: Python<'py>) -> State<'py> {
+        let (q, qd) = self.sim.state();
+        (array4(py, &q), array4(py, &qd))
     }
 
     /// Advances by `duration` [s] under `command`: torque [N m], or frame speed [rad/s] in
@@ -193,8 +193,8 @@ impl PySimulator {
         qd: Vec<f64>,
         torque: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (q, v) = (vector4("q", q)?, vector4("qd", qd)?);
-        Ok(array4(py, &self.sim.free_accelerations(&q, &v, finite("torque", torque)?)))
+        let (q, qd) = (vector4("q", q)?, vector4("qd", qd)?);
+        Ok(array4(py, &self.sim.free_accelerations(&q, &qd, finite("torque", torque)?)))
     }
 
     /// Mass matrix `M(q)`, report eq. (3.26).
@@ -216,7 +216,7 @@ impl PySimulator {
     /// state at the event (after any impulse).
     #[getter]
     fn last_events<'py>(&self, py: Python<'py>) -> Vec<EventRecord<'py>> {
-        self.sim.events().iter().map(|e| (e.time, kind_name(e.kind), array4(py, &e.q), array4(py, &e.v))).collect()
+        self.sim.events().iter().map(|e| (e.time, kind_name(e.kind), array4(py, &e.q), array4(py, &e.qd))).collect()
     }
 
     /// Accelerations `q''` at the current state in the current modes, under the last command.

@@ -30,7 +30,7 @@ pub fn control_step_seconds(
         ("random", None) => Regime::Random,
         ("replay", Some(runs)) => Regime::Replay(
             runs.into_iter()
-                .map(|(q, v, torques)| Ok(Recorded { q: vector4("q", q)?, v: vector4("qd", v)?, torques }))
+                .map(|(q, qd, torques)| Ok(Recorded { q: vector4("q", q)?, qd: vector4("qd", qd)?, torques }))
                 .collect::<PyResult<_>>()?,
         ),
         (name, runs) => {

@@ -179,7 +179,7 @@ def _model_half_cycle(sim: Any, theta: float, start: float, limit: float) -> tup
     while t[-1] < limit:
         sim.step(0.0, dt)
         t.append(t[-1] + dt)
-        y.append(float(sim.get_state()[0][2]))
+        y.append(float(sim.state()[0][2]))
         if len(y) > 20 and (y[-1] - y[-2]) * (y[-2] - y[-3]) < 0:
             te, ye = extrema(np.array(t), np.array(y))
             later = te > 0.05

@@ -5,7 +5,7 @@
 //! and every flight point and must be allocation-free, warm-started and safeguarded (step
 //! clamped, global fallback), which no general root-finding crate offers at this cost.
 
-use super::outline::{box_distance2, sample_angles, Frame, Outline, SAMPLE_BLOCK};
+use super::outline::{box_distance2, sample_angles, Frame, Plate, SAMPLE_BLOCK};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -19,7 +19,7 @@ const MAX_ITER: usize = 12;
 pub struct ClosestPoint {
     /// Contact angle of the closest outline point [rad], continuous with the hint given.
     pub phi: f64,
-    /// Outline geometry at `phi`.
+    /// Plate geometry at `phi`.
     pub frame: Frame,
     /// Signed distance along the outward normal from the outline to the point [m]
     /// (negative inside the plate).
@@ -97,9 +97,9 @@ fn bracketed_newton(mut f: impl FnMut(f64) -> (f64, f64), mut lo: f64, mut hi: f
     x
 }
 
-impl Outline {
+impl Plate {
     /// Closest outline point to `(x, y)` by Newton's method on `(c - P) . P' = 0` from `hint`,
-    /// with clamped steps; falls back to [`Outline::closest_point_global`] where Newton does not
+    /// with clamped steps; falls back to [`Plate::closest_point_global`] where Newton does not
     /// converge or lands on a maximum of the distance.
     #[inline]
     pub fn closest_point_near(&self, x: f64, y: f64, hint: f64) -> ClosestPoint {
@@ -168,7 +168,7 @@ impl Outline {
     /// Contact angle `phi_p` [rad] at which a disk of radius `radius` [m] touching the outline
     /// has its centre at angle `varphi` [rad]: the report's open inverse problem, solved by
     /// Newton's method from `phi_p = varphi` with a bisection safeguard. Requires the
-    /// ball-centre curve to be star-shaped (checked by [`Outline::check_ball_fits`]).
+    /// ball-centre curve to be star-shaped (checked by [`Plate::check_ball_fits`]).
     pub fn contact_angle(&self, varphi: f64, radius: f64) -> f64 {
         let residual = |phi: f64| {
             let (_, angle) = self.center_of_ball(phi, radius);
@@ -187,7 +187,7 @@ impl Outline {
         self.check_fit(radius, sample_angles().iter().map(|&[phi, sin, cos]| (phi, self.frame_sin_cos(sin, cos))))
     }
 
-    /// [`Outline::check_ball_fits`] given the frames at the sample angles, with their angles.
+    /// [`Plate::check_ball_fits`] given the frames at the sample angles, with their angles.
     pub(crate) fn check_fit(&self, radius: f64, frames: impl Iterator<Item = (f64, Frame)>) -> Result<(), String> {
         let (kmin, _) = self.curvature_range();
         if radius * (-kmin) >= 1.0 {
@@ -218,8 +218,8 @@ mod tests {
     use crate::geometry::outline::tests::random_fourier;
     use approx::assert_relative_eq;
 
-    fn butterfly() -> Outline {
-        Outline::robot()
+    fn butterfly() -> Plate {
+        Plate::robot()
     }
 
     #[test]
@@ -241,7 +241,7 @@ mod tests {
 
     #[test]
     fn global_closest_point_of_a_far_point() {
-        let o = Outline::circle(0.1).unwrap();
+        let o = Plate::circle(0.1).unwrap();
         let cp = o.closest_point_global(0.3, -0.4);
         assert_relative_eq!(cp.distance, 0.4, max_relative = 1e-14);
         assert_relative_eq!(wrap_angle(cp.phi - 0.3f64.atan2(-0.4)), 0.0, epsilon = 1e-13);
@@ -253,7 +253,7 @@ mod tests {
     #[test]
     fn nearest_sample_is_the_first_nearest_of_every_sample() {
         use rand::{RngExt, SeedableRng};
-        let every = |o: &Outline, x: f64, y: f64| {
+        let every = |o: &Plate, x: f64, y: f64| {
             let mut best = (f64::INFINITY, 0usize);
             for (i, s) in o.samples().iter().enumerate() {
                 let d2 = (x - s[1]).powi(2) + (y - s[2]).powi(2);
@@ -264,10 +264,10 @@ mod tests {
             best.1
         };
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
-        let mut outlines = vec![butterfly(), Outline::circle(0.1).unwrap(), Outline::ellipse(0.12, 0.07).unwrap()];
+        let mut outlines = vec![butterfly(), Plate::circle(0.1).unwrap(), Plate::ellipse(0.12, 0.07).unwrap()];
         while outlines.len() < 60 {
             let (cos, sin) = random_fourier(&mut rng);
-            outlines.extend(Outline::fourier(cos, sin).ok());
+            outlines.extend(Plate::fourier(cos, sin).ok());
         }
         let special =
             [(0.0, 0.0), (0.0, 0.1), (0.1, 0.0), (-0.2, 0.0), (0.0, -1e-300), (f64::NAN, 0.1), (f64::INFINITY, 0.0)];

@@ -4,4 +4,4 @@ mod contact_map;
 mod outline;
 
 pub use contact_map::{rotate, wrap_angle, ClosestPoint};
-pub use outline::{Frame, Outline, Radius, Shape, BUTTERFLY_A, BUTTERFLY_B, MEASURED_COS};
+pub use outline::{Frame, Plate, Radius, Shape, BUTTERFLY_A, BUTTERFLY_B, MEASURED_COS};

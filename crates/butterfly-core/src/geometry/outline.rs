@@ -15,7 +15,7 @@ pub const MIN_RADIUS: f64 = 1e-3;
 /// Largest polar radius an outline may have anywhere [m].
 pub const MAX_RADIUS: f64 = 1e4;
 
-/// Factor on the sampled bound of the curvature's rate ([`Outline::curvature_rate`]).
+/// Factor on the sampled bound of the curvature's rate ([`Plate::curvature_rate`]).
 pub const CURVATURE_RATE_MARGIN: f64 = 1.25;
 
 /// Number of outline samples used to validate an outline and to seed global searches.
@@ -88,10 +88,10 @@ impl Radius {
     }
 }
 
-/// Outline point, tangent and normal at one contact angle, in the plate frame.
+/// Plate point, tangent and normal at one contact angle, in the plate frame.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
-    /// Outline point `P(phi_p)` [m].
+    /// Plate point `P(phi_p)` [m].
     pub point: [f64; 2],
     /// `dP/dphi_p` [m/rad].
     pub dpoint: [f64; 2],
@@ -111,7 +111,7 @@ pub struct Frame {
 /// as its shape, rebuilt and checked again when deserialized.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(try_from = "Shape", into = "Shape")]
-pub struct Outline {
+pub struct Plate {
     shape: Shape,
     /// `(phi_p, x, y)` at `SAMPLES` equally spaced angles on `[0, 2 pi)`.
     samples: Vec<[f64; 3]>,
@@ -144,8 +144,8 @@ pub const BUTTERFLY_B: f64 = 0.0405;
 /// 0.1148 - 0.04023 cos 2p - 0.001535 cos 4p + 0.001152 cos 6p + 0.0008215 cos 8p.
 pub const MEASURED_COS: [f64; 9] = [0.1148, 0.0, -0.04023, 0.0, -0.001535, 0.0, 0.001152, 0.0, 0.0008215];
 
-impl Outline {
-    /// The robot's own plate: [`Outline::butterfly`] with [`BUTTERFLY_A`] and [`BUTTERFLY_B`].
+impl Plate {
+    /// The robot's own plate: [`Plate::butterfly`] with [`BUTTERFLY_A`] and [`BUTTERFLY_B`].
     pub fn robot() -> Self {
         Self::butterfly(BUTTERFLY_A, BUTTERFLY_B).expect("the robot's plate is a valid outline")
     }
@@ -155,7 +155,7 @@ impl Outline {
         Self::fourier(MEASURED_COS.to_vec(), vec![]).expect("the measured plate is a valid outline")
     }
 
-    /// A butterfly outline `delta = a - b cos(2 phi_p)` [m] (the robot's: [`Outline::robot`]).
+    /// A butterfly outline `delta = a - b cos(2 phi_p)` [m] (the robot's: [`Plate::robot`]).
     pub fn butterfly(a: f64, b: f64) -> Result<Self, Error> {
         check_finite("a", a)?;
         check_finite("b", b)?;
@@ -184,8 +184,8 @@ impl Outline {
         Self::new(Self::fourier_shape(cos, sin)?)
     }
 
-    /// [`Outline::fourier`] for a ball of effective radius `radius` [m]: `None` unless the
-    /// outline is valid and the ball fits it ([`Outline::check_ball_fits`]). The fit and the
+    /// [`Plate::fourier`] for a ball of effective radius `radius` [m]: `None` unless the
+    /// outline is valid and the ball fits it ([`Plate::check_ball_fits`]). The fit and the
     /// outer reach, which a drawn plate always needs, are worked out from the radii the samples
     /// were made of: one evaluation of the series per sample instead of two, and a quarter.
     pub(crate) fn fourier_for_ball(cos: Vec<f64>, sin: Vec<f64>, radius: f64) -> Option<Self> {
@@ -198,7 +198,7 @@ impl Outline {
         Some(outline)
     }
 
-    /// The validated shape of [`Outline::fourier`].
+    /// The validated shape of [`Plate::fourier`].
     fn fourier_shape(cos: Vec<f64>, sin: Vec<f64>) -> Result<Shape, Error> {
         if cos.is_empty() {
             return Err(Error::parameter_msg("cos", "needs at least the constant term cos[0]"));
@@ -226,7 +226,7 @@ impl Outline {
 
     /// The outline of `shape` and its radius at each sample angle.
     fn sampled(shape: Shape) -> Result<(Self, Vec<Radius>), Error> {
-        let mut outline = Outline {
+        let mut outline = Plate {
             shape,
             samples: Vec::with_capacity(SAMPLES),
             sample_boxes: Vec::with_capacity(SAMPLES / SAMPLE_BLOCK),
@@ -306,7 +306,7 @@ impl Outline {
     /// the largest difference quotient between neighbouring samples (each the rate somewhere
     /// between them, the chord being shorter than the arc) with a margin of
     /// [`CURVATURE_RATE_MARGIN`] for the peaks between samples (the 1024 samples resolve
-    /// outlines of tens of harmonics, as for [`Outline::curvature_range`]).
+    /// outlines of tens of harmonics, as for [`Plate::curvature_range`]).
     pub fn curvature_rate(&self) -> f64 {
         self.curvature_rate
     }
@@ -322,7 +322,7 @@ impl Outline {
         })
     }
 
-    /// [`Outline::outer_reach`] from the frames at the reach's samples.
+    /// [`Plate::outer_reach`] from the frames at the reach's samples.
     fn reach_of(&self, frames: impl Iterator<Item = Frame>) -> f64 {
         let kmin = self.min_curvature;
         sampled_reach(frames, if kmin < 0.0 { -1.0 / kmin } else { f64::INFINITY })
@@ -331,7 +331,7 @@ impl Outline {
     /// Whether a concave part of the outline may lie within `distance` [m] of the point
     /// `(x, y)` in the plate frame: a sample where the curvature is negative, or next to one,
     /// lies within `distance` plus the sample spacing (the curvature is trusted between
-    /// samples, as for [`Outline::curvature_range`]).
+    /// samples, as for [`Plate::curvature_range`]).
     pub fn concave_within(&self, x: f64, y: f64, distance: f64) -> bool {
         let reach = distance + self.sample_spacing;
         let reach2 = reach * reach;
@@ -347,7 +347,7 @@ impl Outline {
         &self.sample_boxes
     }
 
-    /// The radius at each sample angle: [`Outline::radius`] there, bit for bit. A Fourier
+    /// The radius at each sample angle: [`Plate::radius`] there, bit for bit. A Fourier
     /// series is summed harmonic by harmonic over all samples at once (the same operations
     /// per sample, in the same order, but in loops the compiler vectorizes).
     fn sample_radii(&self) -> Vec<Radius> {
@@ -394,7 +394,7 @@ impl Outline {
         self.frame_sin_cos(s, c)
     }
 
-    /// [`Outline::frame`] given `(sin phi_p, cos phi_p)`.
+    /// [`Plate::frame`] given `(sin phi_p, cos phi_p)`.
     #[inline(always)]
     pub(crate) fn frame_sin_cos(&self, s: f64, c: f64) -> Frame {
         self.radius_sin_cos(s, c).frame(s, c)
@@ -434,24 +434,24 @@ pub(crate) fn sample_angles() -> &'static [[f64; 3]] {
 }
 
 /// Outlines are equal when their shapes are (the rest is computed from the shape).
-impl PartialEq for Outline {
+impl PartialEq for Plate {
     fn eq(&self, other: &Self) -> bool {
         self.shape == other.shape
     }
 }
 
-impl TryFrom<Shape> for Outline {
+impl TryFrom<Shape> for Plate {
     type Error = Error;
     fn try_from(shape: Shape) -> Result<Self, Error> {
         match shape {
-            Shape::Fourier { cos, sin } => Outline::fourier(cos, sin),
-            Shape::Ellipse { semi_x, semi_y } => Outline::ellipse(semi_x, semi_y),
+            Shape::Fourier { cos, sin } => Plate::fourier(cos, sin),
+            Shape::Ellipse { semi_x, semi_y } => Plate::ellipse(semi_x, semi_y),
         }
     }
 }
 
-impl From<Outline> for Shape {
-    fn from(outline: Outline) -> Shape {
+impl From<Plate> for Shape {
+    fn from(outline: Plate) -> Shape {
         outline.shape
     }
 }
@@ -589,7 +589,7 @@ pub(crate) mod tests {
 
     #[test]
     fn butterfly_facts_of_physics_md() {
-        let o = Outline::robot();
+        let o = Plate::robot();
         let (rmin, rmax) = o.radius_range();
         assert_relative_eq!(rmin, 0.069, epsilon = 1e-12);
         assert_relative_eq!(rmax, 0.150, epsilon = 1e-12);
@@ -608,7 +608,7 @@ pub(crate) mod tests {
     fn concave_parts_of_the_butterfly_are_near_its_waist_only() {
         // delta = a - b cos 2 phi is concave around its waist (phi = 0, pi) and convex at its lobe
         // tips (phi = +-pi/2, x = +-(a + b))
-        let o = Outline::robot();
+        let o = Plate::robot();
         let (a, b) = (BUTTERFLY_A, BUTTERFLY_B);
         assert!(o.concave_within(0.0, a - b + 0.02, 0.0205), "the waist at 0.02 m from the centre");
         assert!(!o.concave_within(a + b + 0.02, 0.0, 0.05), "a lobe tip's neighbourhood is convex");
@@ -623,7 +623,7 @@ pub(crate) mod tests {
             })
             .fold(f64::INFINITY, f64::min);
         assert!(o.concave_within(tip[0], tip[1], nearest) && !o.concave_within(tip[0], tip[1], nearest - 0.01));
-        assert!(!Outline::circle(0.1).unwrap().concave_within(0.0, 0.0, 1.0), "a circle has no concave part");
+        assert!(!Plate::circle(0.1).unwrap().concave_within(0.0, 0.0, 1.0), "a circle has no concave part");
     }
 
     /// Coefficients of a random outline: mean radius 0.05 to 0.15 m and harmonics 1-6 of up to
@@ -637,7 +637,7 @@ pub(crate) mod tests {
     }
 
     /// The frames at the outer reach's samples.
-    fn reach_frames(o: &Outline) -> Vec<Frame> {
+    fn reach_frames(o: &Plate) -> Vec<Frame> {
         sample_angles().iter().step_by(SAMPLES / REACH_SAMPLES).map(|&[_, s, c]| o.frame_sin_cos(s, c)).collect()
     }
 
@@ -658,10 +658,10 @@ pub(crate) mod tests {
 
     #[test]
     fn outer_reach_of_convex_and_pinched_outlines() {
-        assert_eq!(Outline::circle(0.1).unwrap().outer_reach(), f64::INFINITY);
-        assert_eq!(Outline::ellipse(0.13, 0.09).unwrap().outer_reach(), f64::INFINITY);
+        assert_eq!(Plate::circle(0.1).unwrap().outer_reach(), f64::INFINITY);
+        assert_eq!(Plate::ellipse(0.13, 0.09).unwrap().outer_reach(), f64::INFINITY);
         // the samples alone find the waist's circle of curvature, to their spacing
-        let o = Outline::robot();
+        let o = Plate::robot();
         let waist = -1.0 / o.curvature_range().0;
         let sampled = sampled_reach(reach_frames(&o).into_iter(), f64::INFINITY);
         assert!((sampled / waist - 1.0).abs() < 0.01, "{sampled} vs {waist}");
@@ -678,7 +678,7 @@ pub(crate) mod tests {
         let (mut concave, mut fitted) = (0, 0);
         for _ in 0..300 {
             let (cos, sin) = random_fourier(&mut rng);
-            let Ok(o) = Outline::fourier(cos.clone(), sin.clone()) else { continue };
+            let Ok(o) = Plate::fourier(cos.clone(), sin.clone()) else { continue };
             let frames = reach_frames(&o);
             let every = reach_of_every_pair(&frames);
             for bound in [f64::INFINITY, 2.0 * every, 1.001 * every, every, 0.999 * every, 0.5 * every] {
@@ -690,14 +690,14 @@ pub(crate) mod tests {
             assert_eq!(o.outer_reach().to_bits(), every.min(bound).to_bits(), "{cos:?} {sin:?}");
             concave += every.is_finite() as usize;
             let radius = rng.random_range(0.002..0.03);
-            let made = Outline::fourier_for_ball(cos.clone(), sin.clone(), radius);
+            let made = Plate::fourier_for_ball(cos.clone(), sin.clone(), radius);
             assert_eq!(made.is_some(), o.check_ball_fits(radius).is_ok());
             for (&[phi, _, _], rad) in sample_angles().iter().zip(o.sample_radii()) {
                 let bits = |r: Radius| [r.r, r.dr, r.ddr].map(f64::to_bits);
                 assert_eq!(bits(rad), bits(o.radius(phi)), "the samples' radii at {phi}");
             }
             if let Some(m) = made {
-                let fresh = Outline::fourier(cos, sin).unwrap();
+                let fresh = Plate::fourier(cos, sin).unwrap();
                 assert_eq!(m.outer_reach().to_bits(), fresh.outer_reach().to_bits());
                 assert_eq!(m.samples(), fresh.samples());
                 assert_eq!(m.fitting_radius.get(), Some(&radius));
@@ -710,10 +710,10 @@ pub(crate) mod tests {
     #[test]
     fn curvature_rate_bounds_the_rate_along_the_outline_closely() {
         let shapes = [
-            Outline::robot(),
-            Outline::ellipse(0.12, 0.07).unwrap(),
-            Outline::fourier(vec![0.1, 0.004, 0.012, -0.003, 0.002], vec![0.0, 0.003, -0.006, 0.001, 0.0015]).unwrap(),
-            Outline::circle(0.1).unwrap(),
+            Plate::robot(),
+            Plate::ellipse(0.12, 0.07).unwrap(),
+            Plate::fourier(vec![0.1, 0.004, 0.012, -0.003, 0.002], vec![0.0, 0.003, -0.006, 0.001, 0.0015]).unwrap(),
+            Plate::circle(0.1).unwrap(),
         ];
         for o in shapes {
             // kappa' along the arc by central differences on a grid 64 times finer than the samples
@@ -737,9 +737,9 @@ pub(crate) mod tests {
     #[test]
     fn derivatives_match_finite_differences() {
         let shapes = [
-            Outline::robot(),
-            Outline::ellipse(0.12, 0.08).unwrap(),
-            Outline::fourier(MEASURED_COS.to_vec(), vec![0.0, 0.003]).unwrap(),
+            Plate::robot(),
+            Plate::ellipse(0.12, 0.08).unwrap(),
+            Plate::fourier(MEASURED_COS.to_vec(), vec![0.0, 0.003]).unwrap(),
         ];
         let h = 1e-5;
         for o in &shapes {
@@ -754,7 +754,7 @@ pub(crate) mod tests {
 
     #[test]
     fn circle_curvature_is_inverse_radius_and_normal_is_radial() {
-        let o = Outline::circle(0.1).unwrap();
+        let o = Plate::circle(0.1).unwrap();
         for i in 0..20 {
             let phi = 0.4 * i as f64;
             let f = o.frame(phi);
@@ -766,11 +766,11 @@ pub(crate) mod tests {
 
     #[test]
     fn rejects_outlines_through_the_axis() {
-        let err = Outline::butterfly(0.04, 0.05).unwrap_err();
+        let err = Plate::butterfly(0.04, 0.05).unwrap_err();
         assert!(err.to_string().contains("radius must be > 0"), "{err}");
-        assert!(Outline::circle(-1.0).is_err());
-        assert!(Outline::ellipse(0.0, 1.0).is_err());
-        assert!(Outline::fourier(vec![], vec![]).is_err());
-        assert!(Outline::circle(f64::NAN).is_err());
+        assert!(Plate::circle(-1.0).is_err());
+        assert!(Plate::ellipse(0.0, 1.0).is_err());
+        assert!(Plate::fourier(vec![], vec![]).is_err());
+        assert!(Plate::circle(f64::NAN).is_err());
     }
 }

@@ -51,16 +51,16 @@ impl Simulator {
     /// the start's contact angle.
     fn flight_gap(&self, start: &Point, law: FrameLaw, t: f64) -> FlightGap {
         let m = &self.model;
-        let (q, v) = flight::propagate(&start.q, &start.v, t, m.params.gravity, law);
-        let accel = m.evaluate(&q, &v, self.modes, &self.drive, start.hint).accel;
-        FlightGap::new(m.flight_kinematics(&q, &v, start.hint), &accel)
+        let (q, qd) = flight::propagate(&start.q, &start.qd, t, m.params.gravity, law);
+        let accel = m.evaluate(&q, &qd, self.modes, &self.drive, start.hint).accel;
+        FlightGap::new(m.flight_kinematics(&q, &qd, start.hint), &accel)
     }
 
     /// Bounds of the gap's motion over a flight sub-step of `h` [s] from `start` under `law`.
     fn gap_bounds(&self, start: &Point, h: f64, law: FrameLaw) -> GapBounds {
         let m = &self.model;
         let RelativeBounds { speed, accel, jerk } =
-            flight::relative_bounds(&start.q, &start.v, h, m.params.gravity, law);
+            flight::relative_bounds(&start.q, &start.qd, h, m.params.gravity, law);
         let (band, mut concave) = m.flight_band();
         // the closest points over the step lie within rho + 2 speed h of the start's centre (the
         // centre moves at most speed h, its distance to the outline with it): with no concave
@@ -278,7 +278,7 @@ mod tests {
     use super::*;
     use crate::hybrid::{ContactMode, Drive};
     use crate::params::{FrameDrive, Params};
-    use crate::Outline;
+    use crate::Plate;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -304,19 +304,19 @@ mod tests {
     #[test]
     fn gap_derivatives_stay_within_the_search_bounds_along_skimming_flights() {
         let params = Params { frame_drive: FrameDrive::Torque, ..Params::default() };
-        let mut sim = Simulator::new(params, Outline::robot()).unwrap();
+        let mut sim = Simulator::new(params, Plate::robot()).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mut checked = 0;
         for _ in 0..40 {
             let (mut q, _) = sim.rest_state(rng.random_range(-3.2..3.2), rng.random_range(-1.0..1.0));
             q[1] += rng.random_range(1e-5..2e-3);
-            let v = Coords::new(
+            let qd = Coords::new(
                 rng.random_range(-8.0..8.0),
                 rng.random_range(-0.5..0.5),
                 rng.random_range(-10.0..10.0),
                 0.0,
             );
-            sim.set_state(q, v).unwrap();
+            sim.set_state(q, qd).unwrap();
             if sim.modes.contact != ContactMode::Flight {
                 continue;
             }

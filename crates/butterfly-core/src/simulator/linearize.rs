@@ -57,8 +57,8 @@ impl Linearization {
     }
 }
 
-fn state_vector(q: &Coords, v: &Coords) -> StateVector {
-    StateVector::from_iterator(q.iter().chain(v.iter()).copied())
+fn state_vector(q: &Coords, qd: &Coords) -> StateVector {
+    StateVector::from_iterator(q.iter().chain(qd.iter()).copied())
 }
 
 fn split(x: &StateVector) -> (Coords, Coords) {
@@ -71,23 +71,23 @@ impl Simulator {
     pub fn linearize(&self, command: f64, duration: f64) -> Result<Linearization, Error> {
         let mut base = self.clone();
         base.model.params.tolerance = TOLERANCE;
-        let (q, v) = self.state();
+        let (q, qd) = self.state();
         let modes = self.modes;
         let tangent = self.tangent_basis();
         let hint = self.point.hint;
         let run = |x: &StateVector, u: f64| -> Result<(StateVector, bool), Error> {
             let mut sim = base.clone();
-            let (mut q, mut v) = split(x);
+            let (mut q, mut qd) = split(x);
             // back onto the manifold before set_state, which takes a gap beyond 1e-9 m for flight
-            base.model.project(&mut q, &mut v, modes, hint);
-            sim.set_state(q, v)?;
+            base.model.project(&mut q, &mut qd, modes, hint);
+            sim.set_state(q, qd)?;
             let start_modes = sim.modes;
             sim.step(u, duration)?;
             let changed = sim.modes != modes || start_modes != modes || !sim.events.is_empty();
-            let (q, v) = sim.state();
-            Ok((state_vector(&q, &v), changed))
+            let (q, qd) = sim.state();
+            Ok((state_vector(&q, &qd), changed))
         };
-        let x = state_vector(&q, &v);
+        let x = state_vector(&q, &qd);
         let mut mode_change = false;
         let mut derivatives = DMatrix::zeros(8, tangent.ncols());
         for (j, e) in tangent.column_iter().enumerate() {
@@ -111,22 +111,22 @@ impl Simulator {
         let hint = self.point.hint;
         let modes = self.modes;
         let constraints = |x: &StateVector| -> Vec<f64> {
-            let (q, v) = split(x);
+            let (q, qd) = split(x);
             let mut c = Vec::with_capacity(4);
             if modes.contact != ContactMode::Flight {
-                let k = Kinematics::new(&m.outline, m.radius, &q, &v, hint);
+                let k = Kinematics::new(&m.outline, m.radius, &q, &qd, hint);
                 c.extend([k.gap, k.gap_rate]);
                 if modes.contact == ContactMode::Stick {
                     c.push(k.slip_velocity);
                 }
             }
             if modes.frame == FrameMode::Stuck {
-                c.push(v[0]);
+                c.push(qd[0]);
             }
             c
         };
-        let (q, v) = self.state();
-        let x = state_vector(&q, &v);
+        let (q, qd) = self.state();
+        let x = state_vector(&q, &qd);
         let rows = constraints(&x).len();
         if rows == 0 {
             return DMatrix::identity(8, 8);

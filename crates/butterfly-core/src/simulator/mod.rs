@@ -4,7 +4,7 @@ use crate::contact::Kinematics;
 use crate::dynamics::{self, Coords, FrameMotion};
 use crate::error::Error;
 use crate::flight;
-use crate::geometry::{rotate, ClosestPoint, Outline};
+use crate::geometry::{rotate, ClosestPoint, Plate};
 use crate::hybrid::{
     first_event, ContactMode, Drive, Eval, EventKind, EventSlot, Events, FrameMode, Model, Modes, EVENT_KINDS,
     EVENT_SLOTS,
@@ -55,14 +55,14 @@ pub struct Event {
     /// Coordinates at the event (after any impulse).
     pub q: Coords,
     /// Rates at the event (after any impulse).
-    pub v: Coords,
+    pub qd: Coords,
 }
 
 /// A state at the end of an integrator step, with what was computed there.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 struct Point {
     q: Coords,
-    v: Coords,
+    qd: Coords,
     eval: Eval,
     frame_torque: f64,
     flight: Option<Kinematics>,
@@ -101,12 +101,12 @@ pub struct Simulator {
 impl Simulator {
     /// A simulator with validated parameters and outline, the ball at rest in the waist
     /// (`varphi = 0`) and the frame at `theta = 0`.
-    pub fn new(params: Params, outline: Outline) -> Result<Self, Error> {
+    pub fn new(params: Params, outline: Plate) -> Result<Self, Error> {
         Self::with_outline(params, Arc::new(outline))
     }
 
     /// [`Simulator::new`] on an outline shared with other simulators.
-    pub fn with_outline(params: Params, outline: Arc<Outline>) -> Result<Self, Error> {
+    pub fn with_outline(params: Params, outline: Arc<Plate>) -> Result<Self, Error> {
         params.validate()?;
         let radius = params.effective_radius();
         outline.check_ball_fits(radius).map_err(|m| Error::parameter_msg("plate", &m))?;
@@ -125,7 +125,7 @@ impl Simulator {
         let eval = model.evaluate(&zero, &zero, modes, &drive, 0.0);
         let point = Point {
             q: zero,
-            v: zero,
+            qd: zero,
             eval,
             frame_torque: 0.0,
             flight: None,
@@ -143,21 +143,21 @@ impl Simulator {
             events: Vec::new(),
             next_step,
         };
-        let (q, v) = sim.rest_state(0.0, 0.0);
-        sim.set_state(q, v)?;
+        let (q, qd) = sim.rest_state(0.0, 0.0);
+        sim.set_state(q, qd)?;
         Ok(sim)
     }
 
     /// Checks a simulator restored from bytes: valid parameters, finite state, time and step.
     pub(crate) fn check_restored(&self) -> Result<(), Error> {
         self.model.params.validate()?;
-        let (q, v) = (&self.point.q, &self.point.v);
-        let finite = q.iter().chain(v.iter()).chain([&self.time, &self.next_step]).all(|x| x.is_finite());
+        let (q, qd) = (&self.point.q, &self.point.qd);
+        let finite = q.iter().chain(qd.iter()).chain([&self.time, &self.next_step]).all(|x| x.is_finite());
         if !finite || q[1] <= 0.0 || self.next_step <= 0.0 {
             return Err(Error::InvalidState(format!(
                 "restored simulator has q = {:?}, qd = {:?}, time {}, step {}",
                 q.as_slice(),
-                v.as_slice(),
+                qd.as_slice(),
                 self.time,
                 self.next_step
             )));
@@ -201,12 +201,12 @@ impl Simulator {
     /// Sets the state `q = (theta, R_c, varphi, psi)`, `q'`, and works out the modes: a gap
     /// within 1e-9 m is contact (projected to zero), a closing normal speed there is an impact
     /// resolved at once; a slip speed within 1e-12 m/s is rolling.
-    pub fn set_state(&mut self, q: Coords, v: Coords) -> Result<(), Error> {
-        if q.iter().chain(v.iter()).any(|x| !x.is_finite()) {
+    pub fn set_state(&mut self, q: Coords, qd: Coords) -> Result<(), Error> {
+        if q.iter().chain(qd.iter()).any(|x| !x.is_finite()) {
             return Err(Error::InvalidState(format!(
                 "q and qd must be finite, got q = {:?}, qd = {:?}",
                 q.as_slice(),
-                v.as_slice()
+                qd.as_slice()
             )));
         }
         if !(q[1] > 0.0 && q[1] <= MAX_CENTRE_DISTANCE) {
@@ -215,22 +215,22 @@ impl Simulator {
                 q[1]
             )));
         }
-        if [q[0], q[2], q[3]].iter().any(|a| a.abs() > MAX_ANGLE) || v.iter().any(|r| r.abs() > MAX_RATE) {
+        if [q[0], q[2], q[3]].iter().any(|a| a.abs() > MAX_ANGLE) || qd.iter().any(|r| r.abs() > MAX_RATE) {
             return Err(Error::InvalidState(format!(
                 "angles must be within +-{MAX_ANGLE:.0e} rad and rates within +-{MAX_RATE:.0e} rad/s or m/s, got q = {:?}, qd = {:?}",
                 q.as_slice(),
-                v.as_slice()
+                qd.as_slice()
             )));
         }
         let m = &self.model;
-        let k = Kinematics::new_global(&m.outline, m.radius, &q, &v);
+        let k = Kinematics::new_global(&m.outline, m.radius, &q, &qd);
         if k.gap < -CONTACT_TOLERANCE {
             return Err(Error::InvalidState(format!(
                 "the ball penetrates the plate: gap {:.3e} m < -{CONTACT_TOLERANCE:.0e} m at contact angle {:.4} rad",
                 k.gap, k.closest.phi
             )));
         }
-        let (mut q, mut v) = (q, v);
+        let (mut q, mut qd) = (q, qd);
         let mut hint = k.closest.phi;
         self.drive = Drive { torque: 0.0, alpha: 0.0 };
         self.next_step = m.params.time_step;
@@ -241,34 +241,34 @@ impl Simulator {
         };
         let mut contact = ContactMode::Flight;
         if k.gap <= CONTACT_TOLERANCE {
-            let k = m.project_position(&mut q, &v, hint);
+            let k = m.project_position(&mut q, &qd, hint);
             hint = k.closest.phi;
             if k.gap_rate < -CONTACT_SPEED_TOLERANCE {
                 self.modes = Modes { contact, frame, spin: 0.0 };
                 self.point.q = q;
-                self.point.v = v;
+                self.point.qd = qd;
                 self.point.hint = hint;
                 self.impact();
                 return Ok(());
             }
             if k.gap_rate <= CONTACT_SPEED_TOLERANCE {
                 hint = m
-                    .project(&mut q, &mut v, Modes { contact: ContactMode::Slip(1.0), frame, spin: 0.0 }, hint)
+                    .project(&mut q, &mut qd, Modes { contact: ContactMode::Slip(1.0), frame, spin: 0.0 }, hint)
                     .map_or(hint, |c| c.phi);
-                contact = m.classify_contact(&q, &v, frame, &self.drive, hint);
+                contact = m.classify_contact(&q, &qd, frame, &self.drive, hint);
             }
         }
-        frame = m.classify_frame(&q, &v, contact, &self.drive, hint);
-        let spin = m.classify_spin(&q, &v, Modes { contact, frame, spin: 0.0 }, &self.drive, hint);
+        frame = m.classify_frame(&q, &qd, contact, &self.drive, hint);
+        let spin = m.classify_spin(&q, &qd, Modes { contact, frame, spin: 0.0 }, &self.drive, hint);
         self.modes = Modes { contact, frame, spin };
-        let known = m.project(&mut q, &mut v, self.modes, hint);
-        self.point = self.point_at(q, v, hint, known);
+        let known = m.project(&mut q, &mut qd, self.modes, hint);
+        self.point = self.point_at(q, qd, hint, known);
         Ok(())
     }
 
     /// The state `(q, q')`.
     pub fn state(&self) -> (Coords, Coords) {
-        (self.point.q, self.point.v)
+        (self.point.q, self.point.qd)
     }
 
     /// Advances the simulation by `duration` [s] under `command`: motor torque [N m] in torque
@@ -283,7 +283,7 @@ impl Simulator {
             return Err(Error::parameter("duration", duration, &format!("> 0 s and <= {MAX_DURATION} s")));
         }
         self.set_drive(if velocity_drive {
-            Drive { torque: 0.0, alpha: (command - self.point.v[0]) / duration }
+            Drive { torque: 0.0, alpha: (command - self.point.qd[0]) / duration }
         } else {
             Drive { torque: command, alpha: 0.0 }
         });
@@ -323,7 +323,7 @@ impl Simulator {
         }
         self.time = t0 + duration;
         if velocity_drive {
-            self.point.v[0] = command;
+            self.point.qd[0] = command;
             self.reevaluate();
         }
         Ok(())
@@ -350,7 +350,7 @@ impl Simulator {
             h = remaining;
         }
         let (end, error, stages) = self.trial(&self.point, h);
-        if end.q.iter().chain(end.v.iter()).any(|x| !x.is_finite()) {
+        if end.q.iter().chain(end.qd.iter()).any(|x| !x.is_finite()) {
             return SubStep::Failed(Error::Simulation(format!(
                 "the state became non-finite at t = {:.6} s in mode {:?}",
                 self.time, self.modes
@@ -428,24 +428,24 @@ impl Simulator {
         (tau, at, slot)
     }
 
-    /// The point at `(q, v)`, its closest outline point searched from `hint` unless `known`.
+    /// The point at `(q, qd)`, its closest outline point searched from `hint` unless `known`.
     #[inline(always)]
-    fn point_at(&self, q: Coords, v: Coords, hint: f64, known: Option<ClosestPoint>) -> Point {
+    fn point_at(&self, q: Coords, qd: Coords, hint: f64, known: Option<ClosestPoint>) -> Point {
         let m = &self.model;
         let eval = match known {
-            Some(c) => m.evaluate_known(&q, &v, self.modes, &self.drive, c),
-            None => m.evaluate(&q, &v, self.modes, &self.drive, hint),
+            Some(c) => m.evaluate_known(&q, &qd, self.modes, &self.drive, c),
+            None => m.evaluate(&q, &qd, self.modes, &self.drive, hint),
         };
         let (flight, hint) = match eval.kin {
             Some(k) => (None, k.closest.phi),
             None => {
-                let k = m.flight_kinematics(&q, &v, hint);
+                let k = m.flight_kinematics(&q, &qd, hint);
                 (Some(k), k.closest.phi)
             }
         };
-        let frame_torque = m.frame_torque(&q, &v, self.modes.frame, &self.drive, &eval.accel);
-        let events = m.events(&v, self.modes, &eval, frame_torque, flight.as_ref());
-        Point { q, v, eval, frame_torque, flight, events, hint }
+        let frame_torque = m.frame_torque(&q, &qd, self.modes.frame, &self.drive, &eval.accel);
+        let events = m.events(&qd, self.modes, &eval, frame_torque, flight.as_ref());
+        Point { q, qd, eval, frame_torque, flight, events, hint }
     }
 
     /// Sets the drive of a call and evaluates the current point under it. A point in contact was
@@ -463,7 +463,7 @@ impl Simulator {
     /// Evaluates the current point again under the current drive (its closest point stays).
     fn reevaluate(&mut self) {
         let p = &self.point;
-        self.point = self.point_at(p.q, p.v, p.hint, p.eval.kin.map(|k| k.closest));
+        self.point = self.point_at(p.q, p.qd, p.hint, p.eval.kin.map(|k| k.closest));
     }
 
     /// Longest next sub-step [s]: `time_step` in flight (solved exactly, whatever contact needed
@@ -475,13 +475,13 @@ impl Simulator {
         if self.modes.contact == ContactMode::Flight {
             return h_max;
         }
-        let (q, v) = (&self.point.q, &self.point.v);
+        let (q, qd) = (&self.point.q, &self.point.qd);
         let mut limit = h_max.min(self.next_step);
         if let ContactMode::Slip(_) = self.modes.contact {
             let m = &self.model;
             let (kmin, kmax) = m.outline.curvature_range();
             let kappa = kmax.max(-kmin).max(1.0 / (m.outline.radius_range().0 + m.radius));
-            let speed = v[1].hypot(q[1] * v[2]) + m.radius * v[3].abs() + 1e-3;
+            let speed = qd[1].hypot(q[1] * qd[2]) + m.radius * qd[3].abs() + 1e-3;
             limit = limit.min(0.25 / (m.mu_kinetic * kappa * speed));
         }
         limit
@@ -500,8 +500,8 @@ impl Simulator {
         let (modes, drive, hint) = (self.modes, &self.drive, start.hint);
         if modes.contact == ContactMode::Flight {
             let law = m.flight_law(modes.frame, drive);
-            let (q, v) = flight::propagate(&start.q, &start.v, h, m.params.gravity, law);
-            return (self.point_at(q, v, hint, None), 0.0, stages);
+            let (q, qd) = flight::propagate(&start.q, &start.qd, h, m.params.gravity, law);
+            return (self.point_at(q, qd, hint, None), 0.0, stages);
         }
         // the contact angle, integrated along with the state, is each stage's contact point;
         // the end point's projection searches the closest point from it
@@ -515,24 +515,24 @@ impl Simulator {
             },
         );
         let mut stage = 0;
-        let (step, phi) = dopri5(&start.q, &start.v, &start.eval.accel, (hint, rate), h, |_, q, v, phi| {
-            let e = m.evaluate_along(q, v, modes, drive, phi, rotate(sh, ch, phi - hint));
+        let (step, phi) = dopri5(&start.q, &start.qd, &start.eval.accel, (hint, rate), h, |_, q, qd, phi| {
+            let e = m.evaluate_along(q, qd, modes, drive, phi, rotate(sh, ch, phi - hint));
             if stage < stages.len() {
-                let torque = m.frame_torque(q, v, modes.frame, drive, &e.accel);
-                stages[stage] = m.events(v, modes, &e, torque, None);
+                let torque = m.frame_torque(q, qd, modes.frame, drive, &e.accel);
+                stages[stage] = m.events(qd, modes, &e, torque, None);
             }
             stage += 1;
             (e.accel, e.kin.map_or(0.0, |k| k.contact_angle_rate))
         });
-        let (mut q, mut v) = (step.q, step.v);
-        let known = m.project(&mut q, &mut v, modes, phi);
-        let end = self.point_at(q, v, hint, known);
-        let error_q = step.error_q + end.v * (h * END_ERROR_WEIGHT);
+        let (mut q, mut qd) = (step.q, step.qd);
+        let known = m.project(&mut q, &mut qd, modes, phi);
+        let end = self.point_at(q, qd, hint, known);
+        let error_q = step.error_q + end.qd * (h * END_ERROR_WEIGHT);
         let error_v = step.error_v + end.eval.accel * (h * END_ERROR_WEIGHT);
         let tolerance = m.params.tolerance;
         let error = (0..4)
             .map(|i| {
-                let rate_scale = tolerance * (1.0 + start.v[i].abs().max(end.v[i].abs()));
+                let rate_scale = tolerance * (1.0 + start.qd[i].abs().max(end.qd[i].abs()));
                 (error_q[i].abs() / tolerance).max(error_v[i].abs() / rate_scale)
             })
             .fold(0.0, f64::max);
@@ -598,14 +598,14 @@ impl Simulator {
 
     /// Kinetic plus potential energy of ball and frame [J] (potential zero at axis height).
     pub fn energy(&self) -> f64 {
-        let (p, q, v) = (&self.model.params, &self.point.q, &self.point.v);
-        dynamics::kinetic_energy(p, q, v) + dynamics::potential_energy(p, q)
+        let (p, q, qd) = (&self.model.params, &self.point.q, &self.point.qd);
+        dynamics::kinetic_energy(p, q, qd) + dynamics::potential_energy(p, q)
     }
 
     /// Accelerations `q''` of the unconstrained model (no contact, free frame, no bearing
     /// friction) under motor torque `torque` [N m].
-    pub fn free_accelerations(&self, q: &Coords, v: &Coords, torque: f64) -> Coords {
-        dynamics::free_accelerations(&self.model.params, q, v, FrameMotion::Free, torque)
+    pub fn free_accelerations(&self, q: &Coords, qd: &Coords, torque: f64) -> Coords {
+        dynamics::free_accelerations(&self.model.params, q, qd, FrameMotion::Free, torque)
     }
 
     /// How many events of `kind` happened since construction.
@@ -640,11 +640,11 @@ mod tests {
         for drive in [FrameDrive::Torque, FrameDrive::Velocity] {
             let params =
                 Params { frame_drive: drive, friction_static: 0.2, friction_kinetic: 0.15, ..Params::default() };
-            let mut sim = Simulator::new(params, Outline::robot()).unwrap();
+            let mut sim = Simulator::new(params, Plate::robot()).unwrap();
             let mut modes = Vec::new();
             for run in 0..6 {
-                let (q, v) = sim.rolling_state(0.4 * run as f64, 0.0, 3.0 + run as f64, 0.5);
-                sim.set_state(q, v).unwrap();
+                let (q, qd) = sim.rolling_state(0.4 * run as f64, 0.0, 3.0 + run as f64, 0.5);
+                sim.set_state(q, qd).unwrap();
                 let command = if drive == FrameDrive::Torque { 0.03 * run as f64 } else { 4.0 * run as f64 };
                 for _ in 0..100 {
                     sim.step(command, 0.01).unwrap();

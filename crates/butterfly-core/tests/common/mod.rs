@@ -2,13 +2,13 @@
 //! recorded policy runs (they include this file by path).
 
 use butterfly_core::workload::Recorded;
-use butterfly_core::{FrameDrive, Outline, Params, Simulator};
+use butterfly_core::{FrameDrive, Plate, Params, Simulator};
 use nalgebra::Vector4;
 
 /// The default butterfly plate.
 #[allow(dead_code)] // each test crate uses a different subset
-pub fn butterfly() -> Outline {
-    Outline::robot()
+pub fn butterfly() -> Plate {
+    Plate::robot()
 }
 
 /// A simulator with `params` on the default plate.
@@ -41,7 +41,7 @@ pub fn reference(name: &str) -> Vec<(f64, Vector4<f64>, Vector4<f64>)> {
     text.lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
         .map(|l| {
-            let x: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            let x: Vec<f64> = l.split(',').map(|qd| qd.parse().unwrap()).collect();
             (x[0], Vector4::new(x[1], x[2], x[3], x[4]), Vector4::new(x[5], x[6], x[7], x[8]))
         })
         .collect()
@@ -57,11 +57,11 @@ pub fn recorded(name: &str) -> Recorded {
     let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     let mut rows = text.lines().filter(|l| !l.starts_with('#'));
-    let start: Vec<f64> = rows.next().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let start: Vec<f64> = rows.next().unwrap().split(',').map(|qd| qd.parse().unwrap()).collect();
     let torques = rows.map(|l| l.parse().unwrap()).collect();
     Recorded {
         q: Vector4::new(start[0], start[1], start[2], start[3]),
-        v: Vector4::new(start[4], start[5], start[6], start[7]),
+        qd: Vector4::new(start[4], start[5], start[6], start[7]),
         torques,
     }
 }
