@@ -47,14 +47,16 @@ def native_rate(config: dict[str, Any], seconds: float = 3.0) -> float:
 
 
 def run(config_path: Path, seed: int, output: Path | None = None, check_every: int = CHECK_EVERY) -> dict[str, Any]:
-    """One training run to the target into ``output`` (kept; a temporary folder when None):
-    its ``summary.json`` (see ``train/ppo.py``)."""
+    """One training run into ``output`` (kept; a temporary folder when None), checked against the
+    target every ``check_every`` steps and trained on to the config's budget (its final policy
+    is the budget's end, the time to target the first check that met it): its ``summary.json``
+    (see ``train/ppo.py``)."""
     if not config_path.exists():
         raise FileNotFoundError(f"the train section runs {config_path}: run it from a source checkout")
     with tempfile.TemporaryDirectory() as scratch:
         out = Path(scratch) if output is None else Path(output)
         cmd = [sys.executable, str(TRAIN / "ppo.py"), "--config", str(config_path), "--seed", str(seed), "--target-every",
-               str(check_every), "--output", str(out), "--no-progress-bar"]
+               str(check_every), "--keep-training", "--output", str(out), "--no-progress-bar"]
         subprocess.run(cmd, check=True, cwd=TRAIN, capture_output=True, text=True)
         return json.loads((out / "summary.json").read_text())
 

@@ -60,6 +60,24 @@ def test_training_stops_at_the_first_check_that_reaches_the_target(tmp_path, lib
     assert (tmp_path / "policy.npz").exists()
 
 
+def test_keep_training_records_the_target_and_trains_on_to_the_budget(tmp_path):
+    import yaml
+
+    config = small_config("sb3", total=3072)
+    config["target"] = {"episodes": 2, "target": {"robot": 0.0, "stress": 0.0}}
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(config))
+    ppo.main(["--config", str(path), "--target-every", "1024", "--keep-training", "--output", str(tmp_path / "run"), "--no-progress-bar"])
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["time_to_target"] == summary["checks"][0] and summary["time_to_target"]["steps"] == 1024
+    assert summary["timesteps"] == 3072 and [c["steps"] for c in summary["checks"]] == [1024, 2048, 3072]
+
+
+def test_keep_training_needs_a_target(tmp_path):
+    with pytest.raises(ValueError, match="--keep-training needs"):
+        ppo.main(["--keep-training", "--output", str(tmp_path)])
+
+
 @pytest.mark.slow
 def test_a_target_out_of_reach_checks_until_the_budget_ends(tmp_path):
     config = small_config("sb3", total=3072)

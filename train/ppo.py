@@ -1,7 +1,7 @@
 """Train the PPO baseline on ButterflyRoll-v0 from a YAML config.
 
     python train/ppo.py [--config train/configs/ppo_default.yaml] [--total-timesteps N] [--output DIR]
-                        [--library sb3|sbx] [--target-every N]
+                        [--library sb3|sbx] [--target-every N [--keep-training]]
 
 Trains with SB3's PPO, or sbx's (SB3's JAX sibling, the same API; ``library: sbx`` in the config
 or ``--library sbx``). Uses the native SB3 VecEnv (``butterfly_gym.sb3.ButterflyVecEnv``) with observation and reward
@@ -11,7 +11,8 @@ never uses (``DIR/eval``), saves checkpoints, the normalization statistics
 (``DIR/policy.npz``, :mod:`butterfly_gym.policies`). ``DIR/summary.json`` gives the steps per
 second and where the time went (:class:`target.Stopwatch`); with a ``target`` section in the
 config (or ``--target-every N``), the policy is checked every N steps against the time-to-target
-goal (:mod:`target`), training stops when it is reached, and every check is in the summary.
+goal (:mod:`target`), training stops when it is reached (with ``--keep-training``, or
+``stop: false`` in the section, it goes on to the budget), and every check is in the summary.
 """
 
 from __future__ import annotations
@@ -167,6 +168,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, help="override the config's seed")
     parser.add_argument("--library", choices=policies.LIBRARIES, help="override the config's library (default sb3)")
     parser.add_argument("--target-every", type=int, help="check the time-to-target goal every N steps, stop when reached")
+    parser.add_argument("--keep-training", action="store_true", help="with --target-every: train on to the budget once reached")
     parser.add_argument("--no-progress-bar", action="store_true", help="no progress bar (for logs)")
     args = parser.parse_args(argv)
     config = load_config(args.config)
@@ -178,6 +180,10 @@ def main(argv: list[str] | None = None) -> None:
         config["library"] = args.library
     if args.target_every is not None:
         config["target"] = {**config.get("target", {}), "every_steps": args.target_every}
+    if args.keep_training:
+        if "target" not in config:
+            raise ValueError("--keep-training needs --target-every N or a target section in the config")
+        config["target"]["stop"] = False
     output = args.output or Path(config["output"])
     train(config, output, progress_bar=not args.no_progress_bar)
 

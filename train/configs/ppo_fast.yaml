@@ -2,8 +2,11 @@
 # curriculum, normalization, action history) trained with sbx, SB3's JAX sibling, on 256 envs of
 # one native batch: 32 steps per env and rollout (8,192 samples), minibatches of 1,024, 5 epochs,
 # learning rate 1e-3 (annealed), orthogonal initialization as SB3 does by default (sbx's default
-# does not, and does not learn here). Chosen on validation seeds by the time to target.
-# python train/ppo.py --config train/configs/ppo_fast.yaml [--target-every 250000]
+# does not, and does not learn here). Its training friction is drawn low (static 0.17-0.6,
+# kinetic 0.17-0.5, where the baseline draws up to 1.0): the policies that trained on the whole
+# range failed at the low-friction corners with a 2-step delay, and a gait that holds at low
+# friction holds at high friction too. Chosen on validation seeds (time to target, corners).
+# python train/ppo.py --config train/configs/ppo_fast.yaml [--target-every 250000 [--keep-training]]
 library: sbx
 env:
   num_envs: 256
@@ -11,7 +14,7 @@ env:
   action_history: 3
   kwargs:
     domain_randomization: robot
-    robot_ranges: {frame_inertia: [6.5e-4, 1.9e-3], friction_static: [0.17, 1.0], friction_kinetic: [0.17, 1.0], latency: [0, 3]}
+    robot_ranges: {frame_inertia: [6.5e-4, 1.9e-3], friction_static: [0.17, 0.6], friction_kinetic: [0.17, 0.5], latency: [0, 3]}
     target_speed: 6.0
     slip_cost: 0.2
     flight_cost: 0.2
