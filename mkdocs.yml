@@ -24,6 +24,7 @@ nav:
       - Sensors and controllers on them: sensors.md
   - Training and results:
       - Training and results: training.md
+      - Model-based control: control.md
       - Fast training: fast_training.md
       - RL libraries: clients.md
       - Ray: ray.md
