@@ -16,16 +16,15 @@ env:
       - 0.0019
       friction_kinetic:
       - 0.17
-      - 1.0
+      - 0.5
       friction_static:
       - 0.17
-      - 1.0
+      - 0.6
       latency:
       - 0
       - 3
     slip_cost: 0.2
     target_speed: 6.0
-  max_episode_steps: 2000
   num_envs: 256
 eval:
   episodes: 16
@@ -58,7 +57,5 @@ ppo:
     - 64
     ortho_init: true
 seed: 1
-target:
-  every_steps: 250000
 torch_threads: 1
 total_timesteps: 6000000
