@@ -281,7 +281,8 @@ def test_the_native_puffer_env_rejects_bad_actions():
 
 
 def test_pufferl_trains_on_the_native_puffer_env():
-    pytest.importorskip("pufferlib.pufferl", reason="PuffeRL's extension needs pufferlib-core built against this torch")
+    pytest.importorskip("pufferlib.pufferl", exc_type=ImportError,
+                        reason="PuffeRL's extension needs pufferlib-core built against this torch")
     import yaml
 
     from bench.train import TRAINERS
