@@ -75,3 +75,13 @@ def test_throughput_compares_env_runners_with_the_native_batch():
     rates = json.loads(done.stdout.strip().splitlines()[-1])
     assert rates["rllib_env_steps_per_s"] > 0 and rates["native_batch_env_steps_per_s"] > 0
     assert rates["per_runner_over_native"] == pytest.approx(rates["rllib_per_runner"] / rates["native_batch_env_steps_per_s"])
+
+
+def test_the_sampling_profile_splits_an_env_runners_time():
+    done = subprocess.run([sys.executable, "train/rllib_ppo.py", "--profile", "--envs-per-runner", "4"],
+                          cwd=ROOT, check=True, capture_output=True, text=True, timeout=600)
+    profile = json.loads(done.stdout.strip().splitlines()[-1])
+    assert profile["env_steps"] >= 20_000 and profile["steps_per_s"] > profile["steps_per_s_profiled"] > 0
+    # the loop's time is the calls it makes and its own lines, the native batch's step among them
+    assert sum(profile["calls"].values()) == pytest.approx(1.0, abs=0.02)
+    assert 0.0 < profile["native_batch_step_share"] < 1.0

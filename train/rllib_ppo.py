@@ -4,6 +4,7 @@ and export the policy for ``train/evaluate.py --policy``.
     python train/rllib_ppo.py [--config train/configs/rllib_ppo.yaml] [--iterations N]
                               [--env-runners K] [--envs-per-runner M] [--address ADDR] [--output DIR]
     python train/rllib_ppo.py --throughput     # env runners sampling against the native batch alone
+    python train/rllib_ppo.py --profile        # where one env runner's sampling time goes
 
 Without ``--address`` Ray starts embedded on this machine; ``--address auto`` (or
 ``ray://host:10001``) joins a running cluster. Each env runner steps one native batch of
@@ -141,6 +142,41 @@ def throughput(config: dict[str, Any], address: str | None = None, steps_per_run
             "per_runner_over_native": rllib / runners / native}
 
 
+def sampling_profile(config: dict[str, Any], steps: int = 20_000) -> dict[str, Any]:
+    """Where an env runner's sampling time goes: one env runner in this process (the config's
+    envs per runner, no remote runners) samples ``steps`` env steps under cProfile, after a
+    warm-up; the time under each call its sampling loop (``_sample``) makes, as shares of the
+    loop's, the native batch's own step (``Batch.step``, Rust) among them, and the sampling rate
+    with and without the profiler."""
+    import cProfile
+    import pstats
+
+    import ray
+
+    ray.init(include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    algo = algorithm_config({**config, "env_runners": 0}).build_algo()
+    try:
+        runner = algo.env_runner
+        runner.sample(num_timesteps=1000)
+        start = time.perf_counter()
+        plain = sum(len(e) for e in runner.sample(num_timesteps=steps)) / (time.perf_counter() - start)
+        profiler = cProfile.Profile()
+        profiler.enable()
+        sampled = sum(len(e) for e in runner.sample(num_timesteps=steps))
+        profiler.disable()
+    finally:
+        algo.stop()
+        ray.shutdown()
+    stats = pstats.Stats(profiler).stats
+    loop = max((f for f in stats if f[2] == "_sample"), key=lambda f: stats[f][3])
+    total = stats[loop][3]
+    calls = {f"{Path(f[0]).name}:{f[2]}": v[4][loop][3] / total for f, v in stats.items() if loop in v[4]}
+    calls["(the loop's own lines)"] = stats[loop][2] / total
+    physics = sum(v[3] for f, v in stats.items() if "step" in f[2] and "butterfly_gym._native.Batch" in f[2]) / total
+    return {"env_steps": sampled, "steps_per_s": plain, "steps_per_s_profiled": sampled / total,
+            "native_batch_step_share": physics, "calls": dict(sorted(calls.items(), key=lambda kv: -kv[1]))}
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG)
@@ -151,6 +187,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--output", type=Path, help="override the config's output folder")
     parser.add_argument("--episodes", type=int, help="test episodes (default: the config's eval.episodes)")
     parser.add_argument("--throughput", action="store_true", help="measure sampling against the native batch alone, no training")
+    parser.add_argument("--profile", action="store_true", help="where one env runner's sampling time goes (cProfile), no training")
     args = parser.parse_args(argv)
     config = yaml.safe_load(args.config.read_text())
     for key, value in (("iterations", args.iterations), ("env_runners", args.env_runners), ("envs_per_runner", args.envs_per_runner)):
@@ -158,6 +195,9 @@ def main(argv: list[str] | None = None) -> None:
             config[key] = value
     if args.throughput:
         print(json.dumps(throughput(config, args.address)))
+        return
+    if args.profile:
+        print(json.dumps(sampling_profile(config)))
         return
     output = args.output or Path(config["output"])
     train(config, output, args.address)
