@@ -144,7 +144,6 @@ def pufferl_rate(config: dict[str, Any], steps: int) -> float:
         forward = forward_eval
 
     batch = num_envs * rollout
-    lr = settings["learning_rate"]
     with tempfile.TemporaryDirectory() as out, contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
         # float32 is its precision: CPU autocast, which it enters either way, is then off
         warnings.filterwarnings("ignore", "In CPU autocast", UserWarning)
@@ -153,7 +152,7 @@ def pufferl_rate(config: dict[str, Any], steps: int) -> float:
             "batch_size": batch, "bptt_horizon": rollout, "minibatch_size": settings["batch_size"],
             "max_minibatch_size": settings["batch_size"], "update_epochs": settings["n_epochs"], "total_timesteps": steps + batch,
             "compile": False, "compile_mode": "default", "compile_fullgraph": False, "optimizer": "adam",
-            "learning_rate": lr if isinstance(lr, float) else 1e-3, "adam_beta1": 0.9, "adam_beta2": 0.999, "adam_eps": 1e-5,
+            "learning_rate": float(settings["learning_rate"]), "adam_beta1": 0.9, "adam_beta2": 0.999, "adam_eps": 1e-5,
             "anneal_lr": False, "precision": "float32", "gamma": settings.get("gamma", 0.99),
             "gae_lambda": settings.get("gae_lambda", 0.95),
             "vtrace_rho_clip": 1.0, "vtrace_c_clip": 1.0, "prio_alpha": 0.0, "prio_beta0": 1.0,

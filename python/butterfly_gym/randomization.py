@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from butterfly_gym import _native
+from butterfly_gym._native import ROBOT_RANGES as CORE_ROBOT_RANGES
 from butterfly_gym._native import Params, Plate
 from butterfly_gym.plates import Butterfly, Measured
 
@@ -40,7 +40,7 @@ __all__ = ["ROBOT_RANGES", "CALIBRATED_SPREAD", "calibrated_ranges", "robot_rang
 #: defines them (``butterfly_core::randomization::RobotRanges``). ``plates``
 #: ``None`` means the nominal butterfly and the measured outline when the env's plate is the
 #: nominal butterfly, else the env's plate alone.
-ROBOT_RANGES: dict[str, Any] = dict(_native.ROBOT_RANGES)
+ROBOT_RANGES: dict[str, Any] = dict(CORE_ROBOT_RANGES)
 
 
 #: The robot distribution around a calibrated robot (an env given ``robot=``): each entry a factor
