@@ -174,6 +174,22 @@ def test_any_action_steps_or_raises_a_type_or_value_error(action):
     assert np.isfinite(obs).all() and math.isfinite(reward)
 
 
+@pytest.mark.parametrize("action", [0.5, [0.5], [[0.5]], np.float16(0.5), np.array([[0.5]], dtype=np.float32), (0.5,)])
+def test_every_form_of_one_action_steps_as_its_float64_array(action):
+    env, reference = make(), make()
+    env.reset(seed=3)
+    reference.reset(seed=3)
+    assert np.array_equal(env.step(action)[0], reference.step(np.array([0.5]))[0])
+
+
+@pytest.mark.parametrize(("action", "clipped"), [(3, 1.0), (np.array([-2.5]), -1.0), ([[7.0]], 1.0)])
+def test_actions_beyond_the_range_are_clipped(action, clipped):
+    env, reference = make(), make()
+    env.reset(seed=4)
+    reference.reset(seed=4)
+    assert np.array_equal(env.step(action)[0], reference.step(np.array([clipped]))[0])
+
+
 @pytest.mark.parametrize(
     ("action", "error"),
     [(np.array([np.nan]), ValueError), (np.array([np.inf]), ValueError), (np.zeros(2), ValueError),

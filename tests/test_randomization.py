@@ -101,9 +101,9 @@ def test_ranges_can_be_narrowed_and_bad_ones_are_named():
                          ({"latency": (3, 1)}, "latency"), ({"outline_deviation": 0.1}, "outline_deviation")]:
         with pytest.raises(ValueError, match=name):
             gym.make(ENV_ID, domain_randomization="robot", robot_ranges=ranges)
-    with pytest.raises(ValueError, match="no entries"):
+    with pytest.raises(ValueError, match="has no entry"):
         gym.make(ENV_ID, domain_randomization="robot", robot_ranges={"colour": (0, 1)})
-    with pytest.raises(ValueError, match="robot_ranges needs"):
+    with pytest.raises(ValueError, match="robot_ranges: needs"):
         gym.make(ENV_ID, robot_ranges={"frame_inertia": (1e-3, 1e-3)})
     with pytest.raises(ValueError, match="domain_randomization"):
         gym.make(ENV_ID, domain_randomization="robots")

@@ -146,3 +146,28 @@ def test_bad_sensor_settings_are_named(name, value):
 def test_bad_sensor_ranges_are_named():
     with pytest.raises(ValueError, match="camera_latency"):
         gym.make("ButterflyRoll-v0", domain_randomization="robot", robot_ranges={"camera_latency": (2.0, 1.0)})
+
+
+def test_a_sensor_batch_observes_the_exact_state_as_an_exact_state_batch_does():
+    """``Batch.observe_as``: the encoded and raw observations of a sensor batch are those of
+    batches in those modes on the same seed and actions (a teacher's view beside the sensors)."""
+    from butterfly_gym.envs.config import BatchBuffers, RollConfig
+
+    def buffers(mode):
+        batch = RollConfig(observation_mode=mode, latency=1).batch(3, autoreset="next_step")
+        b = BatchBuffers(batch, RollConfig(observation_mode=mode).observation_space().dtype)
+        for i in range(3):
+            b.reset(i, 40 + i, None)
+        return batch, b
+
+    sensors, s = buffers("sensors")
+    (_, encoded), (_, raw) = buffers("encoded"), buffers("raw")
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        actions = rng.uniform(-1.0, 1.0, 3)
+        for b in (s, encoded, raw):
+            b.step(actions)
+        assert np.array_equal(sensors.observe_as("encoded"), encoded.obs)
+        assert np.array_equal(sensors.observe_as("raw"), raw.obs)
+    with pytest.raises(ValueError, match="observation"):
+        sensors.observe_as("pixels")

@@ -74,18 +74,12 @@ def calibrated_ranges(params: Params) -> dict[str, Any]:
 def robot_ranges(plate: Plate, overrides: dict[str, Any] | None = None, centre: Params | None = None) -> dict[str, Any]:
     """The ranges of the robot distribution for an env on ``plate``: :data:`ROBOT_RANGES`, or with
     a calibrated robot's parameters ``centre`` :func:`calibrated_ranges`, with ``overrides``
-    (checked by name here, by value in the native batch)."""
+    (checked by the native batch)."""
     if overrides is not None and not isinstance(overrides, dict):
         raise TypeError(f"robot_ranges must be a dict, got {type(overrides).__name__}")
-    unknown = set(overrides or {}) - set(ROBOT_RANGES)
-    if unknown:
-        raise ValueError(f"robot_ranges has no entries {sorted(unknown)}; entries are {sorted(ROBOT_RANGES)}")
     base = ROBOT_RANGES if centre is None else calibrated_ranges(centre)
     ranges = {**base, **(overrides or {})}
     if ranges["plates"] is None:
         nominal = repr(plate) == repr(Butterfly()) and centre is None
         ranges["plates"] = [Butterfly(), Measured()] if nominal else [plate]
-    if isinstance(ranges["plates"], Plate) or not isinstance(ranges["plates"], (list, tuple)):
-        raise TypeError(f"robot_ranges['plates'] must be a list of butterfly_gym.Plate, got {ranges['plates']!r}")
-    ranges["plates"] = list(ranges["plates"])
     return ranges

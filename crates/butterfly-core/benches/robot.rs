@@ -6,7 +6,7 @@
 use butterfly_core::batch::{Batch, BatchOptions, BufferSet};
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::task::TaskConfig;
-use butterfly_core::{Plate, Params};
+use butterfly_core::{Params, Plate};
 use criterion::{criterion_group, criterion_main, Criterion};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;

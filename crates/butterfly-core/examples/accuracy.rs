@@ -5,7 +5,7 @@
 //! steps, the relative energy drift of 200 s of rolling in the waist (frame held by stiction),
 //! and the wall time per 10 ms step of each.
 
-use butterfly_core::{FrameDrive, Plate, Params, Simulator};
+use butterfly_core::{FrameDrive, Params, Plate, Simulator};
 use nalgebra::Vector4;
 use std::time::Instant;
 

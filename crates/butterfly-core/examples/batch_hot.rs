@@ -4,7 +4,7 @@
 //! 1) samples, which throws the ball more often. Prints the time per env step.
 use butterfly_core::batch::{Batch, BatchOptions, BufferSet};
 use butterfly_core::task::TaskConfig;
-use butterfly_core::{Plate, Params};
+use butterfly_core::{Params, Plate};
 use rand::{RngExt, SeedableRng};
 use rand_distr::StandardNormal;
 use std::time::Instant;

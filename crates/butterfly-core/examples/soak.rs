@@ -9,7 +9,7 @@
 //! energy balance (energy gained above the motor's work `u * dtheta`). Prints a markdown table.
 
 use butterfly_core::task::{Episode, Randomization, TaskConfig};
-use butterfly_core::{ContactMode, Plate, Params};
+use butterfly_core::{ContactMode, Params, Plate};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;

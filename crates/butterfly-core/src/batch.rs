@@ -290,6 +290,23 @@ impl Batch {
         self.state.slots.get(index).map(|s| &s.episode).ok_or_else(|| self.out_of_range(index))
     }
 
+    /// Writes every episode's observation of kind `kind`, row after row of
+    /// `config().obs_dim(kind)` values: what an episode would observe in another mode than the
+    /// batch's (the exact state beside the sensors, for a teacher that reads the state). Noise
+    /// of the exact-state modes is drawn from the episodes' generators, as their own
+    /// observations draw it.
+    pub fn observe_as<T: Copy>(&mut self, kind: Observation, out: &mut [T]) -> Result<(), Error>
+    where
+        f64: AsPrimitive<T>,
+    {
+        let dim = self.state.config.obs_dim(kind);
+        check_len("out", out.len(), dim * self.len())?;
+        for (slot, row) in self.state.slots.iter_mut().zip(out.chunks_exact_mut(dim)) {
+            slot.episode.observe(kind, row);
+        }
+        Ok(())
+    }
+
     /// Writes the info row (`INFO_DIM` values) of episode `index` as a reset leaves it: the
     /// state's quantities, no step's torque or events.
     pub fn info(&self, index: usize, out: &mut [f64]) -> Result<(), Error> {

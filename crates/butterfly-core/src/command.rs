@@ -12,14 +12,47 @@ pub const COMMAND_SCALE: f64 = 5.0;
 /// Fastest speed a command may ask for [rad/s].
 pub const MAX_COMMAND_SPEED: f64 = 50.0;
 
+/// Which way the ball is to roll: the task's `direction` (default forward).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Direction {
+    /// Towards increasing varphi.
+    #[default]
+    Forward,
+    /// Towards decreasing varphi.
+    Backward,
+    /// Each command draws its own direction, forward or backward at even odds (needs commands).
+    Both,
+}
+
+impl Direction {
+    /// The names, as the keyword argument spells them.
+    pub const NAMES: [&'static str; 3] = ["forward", "backward", "both"];
+
+    /// The direction of a name of [`Self::NAMES`].
+    pub fn from_name(name: &str) -> Option<Self> {
+        match name {
+            "forward" => Some(Direction::Forward),
+            "backward" => Some(Direction::Backward),
+            "both" => Some(Direction::Both),
+            _ => None,
+        }
+    }
+
+    /// The sign of progress in a fixed direction: -1 backward, +1 otherwise.
+    pub fn sign(self) -> f64 {
+        if self == Direction::Backward {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+}
+
 /// What commands an episode draws.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CommandSpec {
     /// Range of the commanded speed [rad/s], drawn uniformly (`[lo, hi]`, `0 < lo <= hi`).
     pub speeds: [f64; 2],
-    /// Whether each command also draws its direction (forward or backward, even odds); else it
-    /// rolls in the task's `direction`.
-    pub both_directions: bool,
     /// Seconds between draws within an episode [s] (None: one command per episode).
     pub period: Option<f64>,
 }
@@ -67,14 +100,14 @@ impl Command {
         self.speed
     }
 
-    /// Draws the episode's first command (`direction` +-1: the task's).
-    pub fn start(&mut self, spec: &CommandSpec, direction: f64) {
+    /// Draws the episode's first command, in the task's `direction`.
+    pub fn start(&mut self, spec: &CommandSpec, direction: Direction) {
         self.draw(spec, direction);
         self.next_draw = spec.period.unwrap_or(f64::INFINITY);
     }
 
     /// At episode time `time` [s]: a new command if one is due.
-    pub fn advance(&mut self, spec: &CommandSpec, direction: f64, time: f64) {
+    pub fn advance(&mut self, spec: &CommandSpec, direction: Direction, time: f64) {
         // within a nanosecond: the control steps' sum of durations rounds
         while time >= self.next_draw - 1e-9 {
             self.draw(spec, direction);
@@ -82,17 +115,17 @@ impl Command {
         }
     }
 
-    fn draw(&mut self, spec: &CommandSpec, direction: f64) {
+    fn draw(&mut self, spec: &CommandSpec, direction: Direction) {
         let [lo, hi] = spec.speeds;
         let speed = if hi > lo { self.rng.random_range(lo..hi) } else { lo };
-        let sign = if spec.both_directions {
+        let sign = if direction == Direction::Both {
             if self.rng.random_bool(0.5) {
                 1.0
             } else {
                 -1.0
             }
         } else {
-            direction
+            direction.sign()
         };
         self.speed = sign * speed;
     }
@@ -104,12 +137,12 @@ mod tests {
 
     #[test]
     fn commands_stay_in_range_switch_on_time_and_repeat_from_the_seed() {
-        let spec = CommandSpec { speeds: [1.5, 6.0], both_directions: true, period: Some(0.5) };
+        let spec = CommandSpec { speeds: [1.5, 6.0], period: Some(0.5) };
         let mut a = Command::new(7);
-        a.start(&spec, 1.0);
+        a.start(&spec, Direction::Both);
         let mut seen = vec![a.speed()];
         for k in 1..=400 {
-            a.advance(&spec, 1.0, 0.01 * k as f64);
+            a.advance(&spec, Direction::Both, 0.01 * k as f64);
             if a.speed() != *seen.last().unwrap() {
                 seen.push(a.speed());
             }
@@ -119,21 +152,21 @@ mod tests {
         assert!(seen.iter().all(|v| (1.5..=6.0).contains(&v.abs())));
         assert!(seen.iter().any(|v| *v > 0.0) && seen.iter().any(|v| *v < 0.0));
         let mut b = Command::new(7);
-        b.start(&spec, 1.0);
+        b.start(&spec, Direction::Both);
         assert_eq!(b.speed(), seen[0]);
-        let one_way = CommandSpec { both_directions: false, period: None, ..spec };
+        let one_way = CommandSpec { period: None, ..spec };
         let mut c = Command::new(3);
-        c.start(&one_way, -1.0);
+        c.start(&one_way, Direction::Backward);
         let first = c.speed();
-        c.advance(&one_way, -1.0, 100.0);
+        c.advance(&one_way, Direction::Backward, 100.0);
         assert!(first < 0.0 && c.speed() == first);
     }
 
     #[test]
     fn bad_specs_are_named() {
-        let bad = CommandSpec { speeds: [2.0, 1.0], both_directions: false, period: None };
+        let bad = CommandSpec { speeds: [2.0, 1.0], period: None };
         assert!(bad.validate().unwrap_err().to_string().contains("command_speeds"));
-        let bad = CommandSpec { speeds: [1.0, 2.0], both_directions: false, period: Some(0.0) };
+        let bad = CommandSpec { speeds: [1.0, 2.0], period: Some(0.0) };
         assert!(bad.validate().unwrap_err().to_string().contains("command_period"));
     }
 }

@@ -195,7 +195,8 @@ mod tests {
         let mut out = Coords::zeros();
         for i in 0..4 {
             let e = Coords::ith(i, h);
-            let dl_dv = |q: &Coords, qd: &Coords| (lagrangian(p, q, &(qd + e)) - lagrangian(p, q, &(qd - e))) / (2.0 * h);
+            let dl_dv =
+                |q: &Coords, qd: &Coords| (lagrangian(p, q, &(qd + e)) - lagrangian(p, q, &(qd - e))) / (2.0 * h);
             let path = |t: f64| (q + qd * t + a * (0.5 * t * t), qd + a * t);
             let ((qp, vp), (qm, vm)) = (path(dt), path(-dt));
             let ddt = (dl_dv(&qp, &vp) - dl_dv(&qm, &vm)) / (2.0 * dt);

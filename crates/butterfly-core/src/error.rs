@@ -12,6 +12,13 @@ pub enum Error {
         /// What was given and what is valid.
         message: String,
     },
+    /// An argument of the wrong kind (a string where a number goes); `message` says what goes there.
+    InvalidType {
+        /// The argument's name as the user spells it.
+        name: String,
+        /// What was given and what goes there.
+        message: String,
+    },
     /// A state given to the simulator is not admissible (NaN, penetration, wrong size).
     InvalidState(String),
     /// The simulation met a condition it cannot integrate through (for example an unbounded
@@ -32,12 +39,17 @@ impl Error {
     pub fn parameter_msg(name: &str, message: &str) -> Self {
         Error::InvalidParameter { name: name.to_string(), message: format!("{name}: {message}") }
     }
+
+    /// An argument of the wrong kind: `message` in full, naming it and what goes there.
+    pub fn kind(name: &str, message: String) -> Self {
+        Error::InvalidType { name: name.to_string(), message }
+    }
 }
 
 impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Error::InvalidParameter { message, .. } => f.write_str(message),
+            Error::InvalidParameter { message, .. } | Error::InvalidType { message, .. } => f.write_str(message),
             Error::InvalidState(m) => write!(f, "invalid state: {m}"),
             Error::Simulation(m) => write!(f, "simulation failed: {m}"),
         }

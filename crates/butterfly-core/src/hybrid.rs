@@ -462,7 +462,8 @@ impl Model {
         if k.slip_velocity.abs() > SLIP_HYSTERESIS {
             return slip(k.slip_velocity.signum());
         }
-        let e = self.evaluate(q, qd, Modes { contact: ContactMode::Stick, frame, spin: self.spin_sign(qd) }, drive, hint);
+        let e =
+            self.evaluate(q, qd, Modes { contact: ContactMode::Stick, frame, spin: self.spin_sign(qd) }, drive, hint);
         let f = e.forces;
         if f.normal_force < 0.0 {
             ContactMode::Flight

@@ -7,6 +7,7 @@
 //! the constraint manifold to round-off. See `docs/physics.md` for the model and its checks.
 #![warn(missing_docs)]
 
+pub mod args;
 pub mod batch;
 pub mod command;
 pub mod contact;

@@ -2,6 +2,7 @@
 //! end, with domain randomization, observation noise and latency. One episode is one
 //! simulator plus a seeded ChaCha generator, so a run depends only on its seeds.
 
+pub use crate::command::Direction;
 use crate::command::{Command, CommandSpec, COMMAND_SCALE};
 use crate::dynamics::Coords;
 use crate::error::Error;
@@ -146,9 +147,8 @@ pub struct TaskConfig {
     pub control_period: f64,
     /// Torque at action 1 [N m] (default 0.1).
     pub max_torque: f64,
-    /// +1 rolls towards increasing varphi (forward, default), -1 backwards (with `command`
-    /// drawing directions, the direction of each command instead).
-    pub direction: f64,
+    /// Which way to roll (default forward); `Both`, with `command`, draws each command's.
+    pub direction: Direction,
     /// Reward per radian of progress in varphi (default 10).
     pub progress_weight: f64,
     /// Cost per step of a full-scale action, times `a^2` (default 0.01).
@@ -196,7 +196,7 @@ impl Default for TaskConfig {
         TaskConfig {
             control_period: 0.01,
             max_torque: 0.1,
-            direction: 1.0,
+            direction: Direction::Forward,
             progress_weight: 10.0,
             torque_cost: 0.01,
             drop_penalty: 10.0,
@@ -243,8 +243,11 @@ impl TaskConfig {
                 return Err(Error::parameter(setting.name, value, setting.range));
             }
         }
-        if !(self.direction == 1.0 || self.direction == -1.0) {
-            return Err(Error::parameter("direction", self.direction, "+1 (forward) or -1 (backward)"));
+        if self.direction == Direction::Both && self.command.is_none() {
+            return Err(Error::parameter_msg(
+                "direction",
+                "'both' needs command_speeds: the directions are drawn with the commands",
+            ));
         }
         if let Some(v) = self.target_speed {
             if !(v.is_finite() && v > 0.0) {
@@ -440,7 +443,7 @@ impl Episode {
         if config.command.is_some() {
             self.command.speed().signum()
         } else {
-            config.direction
+            config.direction.sign()
         }
     }
 

@@ -2,7 +2,7 @@
 //! from the parameters, not against the simulator itself.
 
 mod common;
-use butterfly_core::{ContactMode, EventKind, FrameDrive, Plate, Params, Simulator};
+use butterfly_core::{ContactMode, EventKind, FrameDrive, Params, Plate, Simulator};
 use common::*;
 use nalgebra::Vector4;
 use std::f64::consts::PI;

@@ -5,7 +5,7 @@
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, BufferSet, INFO_DIM};
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::task::TaskConfig;
-use butterfly_core::{Plate, Params};
+use butterfly_core::{Params, Plate};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -1,7 +1,7 @@
 //! Event location against finely resolved references, and bit-for-bit determinism.
 
 mod common;
-use butterfly_core::{EventKind, FrameDrive, Plate, Params, Simulator};
+use butterfly_core::{EventKind, FrameDrive, Params, Plate, Simulator};
 use common::*;
 use nalgebra::Vector4;
 

@@ -2,7 +2,7 @@
 //! a large torque.
 
 mod common;
-use butterfly_core::{ContactMode, EventKind, FrameDrive, Plate, Params, Simulator};
+use butterfly_core::{ContactMode, EventKind, FrameDrive, Params, Plate, Simulator};
 use common::*;
 use nalgebra::Vector4;
 

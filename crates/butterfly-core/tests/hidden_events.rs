@@ -2,7 +2,7 @@
 //! flight, found at the default settings as at refined ones.
 
 mod common;
-use butterfly_core::{EventKind, FrameDrive, Plate, Params, Simulator};
+use butterfly_core::{EventKind, FrameDrive, Params, Plate, Simulator};
 use common::*;
 use nalgebra::Vector4;
 use proptest::prelude::*;

@@ -3,7 +3,7 @@
 //! inside them, rolling without slip, energy never above the start's plus the work the motor
 //! did, and the default settings following refined ones.
 
-use butterfly_core::{ContactMode, FrameDrive, Plate, Params, Simulator};
+use butterfly_core::{ContactMode, FrameDrive, Params, Plate, Simulator};
 use nalgebra::Vector4;
 use proptest::prelude::*;
 

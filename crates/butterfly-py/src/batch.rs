@@ -4,54 +4,25 @@ use crate::convert::{array4, numpy_scalar, to_py, vector4};
 use crate::params::PyParams;
 use crate::plate::PyPlate;
 use crate::simulator::{PySimulator, State};
+use butterfly_core::args::Arg;
 use butterfly_core::batch::{Autoreset, Batch, BatchOptions, Buffers, INFO_DIM, INFO_NAMES, INFO_STATE};
-use butterfly_core::command::{CommandSpec, COMMAND_SCALE, MAX_COMMAND_SPEED};
+use butterfly_core::command::{Direction, COMMAND_SCALE, MAX_COMMAND_SPEED};
 use butterfly_core::hybrid::ContactMode;
 use butterfly_core::randomization::RobotRanges;
 use butterfly_core::sensors::{AGE_SCALE, CAMERA_SCALE, SENSORS_DIM, SENSORS_LIMITS};
 use butterfly_core::task::{
-    AsPrimitive, Episode, Observation, Randomization, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, ENCODED_RATES,
-    ENCODED_RC, MAX_EPISODE_STEPS, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
+    AsPrimitive, Episode, Observation, TaskConfig, ENCODED_DIM, ENCODED_LIMITS, ENCODED_RATES, ENCODED_RC,
+    MAX_EPISODE_STEPS, RAW_BOUND, RAW_DIM, TASK_NUMBERS,
 };
 use numpy::{
-    Element, PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadwriteArray1, PyReadwriteArray2, PyUntypedArrayMethods,
+    AllowTypeChange, Element, IxDyn, PyArray1, PyArrayDescrMethods, PyArrayLike, PyArrayMethods, PyReadonlyArray1,
+    PyReadwriteArray1, PyReadwriteArray2, PyUntypedArray, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
-use pyo3::types::{PyBytes, PyDict, PyString, PyTuple};
+use pyo3::types::{PyBool, PyBytes, PyDict, PyString, PyTuple};
 use std::sync::Arc;
-
-fn randomization(value: &Bound<'_, PyAny>) -> PyResult<Randomization> {
-    let mut r = Randomization::default();
-    let dict = value.cast::<PyDict>().map_err(|_| {
-        PyTypeError::new_err(
-            "domain_randomization must be None, True (default factor ranges), a dict of name -> (low, high) or 'robot'",
-        )
-    })?;
-    for (key, range) in dict.iter() {
-        let name: String = key.extract()?;
-        let pair: (f64, f64) = range.extract().map_err(|_| {
-            PyTypeError::new_err(format!("domain_randomization[{name:?}] must be a (low, high) pair of numbers"))
-        })?;
-        let slot = match name.as_str() {
-            "ball_mass" => &mut r.ball_mass,
-            "frame_inertia" => &mut r.frame_inertia,
-            "friction" => &mut r.friction,
-            "restitution" => &mut r.restitution,
-            "frame_friction" => &mut r.frame_friction,
-            "max_torque" => &mut r.max_torque,
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "domain_randomization has no range {other:?}; ranges are ball_mass, frame_inertia, friction, \
-                     restitution, frame_friction, max_torque"
-                )))
-            }
-        };
-        *slot = [pair.0, pair.1];
-    }
-    Ok(r)
-}
 
 /// The robot distribution's default ranges as the dict `robot_ranges` entries are given in
 /// (`plates` None: the env's own plate).
@@ -81,64 +52,6 @@ fn robot_ranges_defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     Ok(d)
 }
 
-/// The robot distribution's ranges: the defaults with the entries of `overrides` (a dict of
-/// name -> (low, high), `plates` -> list of Plate, `outline_deviation` -> float).
-fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
-    let mut r = RobotRanges::default();
-    let Some(overrides) = overrides else { return Ok(r) };
-    let dict = overrides.cast::<PyDict>().map_err(|_| PyTypeError::new_err("robot_ranges must be a dict"))?;
-    for (key, value) in dict.iter() {
-        let name: String = key.extract()?;
-        let pair = || -> PyResult<[f64; 2]> {
-            let v: Vec<f64> = value.extract().ok().filter(|v: &Vec<f64>| v.len() == 2).ok_or_else(|| {
-                PyTypeError::new_err(format!("robot_ranges[{name:?}] must be a (low, high) pair of numbers"))
-            })?;
-            Ok([v[0], v[1]])
-        };
-        match name.as_str() {
-            "frame_inertia" => r.frame_inertia = pair()?,
-            "friction_static" => r.friction_static = pair()?,
-            "friction_kinetic" => r.friction_kinetic = pair()?,
-            "restitution" => r.restitution = pair()?,
-            "frame_coulomb" => r.frame_coulomb = pair()?,
-            "ball_mass" => r.ball_mass = pair()?,
-            "max_torque" => r.max_torque = pair()?,
-            "observation_noise" => r.observation_noise = pair()?,
-            "camera_latency" => r.camera_latency = pair()?,
-            "camera_rate" => r.camera_rate = pair()?,
-            "camera_noise" => r.camera_noise = pair()?,
-            "latency" => {
-                let v: Vec<usize> = value.extract().ok().filter(|v: &Vec<usize>| v.len() == 2).ok_or_else(|| {
-                    PyTypeError::new_err("robot_ranges['latency'] must be a (low, high) pair of step counts >= 0")
-                })?;
-                r.latency = [v[0], v[1]];
-            }
-            "scale" => {
-                r.scale = value.extract().map_err(|_| PyTypeError::new_err("robot_ranges['scale'] must be a number"))?
-            }
-            "outline_deviation" => {
-                r.outline_deviation = value
-                    .extract()
-                    .map_err(|_| PyTypeError::new_err("robot_ranges['outline_deviation'] must be a number [m]"))?
-            }
-            "plates" => {
-                let plates: Vec<PyRef<'_, PyPlate>> = value.extract().map_err(|_| {
-                    PyTypeError::new_err("robot_ranges['plates'] must be a list of butterfly_gym.Plate")
-                })?;
-                r.plates = plates.iter().map(|p| Arc::new(p.inner.clone())).collect();
-            }
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "robot_ranges has no entry {other:?}; entries are frame_inertia, friction_static, \
-                     friction_kinetic, restitution, frame_coulomb, ball_mass, max_torque, observation_noise, \
-                     latency, camera_latency, camera_rate, camera_noise, outline_deviation, plates, scale"
-                )))
-            }
-        }
-    }
-    Ok(r)
-}
-
 /// Exports the task's schema from the core: `TASK_DEFAULTS` (each real-valued setting's
 /// default, by name), `CONTACT_MODES` (the `mode` info column's names), `ENCODED_LIMITS` and
 /// `RAW_BOUND`, `SENSORS_LIMITS` (the observation bounds), `ENCODED_RC` and `ENCODED_RATES` (the
@@ -146,7 +59,7 @@ fn robot_ranges(overrides: Option<&Bound<'_, PyAny>>) -> PyResult<RobotRanges> {
 /// (the sensor observation's units), `COMMAND_SCALE` and `MAX_COMMAND_SPEED` [rad/s] (the
 /// commanded speed's unit in the observation, and its limit), `MAX_EPISODE_STEPS` (the time
 /// limit [control steps]), `ROBOT_RANGES` (the robot distribution's defaults, `RobotRanges`),
-/// `OBSERVATION_MODES`, and
+/// `OBSERVATION_MODES`, `DIRECTIONS` (the `direction` argument's names), and
 /// `INTEGER_INFOS`, `BOOL_INFOS` (the info columns given as integers and as bools).
 pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let defaults = PyDict::new(m.py());
@@ -168,78 +81,60 @@ pub fn add_task_schema(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_EPISODE_STEPS", MAX_EPISODE_STEPS)?;
     m.add("ROBOT_RANGES", robot_ranges_defaults(m.py())?)?;
     m.add("OBSERVATION_MODES", Observation::NAMES.to_vec())?;
+    m.add("DIRECTIONS", Direction::NAMES.to_vec())?;
     m.add("INTEGER_INFOS", INTEGER_INFOS.to_vec())?;
     m.add("BOOL_INFOS", BOOL_INFOS.to_vec())?;
     Ok(())
 }
 
-/// The task settings from keyword arguments (names as in `TaskConfig`).
+/// A Python value as the core's task argument, converted without interpretation (the core
+/// checks names and kinds: `TaskConfig::from_args`).
+fn arg(value: &Bound<'_, PyAny>) -> PyResult<Arg> {
+    if value.is_none() {
+        return Ok(Arg::None);
+    }
+    if let Ok(b) = value.cast::<PyBool>() {
+        return Ok(Arg::Bool(b.is_true()));
+    }
+    if let Ok(s) = value.cast::<PyString>() {
+        return Ok(Arg::Text(s.to_str()?.to_owned()));
+    }
+    if let Ok(p) = value.cast::<PyPlate>() {
+        return Ok(Arg::Plate(Arc::new(p.borrow().inner.clone())));
+    }
+    if let Ok(d) = value.cast::<PyDict>() {
+        return d
+            .iter()
+            .map(|(k, v)| Ok((k.str()?.to_str()?.to_owned(), arg(&v)?)))
+            .collect::<PyResult<_>>()
+            .map(Arg::Map);
+    }
+    if let Ok(v) = value.extract::<f64>() {
+        return Ok(Arg::Number(v));
+    }
+    if let Ok(items) = value.try_iter() {
+        return items.map(|item| arg(&item?)).collect::<PyResult<_>>().map(Arg::List);
+    }
+    Ok(Arg::Text(value.repr()?.to_str()?.to_owned()))
+}
+
+/// The task settings from keyword arguments (`TaskConfig::from_args`).
 fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
-    let mut c = TaskConfig::default();
-    let Some(kwargs) = kwargs else { return Ok(c) };
-    for (key, value) in kwargs.iter() {
-        let name: String = key.extract()?;
-        let number = || -> PyResult<f64> {
-            value.extract().map_err(|_| PyTypeError::new_err(format!("{name} must be a real number")))
-        };
-        if let Some(setting) = c.number_mut(&name) {
-            *setting = number()?;
-            continue;
+    let args = match kwargs {
+        Some(kwargs) => {
+            kwargs.iter().map(|(k, v)| Ok((k.extract::<String>()?, arg(&v)?))).collect::<PyResult<Vec<_>>>()?
         }
-        match name.as_str() {
-            "direction" => c.direction = number()?,
-            "command_speeds" => {
-                if !value.is_none() {
-                    let v: Vec<f64> = value.extract().ok().filter(|v: &Vec<f64>| v.len() == 2).ok_or_else(|| {
-                        PyTypeError::new_err("command_speeds must be a (low, high) pair of speeds [rad/s] or None")
-                    })?;
-                    let spec =
-                        c.command.get_or_insert(CommandSpec { speeds: [0.0; 2], both_directions: false, period: None });
-                    spec.speeds = [v[0], v[1]];
-                }
-            }
-            "command_period" | "command_both_directions" => {}
-            "target_speed" => c.target_speed = if value.is_none() { None } else { Some(number()?) },
-            "latency" => {
-                c.latency = value
-                    .extract()
-                    .map_err(|_| PyTypeError::new_err("latency must be a non-negative integer number of steps"))?
-            }
-            "domain_randomization" => {
-                c.randomization = match value.extract::<bool>() {
-                    Ok(true) => Some(Randomization::default()),
-                    Ok(false) => None,
-                    Err(_) if value.is_none() => None,
-                    Err(_) if value.extract::<String>().is_ok_and(|v| v == "robot") => {
-                        c.robot = Some(robot_ranges(kwargs.get_item("robot_ranges")?.as_ref())?);
-                        None
-                    }
-                    Err(_) => Some(randomization(&value)?),
-                }
-            }
-            "robot_ranges" => {
-                let robot = kwargs
-                    .get_item("domain_randomization")?
-                    .is_some_and(|v| v.extract::<String>().is_ok_and(|v| v == "robot"));
-                if !robot && !value.is_none() {
-                    return Err(PyValueError::new_err("robot_ranges needs domain_randomization='robot'"));
-                }
-            }
-            other => return Err(PyTypeError::new_err(format!("unexpected task argument {other:?}"))),
-        }
-    }
-    if let Some(spec) = c.command.as_mut() {
-        if let Some(p) = kwargs.get_item("command_period")?.filter(|p| !p.is_none()) {
-            spec.period =
-                Some(p.extract().map_err(|_| PyTypeError::new_err("command_period must be a number [s] or None"))?);
-        }
-        if let Some(b) = kwargs.get_item("command_both_directions")? {
-            spec.both_directions =
-                b.extract().map_err(|_| PyTypeError::new_err("command_both_directions must be True or False"))?;
-        }
-    }
-    c.validate().map_err(to_py)?;
-    Ok(c)
+        None => Vec::new(),
+    };
+    TaskConfig::from_args(&args).map_err(to_py)
+}
+
+/// Checks the rolling task's keyword arguments as a `Batch` would (names, kinds, ranges) and
+/// raises the `TypeError` or `ValueError` it would; returns None.
+#[pyfunction]
+#[pyo3(signature = (**task))]
+pub fn check_task(task: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    task_config(task).map(|_| ())
 }
 
 /// The info columns given as integers: the mode (an index into `CONTACT_MODES`) and the step's
@@ -292,21 +187,38 @@ const OBS_CAPACITY: usize = {
 /// limit is `gym.make`'s wrapper), info.
 type StepOne<'py> = (Bound<'py, PyAny>, f64, bool, bool, Bound<'py, PyDict>);
 
-/// The normalized action of a single env: a float32 or float64 array of shape (1,) inside
-/// [-1, 1] is read as it is; anything else goes through `butterfly_gym.envs.config.check_action`
-/// (clipping, conversion, and the errors it raises for bad input).
+/// The normalized action of a single env, clipped to [-1, 1]: a float32 or float64 array of
+/// shape (1,) is read as it is, anything else converted as numpy converts it to float64 (a
+/// number, a nested sequence, an array of another dtype) and taken if it holds one finite real
+/// number in shape (), (1,) or (1, 1).
 fn single_action(action: &Bound<'_, PyAny>) -> PyResult<f64> {
-    let value = if let Ok(a) = action.cast::<PyArray1<f32>>() {
+    let fast = if let Ok(a) = action.cast::<PyArray1<f32>>() {
         a.get_owned(0).filter(|_| a.len() == 1).map(f64::from)
     } else if let Ok(a) = action.cast::<PyArray1<f64>>() {
         a.get_owned(0).filter(|_| a.len() == 1)
     } else {
         None
     };
-    match value {
-        Some(v) if (-1.0..=1.0).contains(&v) => Ok(v),
-        _ => action.py().import("butterfly_gym.envs.config")?.getattr("check_action")?.call1((action,))?.extract(),
+    if let Some(v) = fast.filter(|v| (-1.0..=1.0).contains(v)) {
+        return Ok(v);
     }
+    let numeric = || PyTypeError::new_err(format!("action must be numeric with shape (1, 1), got {action}"));
+    if action.cast::<PyUntypedArray>().is_ok_and(|a| a.dtype().kind() == b'c') {
+        return Err(numeric());
+    }
+    let array: PyArrayLike<'_, f64, IxDyn, AllowTypeChange> = action.extract().map_err(|_| numeric())?;
+    let view = array.as_array();
+    if !matches!(view.shape(), [] | [1] | [1, 1]) {
+        return Err(PyValueError::new_err(format!(
+            "action must have shape (1, 1) (one normalized torque per env), got shape {:?}",
+            view.shape()
+        )));
+    }
+    let value = view.iter().next().copied().unwrap_or(f64::NAN);
+    if !value.is_finite() {
+        return Err(PyValueError::new_err(format!("action must be finite, got {value}")));
+    }
+    Ok(value.clamp(-1.0, 1.0))
 }
 
 impl PyBatch {
@@ -513,6 +425,28 @@ impl PyBatch {
         };
         let dict = self.info_dict(py, &info)?;
         Ok((obs, reward, terminated, false, dict))
+    }
+
+    /// Every episode's observation in `observation` mode ("encoded", "raw" or "sensors"; float64
+    /// for "raw", else float32), shape (num_envs, dim), as an env of that mode would observe it
+    /// now: for example the exact state of a sensor batch, for a teacher that reads it.
+    fn observe_as<'py>(&mut self, py: Python<'py>, observation: &str) -> PyResult<Bound<'py, PyAny>> {
+        let kind = Observation::from_name(observation).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "observation = {observation:?} is invalid: must be one of {:?}",
+                Observation::NAMES
+            ))
+        })?;
+        let (n, dim) = (self.batch.len(), self.batch.config().obs_dim(kind));
+        let shape = [n, dim];
+        if kind == Observation::Raw {
+            let mut out = vec![0.0f64; n * dim];
+            self.batch.observe_as(kind, &mut out).map_err(to_py)?;
+            return Ok(numpy::PyArray1::from_vec(py, out).reshape(shape)?.into_any());
+        }
+        let mut out = vec![0.0f32; n * dim];
+        self.batch.observe_as(kind, &mut out).map_err(to_py)?;
+        Ok(numpy::PyArray1::from_vec(py, out).reshape(shape)?.into_any())
     }
 
     /// The info dict of episode `index` as a reset leaves it (`ButterflyRollEnv.reset`'s info).

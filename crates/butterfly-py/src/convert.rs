@@ -4,7 +4,7 @@ use butterfly_core::Error;
 use nalgebra::{Dim, Matrix, RawStorage, Vector4};
 use numpy::npyffi::PY_ARRAY_API;
 use numpy::{Element, PyArray1, PyArray2, PyArrayDescrMethods};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 pyo3::create_exception!(
@@ -14,10 +14,12 @@ pyo3::create_exception!(
     "The simulation met a condition it cannot integrate through (for example an unbounded number of events in one step)."
 );
 
-/// A core error as the Python exception a user expects: bad input is a `ValueError`.
+/// A core error as the Python exception a user expects: a bad value is a `ValueError`, a value
+/// of the wrong kind a `TypeError`.
 pub fn to_py(err: Error) -> PyErr {
     match err {
         Error::InvalidParameter { message, .. } => PyValueError::new_err(message),
+        Error::InvalidType { message, .. } => PyTypeError::new_err(message),
         Error::InvalidState(m) => PyValueError::new_err(format!("invalid state: {m}")),
         Error::Simulation(m) => SimulationError::new_err(m),
     }

@@ -26,6 +26,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MEASURED_COS", butterfly_core::geometry::MEASURED_COS.to_vec())?;
     m.add("MAX_TORQUE", butterfly_core::simulator::MAX_TORQUE)?;
     m.add_function(wrap_pyfunction!(workload::control_step_seconds, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::check_task, m)?)?;
     batch::add_task_schema(m)?;
     Ok(())
 }

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -25,6 +24,7 @@ from butterfly_gym._native import (
     Batch,
     Params,
     Plate,
+    check_task,
 )
 from butterfly_gym.plates import Butterfly
 from butterfly_gym.randomization import robot_ranges
@@ -86,63 +86,36 @@ class RollConfig:
             raise TypeError(f"params must be a butterfly_gym.Params, got {type(self.params).__name__}")
         if not isinstance(self.plate, Plate):
             raise TypeError(f"plate must be a butterfly_gym.Plate (see butterfly_gym.plates), got {type(self.plate).__name__}")
-        if self.direction not in ("forward", "backward", "both"):
-            raise ValueError(f"direction = {self.direction!r} is invalid: must be 'forward', 'backward' or (with "
-                             "command_speeds) 'both'")
-        if self.command_speeds is None:
-            if self.direction == "both":
-                raise ValueError("direction = 'both' needs command_speeds: the directions are drawn with the commands")
-            if self.command_period is not None:
-                raise ValueError("command_period needs command_speeds")
-        else:
+        if self.command_speeds is not None:
             speeds = checks.reals("command_speeds", self.command_speeds, 2)
             object.__setattr__(self, "command_speeds", (speeds[0], speeds[1]))
-            if self.command_period is not None:
-                object.__setattr__(self, "command_period", checks.real("command_period", self.command_period, 0.0,
-                                                                      low_open=True, unit="s"))
-        if isinstance(self.domain_randomization, str) and self.domain_randomization != "robot":
-            raise ValueError(f"domain_randomization = {self.domain_randomization!r} is invalid: must be None, True, a dict "
-                             "of factor ranges or 'robot'")
-        if self.robot_ranges is not None and self.domain_randomization != "robot":
-            raise ValueError("robot_ranges needs domain_randomization='robot'")
         if self.observation_mode not in OBSERVATION_MODES:
             raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be one of {list(OBSERVATION_MODES)}")
-        if isinstance(self.latency, bool) or not isinstance(self.latency, (int, np.integer)) or not 0 <= self.latency <= 100:
-            raise ValueError(f"latency = {self.latency!r} is invalid: must be an integer number of steps in [0, 100]")
-        if self.target_speed is not None and (isinstance(self.target_speed, bool)
-                                              or not isinstance(self.target_speed, (int, float, np.floating, np.integer))):
-            raise TypeError(f"target_speed must be a real number [rad/s] or None, got {self.target_speed!r}")
-        for name in TASK_DEFAULTS:
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-                raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-            if not math.isfinite(value):
-                raise ValueError(f"{name} = {value} is invalid: must be finite")
+        check_task(**self.task_kwargs())
 
     @property
     def raw(self) -> bool:
         """Whether observations are the raw float64 state."""
         return self.observation_mode == "raw"
 
-    def batch(self, num_envs: int, **batch_kwargs: Any) -> Batch:
-        """A native batch of ``num_envs`` episodes with these settings (validated in Rust)."""
-        return Batch(
-            num_envs,
-            params=self.params,
-            plate=self.plate,
-            observation=self.observation_mode,
-            direction=-1.0 if self.direction == "backward" else 1.0,
+    def task_kwargs(self) -> dict[str, Any]:
+        """The task's keyword arguments of :class:`butterfly_gym.Batch` (checked by the core)."""
+        return dict(
+            direction=self.direction,
             command_speeds=self.command_speeds,
             command_period=self.command_period,
-            command_both_directions=self.direction == "both",
-            target_speed=None if self.target_speed is None else float(self.target_speed),
+            target_speed=self.target_speed,
             domain_randomization=self.domain_randomization,
             robot_ranges=robot_ranges(self.plate, self.robot_ranges, self.params if self.robot is not None else None)
-            if self.domain_randomization == "robot" else None,
-            latency=int(self.latency),
-            **{name: float(getattr(self, name)) for name in TASK_DEFAULTS},
-            **batch_kwargs,
+            if self.domain_randomization == "robot" else self.robot_ranges,
+            latency=self.latency,
+            **{name: getattr(self, name) for name in TASK_DEFAULTS},
         )
+
+    def batch(self, num_envs: int, **batch_kwargs: Any) -> Batch:
+        """A native batch of ``num_envs`` episodes with these settings."""
+        return Batch(num_envs, params=self.params, plate=self.plate, observation=self.observation_mode,
+                     **self.task_kwargs(), **batch_kwargs)
 
     def observation_space(self) -> spaces.Box:
         """The observation space of one env."""
@@ -204,8 +177,7 @@ def check_actions(actions: Any, count: int) -> np.ndarray:
 
 def check_action(action: Any) -> float:
     """The action of a single env as a float clipped to [-1, 1]; the errors of
-    :func:`check_actions` otherwise. (``Batch.step_one`` reads an in-range float array itself
-    and calls this for anything else.)"""
+    :func:`check_actions` otherwise."""
     return float(check_actions(action, 1)[0])
 
 

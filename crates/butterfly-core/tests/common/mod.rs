@@ -2,7 +2,7 @@
 //! recorded policy runs (they include this file by path).
 
 use butterfly_core::workload::Recorded;
-use butterfly_core::{FrameDrive, Plate, Params, Simulator};
+use butterfly_core::{FrameDrive, Params, Plate, Simulator};
 use nalgebra::Vector4;
 
 /// The default butterfly plate.
