@@ -75,3 +75,20 @@ def test_load_names_what_is_missing(tmp_path):
     (tmp_path / "model.zip").write_bytes(b"")
     with pytest.raises(FileNotFoundError, match="policies export"):
         policies.load(tmp_path)
+
+
+def test_a_policy_steps_one_by_one_as_it_acts_and_records_the_actions_taken():
+    """``stack`` then ``act`` is ``__call__``; ``act(record=False)`` and ``record`` of other
+    actions put those in the action history instead (a teacher labelling a student's rollout)."""
+    rng = np.random.default_rng(2)
+    layers = [(rng.normal(size=(8, 2 * (5 + 2))), rng.normal(size=8), "tanh"), (rng.normal(size=(1, 8)), rng.normal(size=1), "none")]
+    make = lambda: policies.Policy(policies.Mlp(layers), action_history=2, frame_stack=2)  # noqa: E731
+    whole, parts, labeller = make(), make(), make()
+    taken = rng.uniform(-1, 1, size=(6, 3, 1)).astype(np.float32)
+    for step in range(6):
+        obs = rng.normal(size=(3, 5))
+        assert np.array_equal(whole(obs), parts.act(*parts.stack(obs)))
+        labeller.act(*labeller.stack(obs), record=False)
+        labeller.record(taken[step])
+    assert np.array_equal(labeller._history, taken[-2:, :, 0].T)
+    assert not np.array_equal(whole._history, labeller._history)

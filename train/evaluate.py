@@ -323,8 +323,9 @@ def gait_against_log(episode: dict[str, Any], logs: list[Path], robot: str, out:
 def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, env_kwargs: dict[str, Any] | None = None,
              seed: int = TEST_SEED, gait_logs: list[Path] | None = None, log_robot: str = "ntnu-2021") -> dict[str, Any]:
     """Runs the episodes, prints the table row, writes results and pictures into ``out`` (with
-    ``gait_logs``, the gait beside the real robot's too: :func:`gait_against_log`)."""
-    kwargs = dict(env_kwargs or {})
+    ``gait_logs``, the gait beside the real robot's too: :func:`gait_against_log`). A saved
+    policy's task (:func:`policy_task`) is beneath ``env_kwargs``."""
+    kwargs = {**policy_task(policy), **(env_kwargs or {})}
     max_episode_steps = kwargs.pop("max_episode_steps", MAX_EPISODE_STEPS)
     out.mkdir(parents=True, exist_ok=True)
     brain = make_agent(agent, policy)
@@ -344,18 +345,33 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     return row
 
 
+#: The env arguments that say what a policy observes and is asked to do (not the physics): a
+#: saved policy is evaluated with its own (:func:`policy_task`) beneath every case's.
+TASK_ARGUMENTS = ("observation_mode", "command_speeds", "command_period", "direction", "target_speed")
+
+
+def policy_task(policy: Path | None) -> dict[str, Any]:
+    """The :data:`TASK_ARGUMENTS` a saved policy was trained with (none for a controller)."""
+    if policy is None:
+        return {}
+    kwargs = PolicyAgent(policy).policy.env_kwargs
+    return {k: kwargs[k] for k in TASK_ARGUMENTS if k in kwargs}
+
+
 def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_episode_steps: int = MAX_EPISODE_STEPS,
             cases: list[tuple[str, dict[str, Any]]] | None = None, seed: int = TEST_SEED,
             name: str = "corners", extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """One row per physics corner (``cases``, by default :data:`CORNERS`), episodes seeded
-    ``seed + i``, each with the env arguments ``extra`` besides; prints the table (and, over all
-    rows, the mean and the worst success), writes ``<name>.json``."""
+    ``seed + i``, each with the policy's task (:func:`policy_task`) beneath and the env arguments
+    ``extra`` above; prints the table (and, over all rows, the mean and the worst success),
+    writes ``<name>.json``."""
     brain = make_agent(agent, policy)
     rows = []
     print(HEADER.replace("| agent |", "| physics |"))
     print(SEPARATOR)
     for label, kwargs in CORNERS if cases is None else cases:
-        row = summarize(label, run_episodes(brain, episodes, {**kwargs, **(extra or {})}, seed=seed, max_episode_steps=max_episode_steps))
+        env_kwargs = {**policy_task(policy), **kwargs, **(extra or {})}
+        row = summarize(label, run_episodes(brain, episodes, env_kwargs, seed=seed, max_episode_steps=max_episode_steps))
         print(table_row(row))
         rows.append(row)
     success, clean = [r["success"] for r in rows], [r["clean_success"] for r in rows]

@@ -112,9 +112,16 @@ class Policy:
     def __call__(self, obs: Any) -> np.ndarray:
         o = np.asarray(obs, dtype=np.float32)
         single = o.ndim == 1
-        batch = o[None, :] if single else o
+        action = self.act(*self.stack(o[None, :] if single else o))
+        return action[0] if single else action
+
+    def stack(self, obs: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Takes a batch of observations ``(n, dim)`` into the frame stacks (with the action
+        histories); returns what the actor reads before normalization (float64, mirrored where a
+        backward command is) and the mask of mirrored rows. :meth:`act` then acts on it."""
+        batch = np.asarray(obs, dtype=np.float32)
         if batch.ndim != 2:
-            raise ValueError(f"obs must have shape (dim,) or (num_envs, dim), got {o.shape}")
+            raise ValueError(f"obs must have shape (dim,) or (num_envs, dim), got {batch.shape}")
         n = batch.shape[0]
         if self._frames is None or self._frames.shape[0] != n:
             self._history = np.zeros((n, self.action_history), dtype=np.float32)
@@ -127,17 +134,28 @@ class Policy:
         flip = np.zeros(n, dtype=bool)
         if self.mirror:
             observed, flip = mirrors.mirrored(observed, self._factors, self._column)
+        return observed, flip
+
+    def act(self, observed: np.ndarray, flip: np.ndarray, record: bool = True) -> np.ndarray:
+        """The actions ``(n, 1)`` on what :meth:`stack` returned; they enter the action history
+        unless ``record`` is False (then :meth:`record` the actions the envs took)."""
+        n = observed.shape[0]
         if self.normalization is not None:
             extra = len(self.normalization["obs_mean"]) - observed.shape[1]
             observed = np.concatenate([observed, np.zeros((n, max(extra, 0)))], axis=1)
         x = self.normalize(observed)[:, : self.net.input_dim]
         action = np.clip(np.asarray(self.net(x), dtype=np.float32).reshape(n, -1)[:, :1], -1.0, 1.0)
         action[flip] *= -1.0
+        if record:
+            self.record(action)
+        return action
+
+    def record(self, action: Any) -> None:
+        """Appends ``action`` ``(n, 1)`` to the action history: the actions the envs took, where
+        they were not this policy's own (a teacher labelling a student's rollout)."""
         if self.action_history:
             self._history = np.roll(self._history, -1, axis=1)
-            self._history[:, -1] = action[:, 0]
-        return action[0] if single else action
-
+            self._history[:, -1] = np.asarray(action, dtype=np.float32).reshape(-1)
 
 def load(folder: str | Path) -> Policy:
     """The policy saved in ``folder`` (``policy.npz`` and ``config.yaml``; see the module)."""

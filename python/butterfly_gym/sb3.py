@@ -123,6 +123,12 @@ class ButterflyVecEnv(VecEnv):
             infos[i]["terminal_observation"] = b.final_obs[i].copy()
         return b.obs.copy(), b.rewards.astype(np.float32), dones, infos
 
+    @property
+    def batch(self):
+        """The native :class:`butterfly_gym.Batch` the envs run in (for what the VecEnv API has no
+        call for, such as ``Batch.observe_as`` and ``Batch.state``)."""
+        return self._batch
+
     def set_robot_scale(self, scale: float) -> None:
         """Width in [0, 1] of the robot distribution for episodes that start from now on (see
         ``butterfly_gym.randomization``); a curriculum calls it during training."""

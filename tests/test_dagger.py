@@ -1,0 +1,65 @@
+"""``train/dagger.py``: a student on the sensors taught by an exact-state teacher, saved as a
+numpy policy whose observation a loader rebuilds; and evaluation with a saved policy's task."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "train"))
+
+import dagger  # noqa: E402
+
+import evaluate  # noqa: E402
+from butterfly_gym import policies  # noqa: E402
+
+ENV_KWARGS = {"command_speeds": [2.0, 2.4], "domain_randomization": "robot", "torque_cost": 0.1}
+
+
+def linear_teacher(folder: Path) -> Path:
+    """A teacher on the encoded state whose action is 0.8 sin(theta) (the encoded column 0): a
+    function of what the encoder shows too, so that a student on the sensors can learn it."""
+    folder.mkdir(parents=True)
+    weight = np.zeros((1, 14), dtype=np.float32)
+    weight[0, 0] = 0.8
+    policies.save(folder / "policy.npz", [(weight, np.zeros(1, dtype=np.float32), "none")])
+    env = {"num_envs": 4, "frame_stack": 1, "action_history": 0, "kwargs": ENV_KWARGS}
+    (folder / "config.yaml").write_text(yaml.safe_dump({"env": env}))
+    return folder
+
+
+def test_the_student_learns_the_teacher_and_loads_on_the_sensors(tmp_path):
+    config = {"teacher": str(linear_teacher(tmp_path / "teacher")), "env": {"num_envs": 4, "frame_stack": 3}, "seed": 3,
+              "dagger": {"iterations": 2, "first_steps": 300, "first_epochs": 30, "steps_per_iteration": 100, "beta": 0.5,
+                         "epochs": 10, "batch_size": 64, "learning_rate": 3e-3, "net_arch": [16], "max_samples": 10_000},
+              "eval": {"episodes": 2, "seed": 10_000}, "output": str(tmp_path / "student")}
+    summary = dagger.train(config)
+    assert [r["iteration"] for r in summary["iterations"]] == [0, 1]
+    assert [r["samples"] for r in summary["iterations"]] == [1200, 1600]
+    for r in summary["iterations"]:
+        assert r["label_variance"] > 1e-3 and r["loss"] < 0.05 * r["label_variance"], r
+    student = policies.load(tmp_path / "student")
+    assert student.env_kwargs == {**ENV_KWARGS, "observation_mode": "sensors"} and student.frame_stack == 3
+    # the saved student acts on the sensor observation as the teacher does on the state
+    from butterfly_gym.sb3 import ButterflyVecEnv
+
+    env = ButterflyVecEnv(4, **student.env_kwargs)
+    env.seed(5)
+    obs, worst = env.reset(), 0.0
+    teacher = policies.load(tmp_path / "teacher")
+    for _ in range(50):
+        ours, theirs = student(obs), teacher(env.batch.observe_as("encoded"))
+        worst = max(worst, float(np.abs(ours - theirs).max()))
+        obs, _, dones, _ = env.step(theirs)
+        student.reset(dones)
+        teacher.reset(dones)
+    assert worst < 0.1
+
+
+def test_a_saved_policy_is_evaluated_on_its_own_task(tmp_path):
+    teacher = linear_teacher(tmp_path / "teacher")
+    assert evaluate.policy_task(teacher) == {"command_speeds": [2.0, 2.4]}
+    assert evaluate.policy_task(None) == {}
+    row = evaluate.evaluate("ppo", 2, tmp_path / "eval", policy=teacher, env_kwargs={"max_episode_steps": 50})
+    assert row["env_kwargs"]["command_speeds"] == repr([2.0, 2.4])
