@@ -84,6 +84,15 @@ def test_committed_default_model_rolls_the_ball(tmp_path, model, env_kwargs, lea
     assert row["success"] >= least and row["laps"] > 5.0, row
 
 
+def test_committed_real_pace_model_rolls_the_calibrated_robot_at_its_pace(tmp_path):
+    # docs/sensors.md: 100% on test seeds under the calibrated distribution, 1.44-1.46 s per half
+    # lap, mean |u| 0.007-0.009 N m; the real-pace goals: half lap 1.2-2.1 s, mean |u| <= 0.03
+    folder = Path(__file__).resolve().parents[1] / "models" / "ppo_real_pace_state"
+    row = evaluate.evaluate("ppo", 10, tmp_path, policy=folder, env_kwargs={"robot": "ntnu-2021", "domain_randomization": "robot"})
+    assert row["success"] >= 0.9 and 1.2 <= row["half_lap_s"] <= 2.1 and row["mean_abs_u"] <= 0.03, row
+    assert row["flight_fraction"] == 0.0 and row["slip_fraction"] <= 0.02, row
+
+
 def small_config():
     """The default recipe (robot distribution, curriculum), a few thousand steps of it."""
     config = ppo.load_config(ppo.DEFAULT_CONFIG)
