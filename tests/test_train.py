@@ -93,6 +93,14 @@ def test_committed_real_pace_model_rolls_the_calibrated_robot_at_its_pace(tmp_pa
     assert row["flight_fraction"] == 0.0 and row["slip_fraction"] <= 0.02, row
 
 
+def test_committed_sensor_student_rolls_the_calibrated_robot_on_the_sensors(tmp_path):
+    # docs/sensors.md: 100% of 30 test seeds under the calibrated distribution on the sensors
+    folder = Path(__file__).resolve().parents[1] / "models" / "dagger_real_pace"
+    row = evaluate.evaluate("ppo", 10, tmp_path, policy=folder, env_kwargs={"robot": "ntnu-2021", "domain_randomization": "robot"})
+    assert row["env_kwargs"]["observation_mode"] == repr("sensors")
+    assert row["success"] >= 0.9 and 1.2 <= row["half_lap_s"] <= 2.1 and row["mean_abs_u"] <= 0.03, row
+
+
 def small_config():
     """The default recipe (robot distribution, curriculum), a few thousand steps of it."""
     config = ppo.load_config(ppo.DEFAULT_CONFIG)

@@ -107,8 +107,7 @@ def save(out: Path, net: torch.nn.Sequential, normalization: dict[str, Any], con
     """``policy.npz`` and the ``config.yaml`` a loader rebuilds the student's observation from."""
     out.mkdir(parents=True, exist_ok=True)
     policies.save(out / "policy.npz", policies.torch_layers([net]), normalization)
-    env = {"num_envs": config["env"]["num_envs"], "frame_stack": config["env"]["frame_stack"], "action_history": 0,
-           "kwargs": env_kwargs}
+    env = {**config["env"], "action_history": 0, "kwargs": env_kwargs}
     (out / "config.yaml").write_text(yaml.safe_dump({**config, "env": env}, sort_keys=True))
 
 

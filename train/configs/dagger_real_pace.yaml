@@ -4,12 +4,13 @@
 # sensor observation, 12 steps stacked; collected episodes end after 300 steps (more launches
 # from rest); the teacher reads the state 3 steps late (about as late as the camera shows the
 # ball) and without noise. The first iteration: 3,000 steps of the teacher in each of 64 envs,
-# fitted 10 epochs; then the student's own rollouts (beta 0), 1,000 steps each, 5 epochs.
+# fitted 10 epochs; then the student's own rollouts (beta 0), 1,000 steps each, 5 epochs; 26
+# iterations (about 23 min here; validation success reached 100% at the 24th, which is kept).
 teacher: models/ppo_real_pace_state
 env: {num_envs: 64, frame_stack: 12, collect_episode_steps: 300, teacher_latency: 3}
 seed: 1
 torch_threads: 2
-dagger: {iterations: 40, first_steps: 3000, first_epochs: 10, steps_per_iteration: 1000, beta: 0.0, epochs: 5,
+dagger: {iterations: 26, first_steps: 3000, first_epochs: 10, steps_per_iteration: 1000, beta: 0.0, epochs: 5,
          batch_size: 2048, learning_rate: 5.0e-4, net_arch: [256, 256], max_samples: 2000000}
 eval: {episodes: 16, seed: 10000}
 output: runs/dagger_real_pace
