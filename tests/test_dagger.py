@@ -59,7 +59,7 @@ def test_the_student_learns_the_teacher_and_loads_on_the_sensors(tmp_path):
 
 def test_a_saved_policy_is_evaluated_on_its_own_task(tmp_path):
     teacher = linear_teacher(tmp_path / "teacher")
-    assert evaluate.policy_task(teacher) == {"command_speeds": [2.0, 2.4]}
-    assert evaluate.policy_task(None) == {}
+    assert evaluate.policy_task(evaluate.make_agent("ppo", teacher)) == {"command_speeds": [2.0, 2.4]}
+    assert evaluate.policy_task(evaluate.make_agent("zero", None)) == {}
     row = evaluate.evaluate("ppo", 2, tmp_path / "eval", policy=teacher, env_kwargs={"max_episode_steps": 50})
     assert row["env_kwargs"]["command_speeds"] == repr([2.0, 2.4])

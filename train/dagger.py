@@ -83,7 +83,7 @@ def collect(env: ButterflyVecEnv, obs: np.ndarray, teacher: policies.Policy, stu
 
 def fit(net: torch.nn.Sequential, x: np.ndarray, y: np.ndarray, epochs: int, settings: dict[str, Any],
         generator: torch.Generator) -> float:
-    """Regression of ``y`` on ``x`` (normalized inputs) by Adam over ``epochs``, its learning rate
+    """Regression of ``y`` on ``x`` (the normalized inputs) by Adam over ``epochs``, its learning rate
     annealed to 0 (cosine); the last epoch's mean loss."""
     optimizer = torch.optim.Adam(net.parameters(), lr=settings["learning_rate"])
     schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, epochs)
@@ -139,14 +139,13 @@ def train(config: dict[str, Any]) -> dict[str, Any]:
         first = iteration == 0
         steps = settings["first_steps"] if first else settings["steps_per_iteration"]
         x, y, obs = collect(env, obs, teacher, student, beta, steps, rng)
-        if iteration == 0:
+        if first:
             normalization.update(obs_mean=x.mean(axis=0), obs_var=x.var(axis=0))
         xs.append(x)
         ys.append(y)
         data_x = np.concatenate(xs)[-settings["max_samples"]:]
         data_y = np.concatenate(ys)[-settings["max_samples"]:]
-        normalized = np.clip((data_x - normalization["obs_mean"]) / np.sqrt(normalization["obs_var"] + OBS_EPSILON), -OBS_CLIP, OBS_CLIP)
-        loss = fit(net, normalized, data_y, settings["first_epochs"] if first else settings["epochs"], settings, generator)
+        loss = fit(net, student.normalize(data_x), data_y, settings["first_epochs"] if first else settings["epochs"], settings, generator)
         # the rollout goes on with the new weights and the frames it has stacked
         student.net = policies.Mlp(policies.torch_layers([net]))
         episodes = run_episodes(PolicyAgent(as_policy(net, normalization, stack, env_kwargs)), config["eval"]["episodes"],

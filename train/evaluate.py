@@ -325,10 +325,10 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
     """Runs the episodes, prints the table row, writes results and pictures into ``out`` (with
     ``gait_logs``, the gait beside the real robot's too: :func:`gait_against_log`). A saved
     policy's task (:func:`policy_task`) is beneath ``env_kwargs``."""
-    kwargs = {**policy_task(policy), **(env_kwargs or {})}
+    brain = make_agent(agent, policy)
+    kwargs = {**policy_task(brain), **(env_kwargs or {})}
     max_episode_steps = kwargs.pop("max_episode_steps", MAX_EPISODE_STEPS)
     out.mkdir(parents=True, exist_ok=True)
-    brain = make_agent(agent, policy)
     results = run_episodes(brain, episodes, kwargs, seed=seed, max_episode_steps=max_episode_steps, record=True)
     plots(results, out, policy)
     if gait_logs:
@@ -350,11 +350,9 @@ def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, e
 TASK_ARGUMENTS = ("observation_mode", "command_speeds", "command_period", "direction", "target_speed")
 
 
-def policy_task(policy: Path | None) -> dict[str, Any]:
-    """The :data:`TASK_ARGUMENTS` a saved policy was trained with (none for a controller)."""
-    if policy is None:
-        return {}
-    kwargs = PolicyAgent(policy).policy.env_kwargs
+def policy_task(agent: Any) -> dict[str, Any]:
+    """The :data:`TASK_ARGUMENTS` an agent's saved policy was trained with (none for a controller)."""
+    kwargs = agent.policy.env_kwargs if isinstance(agent, PolicyAgent) else {}
     return {k: kwargs[k] for k in TASK_ARGUMENTS if k in kwargs}
 
 
@@ -366,11 +364,12 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     ``extra`` above; prints the table (and, over all rows, the mean and the worst success),
     writes ``<name>.json``."""
     brain = make_agent(agent, policy)
+    task = policy_task(brain)
     rows = []
     print(HEADER.replace("| agent |", "| physics |"))
     print(SEPARATOR)
     for label, kwargs in CORNERS if cases is None else cases:
-        env_kwargs = {**policy_task(policy), **kwargs, **(extra or {})}
+        env_kwargs = {**task, **kwargs, **(extra or {})}
         row = summarize(label, run_episodes(brain, episodes, env_kwargs, seed=seed, max_episode_steps=max_episode_steps))
         print(table_row(row))
         rows.append(row)

@@ -27,6 +27,8 @@ pub enum Arg {
     Map(Vec<(String, Arg)>),
     /// A plate outline.
     Plate(Arc<Plate>),
+    /// A value of any other kind (its description, for messages): every argument refuses it.
+    Other(String),
 }
 
 /// The names of [`Randomization`]'s factor ranges, in the order error messages list them.
@@ -302,6 +304,7 @@ mod tests {
         assert!(kind(&[("latency", Arg::Text("two".into()))]).contains("latency must be an integer in [0, 100] steps"));
         assert!(value(&[("latency", Arg::Number(1.5))]).contains("latency = 1.5 is invalid"));
         assert!(kind(&[("spin", Arg::Number(1.0))]).contains("unexpected task argument \"spin\""));
+        assert!(kind(&[("direction", Arg::Other("<object>".into()))]).contains("direction must be one of"));
         assert!(kind(&[("domain_randomization", Arg::Map(vec![("friction".into(), Arg::Number(1.0))]))])
             .contains("domain_randomization['friction'] must be a (low, high) pair"));
         assert!(value(&[("direction", Arg::Text("up".into()))]).contains("direction: \"up\" is invalid"));

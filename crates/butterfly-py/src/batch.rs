@@ -115,7 +115,7 @@ fn arg(value: &Bound<'_, PyAny>) -> PyResult<Arg> {
     if let Ok(items) = value.try_iter() {
         return items.map(|item| arg(&item?)).collect::<PyResult<_>>().map(Arg::List);
     }
-    Ok(Arg::Text(value.repr()?.to_str()?.to_owned()))
+    Ok(Arg::Other(value.repr()?.to_str()?.to_owned()))
 }
 
 /// The task settings from keyword arguments (`TaskConfig::from_args`).
