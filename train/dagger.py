@@ -17,12 +17,14 @@ distribution's ``observation_noise`` (which only the exact-state observations ha
 that the teacher's labels are a function of the state alone (with the noise drawn, a sixth of
 their variance was the teacher's reaction to noise no student can predict: validation loss
 2.3e-3 against 3e-5 without), and its ``latency`` is ``env.teacher_latency`` steps (default 0;
-3 reads the state about as late as the camera shows the ball). Collected episodes end after
+3 reads the state about as late as the camera shows the ball); ``env.robot_ranges`` replaces
+ranges of the teacher's distribution while collecting (a wider camera latency, say), never in
+validation or in the saved policy's task. Collected episodes end after
 ``env.collect_episode_steps`` steps (default the env's time limit): the launch from rest,
 where a student's first errors grow, is then a larger share of the data.
 
 After each iteration the student is evaluated on validation episodes (seeds ``eval.seed + i``)
-and the best (success, then clean success) is kept: ``OUTPUT/policy.npz`` and ``config.yaml``
+and the best (success, then clean success; of equals the later) is kept: ``OUTPUT/policy.npz`` and ``config.yaml``
 (``butterfly_gym.policies.load`` runs it with numpy), ``summary.json`` (each iteration's
 samples, loss and validation figures). Bit for bit on one machine and one torch version.
 """
@@ -118,7 +120,8 @@ def train(config: dict[str, Any]) -> dict[str, Any]:
     env_kwargs = {**teacher.env_kwargs, "observation_mode": "sensors"}
     late = config["env"].get("teacher_latency", 0)
     exact = {"observation_noise": (0.0, 0.0), "latency": (late, late)}
-    collecting = {**env_kwargs, "robot_ranges": {**(env_kwargs.get("robot_ranges") or {}), **exact}}
+    wider = {name: tuple(pair) for name, pair in (config["env"].get("robot_ranges") or {}).items()}
+    collecting = {**env_kwargs, "robot_ranges": {**(env_kwargs.get("robot_ranges") or {}), **wider, **exact}}
     settings, stack, seed = config["dagger"], config["env"]["frame_stack"], config["seed"]
     torch.manual_seed(seed)
     torch.set_num_threads(config.get("torch_threads", 1))
@@ -156,7 +159,7 @@ def train(config: dict[str, Any]) -> dict[str, Any]:
                   **{k: row[k] for k in ("success", "clean_success", "half_lap_s", "mean_abs_u", "slip_fraction", "flight_fraction")}}
         history.append(record)
         print(json.dumps(record), flush=True)
-        if best is None or (row["success"], row["clean_success"]) > (best["success"], best["clean_success"]):
+        if best is None or (row["success"], row["clean_success"]) >= (best["success"], best["clean_success"]):
             best = record
             save(out, net, normalization, config, env_kwargs)
     summary = {"best": best, "iterations": history}

@@ -184,8 +184,9 @@ class Batch:
     def observation_noise(self, index: int) -> float: ...
     def sensors(self, index: int) -> dict[str, float]: ...
 
-def check_task(**task: Any) -> None:
-    """Checks the rolling task's keyword arguments as ``Batch`` would; raises its TypeError or ValueError."""
+def check_task(observation_mode: str = "encoded", **task: Any) -> None:
+    """Checks the observation mode and the rolling task's keyword arguments as ``Batch`` would;
+    raises its TypeError or ValueError."""
 
 def control_step_seconds(regime: str, steps: int, runs: list[tuple[list[float], list[float], list[float]]] | None = None,
                          tolerance: float | None = None) -> float: ...

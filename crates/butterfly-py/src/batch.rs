@@ -129,11 +129,20 @@ fn task_config(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<TaskConfig> {
     TaskConfig::from_args(&args).map_err(to_py)
 }
 
-/// Checks the rolling task's keyword arguments as a `Batch` would (names, kinds, ranges) and
-/// raises the `TypeError` or `ValueError` it would; returns None.
+/// The observation mode named `name` ("encoded", "raw" or "sensors"), else a `ValueError`
+/// naming the argument `argument` and the valid names.
+fn observation_mode(argument: &str, name: &str) -> PyResult<Observation> {
+    Observation::from_name(name).ok_or_else(|| {
+        PyValueError::new_err(format!("{argument} = {name:?} is invalid: must be one of {:?}", Observation::NAMES))
+    })
+}
+
+/// Checks the observation mode and the rolling task's keyword arguments as a `Batch` would
+/// (names, kinds, ranges) and raises the `TypeError` or `ValueError` it would; returns None.
 #[pyfunction]
-#[pyo3(signature = (**task))]
-pub fn check_task(task: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+#[pyo3(signature = (observation_mode = "encoded", **task))]
+pub fn check_task(observation_mode: &str, task: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    self::observation_mode("observation_mode", observation_mode)?;
     task_config(task).map(|_| ())
 }
 
@@ -314,12 +323,7 @@ impl PyBatch {
                 )))
             }
         };
-        let observation = Observation::from_name(observation).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "observation_mode = {observation:?} is invalid: must be one of {:?}",
-                Observation::NAMES
-            ))
-        })?;
+        let observation = observation_mode("observation_mode", observation)?;
         let raw = observation == Observation::Raw;
         let config = task_config(task)?;
         let options = BatchOptions { observation, max_steps: max_episode_steps, autoreset, threads: num_threads };
@@ -431,12 +435,7 @@ impl PyBatch {
     /// for "raw", else float32), shape (num_envs, dim), as an env of that mode would observe it
     /// now: for example the exact state of a sensor batch, for a teacher that reads it.
     fn observe_as<'py>(&mut self, py: Python<'py>, observation: &str) -> PyResult<Bound<'py, PyAny>> {
-        let kind = Observation::from_name(observation).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "observation = {observation:?} is invalid: must be one of {:?}",
-                Observation::NAMES
-            ))
-        })?;
+        let kind = observation_mode("observation", observation)?;
         let (n, dim) = (self.batch.len(), self.batch.config().obs_dim(kind));
         let shape = [n, dim];
         if kind == Observation::Raw {

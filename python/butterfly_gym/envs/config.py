@@ -17,7 +17,6 @@ from butterfly_gym._native import (
     ENCODED_LIMITS,
     INTEGER_INFOS,
     MAX_COMMAND_SPEED,
-    OBSERVATION_MODES,
     RAW_BOUND,
     SENSORS_LIMITS,
     TASK_DEFAULTS,
@@ -86,12 +85,9 @@ class RollConfig:
             raise TypeError(f"params must be a butterfly_gym.Params, got {type(self.params).__name__}")
         if not isinstance(self.plate, Plate):
             raise TypeError(f"plate must be a butterfly_gym.Plate (see butterfly_gym.plates), got {type(self.plate).__name__}")
+        check_task(observation_mode=self.observation_mode, **self.task_kwargs())
         if self.command_speeds is not None:
-            speeds = checks.reals("command_speeds", self.command_speeds, 2)
-            object.__setattr__(self, "command_speeds", (speeds[0], speeds[1]))
-        if self.observation_mode not in OBSERVATION_MODES:
-            raise ValueError(f"observation_mode = {self.observation_mode!r} is invalid: must be one of {list(OBSERVATION_MODES)}")
-        check_task(**self.task_kwargs())
+            object.__setattr__(self, "command_speeds", tuple(float(speed) for speed in self.command_speeds))
 
     @property
     def raw(self) -> bool:
