@@ -57,6 +57,23 @@ def test_the_student_learns_the_teacher_and_loads_on_the_sensors(tmp_path):
     assert worst < 0.1
 
 
+def test_collecting_widens_the_ranges_it_is_given_and_reads_the_state_exactly():
+    kwargs = {**ENV_KWARGS, "observation_mode": "sensors", "robot_ranges": {"ball_mass": (0.8, 1.2)}}
+    collecting = dagger.collecting_kwargs(kwargs, {"teacher_latency": 3, "robot_ranges": {"camera_latency": [0.5, 2.0]}})
+    assert collecting["robot_ranges"] == {"ball_mass": (0.8, 1.2), "camera_latency": (0.5, 2.0),
+                                          "observation_noise": (0.0, 0.0), "latency": (3, 3)}
+    assert {k: v for k, v in collecting.items() if k != "robot_ranges"} == {k: v for k, v in kwargs.items() if k != "robot_ranges"}
+    # the episodes draw the wider camera latency, beyond the distribution's 1.5 times the nominal
+    from butterfly_gym.envs.config import RollConfig
+
+    config = RollConfig(**collecting)
+    batch, obs = config.batch(64), np.zeros(config.observation_space().shape, dtype=np.float32)
+    for i in range(64):
+        batch.reset(i, obs, seed=i)
+    factors = np.array([batch.sensors(i)["camera_latency"] for i in range(64)]) / config.camera_latency
+    assert factors.max() > 1.6 and factors.min() >= 0.5 - 1e-12 and factors.max() <= 2.0 + 1e-12, factors
+
+
 def test_a_saved_policy_is_evaluated_on_its_own_task(tmp_path):
     teacher = linear_teacher(tmp_path / "teacher")
     assert evaluate.policy_task(evaluate.make_agent("ppo", teacher)) == {"command_speeds": [2.0, 2.4]}

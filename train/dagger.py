@@ -64,6 +64,15 @@ def as_policy(net: torch.nn.Sequential, normalization: dict[str, Any], frame_sta
                            frame_stack=frame_stack, env_kwargs=env_kwargs, name="student")
 
 
+def collecting_kwargs(env_kwargs: dict[str, Any], env_config: dict[str, Any]) -> dict[str, Any]:
+    """The env arguments episodes are collected with: the student's, with the ranges of
+    ``env_config["robot_ranges"]`` replaced, no observation noise and the teacher's latency."""
+    late = env_config.get("teacher_latency", 0)
+    exact = {"observation_noise": (0.0, 0.0), "latency": (late, late)}
+    wider = {name: tuple(pair) for name, pair in (env_config.get("robot_ranges") or {}).items()}
+    return {**env_kwargs, "robot_ranges": {**(env_kwargs.get("robot_ranges") or {}), **wider, **exact}}
+
+
 def collect(env: ButterflyVecEnv, obs: np.ndarray, teacher: policies.Policy, student: policies.Policy, beta: float, steps: int,
             rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``steps`` steps of every env, each action the teacher's with probability ``beta`` else the
@@ -118,10 +127,7 @@ def train(config: dict[str, Any]) -> dict[str, Any]:
     out = Path(config["output"])
     teacher = policies.load(config["teacher"])
     env_kwargs = {**teacher.env_kwargs, "observation_mode": "sensors"}
-    late = config["env"].get("teacher_latency", 0)
-    exact = {"observation_noise": (0.0, 0.0), "latency": (late, late)}
-    wider = {name: tuple(pair) for name, pair in (config["env"].get("robot_ranges") or {}).items()}
-    collecting = {**env_kwargs, "robot_ranges": {**(env_kwargs.get("robot_ranges") or {}), **wider, **exact}}
+    collecting = collecting_kwargs(env_kwargs, config["env"])
     settings, stack, seed = config["dagger"], config["env"]["frame_stack"], config["seed"]
     torch.manual_seed(seed)
     torch.set_num_threads(config.get("torch_threads", 1))
