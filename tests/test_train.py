@@ -320,6 +320,24 @@ def test_follow_times_measure_how_soon_a_change_of_command_is_followed():
     assert len(times) == 2
     assert times[0] == pytest.approx(0.8 + 0.47, abs=0.015)
     assert times[1] == float("inf")
+    # at the time limit the third command had 1 s of the 2 s it is given: left out; a drop (not
+    # a time limit) at that point counts it as not followed
+    assert follow_times(list(zip(command, varphi)), dt, truncated=True) == times[:1]
+    # given 2 s before the episode ends, it counts
+    longer = np.concatenate([command, np.full(100, 4.0)]), np.concatenate([varphi, varphi[-1] - 3.0 * dt * np.arange(1, 101)])
+    assert follow_times(list(zip(*longer)), dt, truncated=True) == [times[0], float("inf")]
+
+
+def test_commanded_laps_count_progress_in_each_commanded_direction():
+    from evaluation import commanded_laps
+
+    turn = 2.0 * np.pi
+    # one lap forward under +3 rad/s, then one lap backward under -3: two laps commanded, none net
+    command = np.array([3.0] * 100 + [-3.0] * 100)
+    varphi = 0.5 + np.concatenate([np.linspace(turn / 100, turn, 100), turn - np.linspace(turn / 100, turn, 100)])
+    assert commanded_laps(list(zip(command, varphi)), 0.5) == pytest.approx(2.0, abs=1e-12)
+    # rolling backward under a forward command is progress lost
+    assert commanded_laps(list(zip(np.full(200, 3.0), varphi)), 0.5) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_clean_success_is_success_without_flight_and_with_little_slip():

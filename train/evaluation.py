@@ -34,6 +34,8 @@ CLEAN_SLIP_FRACTION = 0.05
 #: A change of command is followed once the ball's speed over the last FOLLOW_WINDOW [s] is within
 #: FOLLOW_TOLERANCE of the new command.
 FOLLOW_WINDOW, FOLLOW_TOLERANCE = 0.5, 0.1
+#: The time [s] a change of command is given to be followed (the commanded-pace goal's 2 s).
+FOLLOW_DEADLINE = 2.0
 CONTROLLERS = {"classical": VirtualConstraint, "transverse_lqr": TransverseLQR, "zero": ZeroTorque, "random": RandomTorque}
 
 
@@ -104,6 +106,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
     paces: list[list[tuple[float, float]]] = [[] for _ in range(count)]
     agent.start(buffers.obs, config)
     theta0 = np.array([batch.state(i)[0][0] for i in range(count)])
+    varphi0 = np.array([batch.state(i)[0][2] for i in range(count)])
     steps = np.zeros(count, dtype=int)
     flight, slipping, impacts = np.zeros(count), np.zeros(count), np.zeros(count)
     sum_u, max_u = np.zeros(count), np.zeros(count)
@@ -142,7 +145,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
                 frames.append(renderer.frame(batch.simulator(0), float(actions[0])))
         done = live & (buffers.terminated | buffers.truncated)
         for i in np.flatnonzero(done):
-            laps = float(info[i, col["laps"]])
+            laps = commanded_laps(paces[i], varphi0[i]) if commanded else float(info[i, col["laps"]])
             theta_end = batch.state(i)[0][0]
             half = np.diff([0.0, *crossings[i]])
             revolutions = abs(theta_end - theta0[i]) / (2.0 * np.pi)
@@ -165,19 +168,20 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
                 "max_torque_limit": float(batch.max_torque(i)),
             }
             if commanded:
-                results[i]["follow_s"] = follow_times(paces[i], period)
+                results[i]["follow_s"] = follow_times(paces[i], period, truncated=bool(buffers.truncated[i]))
             alive[i] = False
     if record:
         results[0]["rows"], results[0]["frames"] = rows, frames
     return results  # type: ignore[return-value]
 
 
-def follow_times(paces: list[tuple[float, float]], period: float, window: float = FOLLOW_WINDOW,
-                 tolerance: float = FOLLOW_TOLERANCE) -> list[float]:
+def follow_times(paces: list[tuple[float, float]], period: float, truncated: bool = False, window: float = FOLLOW_WINDOW,
+                 tolerance: float = FOLLOW_TOLERANCE, deadline: float = FOLLOW_DEADLINE) -> list[float]:
     """For each change of command in an episode's ``(command, varphi)`` per step, the time [s]
     until the ball's speed, averaged over the last ``window`` seconds, is within ``tolerance`` of
     the new command (its direction included); ``inf`` where that never came before the next
-    change or the episode's end."""
+    change or the episode's end. In an episode ``truncated`` by its time limit, a change less
+    than ``deadline`` before the end that was not followed yet is left out: it had no time."""
     command = np.array([c for c, _ in paces])
     varphi = np.array([v for _, v in paces])
     lag = max(1, round(window / period))
@@ -189,8 +193,20 @@ def follow_times(paces: list[tuple[float, float]], period: float, window: float 
     for start, end in zip(changes, ends):
         target = command[start]
         close = np.flatnonzero(np.abs(speed[start:end] - target) <= tolerance * abs(target))
-        times.append(float(close[0] * period) if len(close) else float("inf"))
+        if len(close):
+            times.append(float(close[0] * period))
+        elif not (truncated and end == len(command) and (end - start) * period < deadline):
+            times.append(float("inf"))
     return times
+
+
+def commanded_laps(paces: list[tuple[float, float]], start_varphi: float) -> float:
+    """Laps rolled in the commanded direction over an episode's ``(command, varphi)`` per step:
+    each step's progress signed by that step's command (the task's laps where the direction
+    never changes; where it does, progress against an earlier command does not cancel)."""
+    command = np.array([c for c, _ in paces])
+    varphi = np.array([start_varphi, *(v for _, v in paces)])
+    return float(np.sum(np.sign(command) * np.diff(varphi)) / (2.0 * np.pi))
 
 
 def summarize(name: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
