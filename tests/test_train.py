@@ -101,6 +101,17 @@ def test_committed_sensor_student_rolls_the_calibrated_robot_on_the_sensors(tmp_
     assert row["success"] >= 0.9 and 1.2 <= row["half_lap_s"] <= 2.1 and row["mean_abs_u"] <= 0.03, row
 
 
+def test_committed_command_model_holds_and_follows_its_commands_on_the_calibrated_robot(tmp_path):
+    # docs/training.md: on test seeds of ntnu-2021, 1.5 rad/s held at 1.05-1.08 of the command,
+    # and every change of a command changing every 5 s followed within 2 s, with no drop
+    folder = Path(__file__).resolve().parents[1] / "models" / "ppo_real_command"
+    cases = [("1.5 rad/s backward", {"command_speeds": (1.5, 1.5), "direction": "backward"}), evaluate.SWITCH_CASE]
+    held, switching = evaluate.corners("ppo", 6, tmp_path, policy=folder, cases=cases, name="commands",
+                                       extra={"robot": "ntnu-2021"})
+    assert held["success"] == 1.0 and abs(np.pi / held["half_lap_s"] / 1.5 - 1.0) <= 0.1, held
+    assert switching["drop"] == 0.0 and switching["changes"] >= 12 and switching["followed_within_2s"] >= 0.9, switching
+
+
 def small_config():
     """The default recipe (robot distribution, curriculum), a few thousand steps of it."""
     config = ppo.load_config(ppo.DEFAULT_CONFIG)
