@@ -4,7 +4,7 @@ dagger:
   epochs: 5
   first_epochs: 10
   first_steps: 3000
-  iterations: 26
+  iterations: 30
   learning_rate: 0.0005
   max_samples: 2000000
   net_arch:
@@ -26,11 +26,15 @@ env:
     slip_cost: 0.5
     torque_cost: 0.1
   num_envs: 64
+  robot_ranges:
+    camera_latency:
+    - 0.5
+    - 2.0
   teacher_latency: 3
 eval:
-  episodes: 16
+  episodes: 64
   seed: 10000
 output: runs/dagger_real_pace
 seed: 1
 teacher: models/ppo_real_pace_state
-torch_threads: 2
+torch_threads: 1
