@@ -149,11 +149,11 @@ class ButterflyRollEnv(gym.Env[np.ndarray, np.ndarray]):
       [0.9, 1.1]), ``frame_inertia`` ([0.5, 1.1]), ``friction`` ([0.6, 1.4]), ``frame_friction``
       ([0.5, 1.5]), ``max_torque`` ([0.9, 1.1]), and an offset range for ``restitution``
       ([-0.2, 0.2]). Drawn per episode from the env's seed.
-    - ``flight_cost``, ``slip_cost``: costs of a step that ends with the ball in flight or
-      slipping (default 0).
-    - ``observation_noise``: scale of Gaussian noise on the observed state, times per-component
+    - ``flight_cost`` 0, ``slip_cost`` 0: costs of a step that ends with the ball in flight or
+      slipping.
+    - ``observation_noise`` 0: scale of Gaussian noise on the observed state, times per-component
       standard deviations (1e-3 rad, 1e-4 m, 1e-3 rad, 1e-2 rad, 1e-2 rad/s, 1e-3 m/s, 1e-2 rad/s,
-      0.1 rad/s); default 0.
+      0.1 rad/s).
     - ``latency``: the observation shows the state this many control steps ago (sensing delay);
       default 0. ``info`` always reports the current state.
     - ``render_mode``: "rgb_array" (uint8 H x W x 3) or "human" (pygame window).
