@@ -105,8 +105,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
     commanded = config.command_speeds is not None
     paces: list[list[tuple[float, float]]] = [[] for _ in range(count)]
     agent.start(buffers.obs, config)
-    theta0 = np.array([batch.state(i)[0][0] for i in range(count)])
-    varphi0 = np.array([batch.state(i)[0][2] for i in range(count)])
+    q0 = np.array([batch.state(i)[0] for i in range(count)])
     steps = np.zeros(count, dtype=int)
     flight, slipping, impacts = np.zeros(count), np.zeros(count), np.zeros(count)
     sum_u, max_u = np.zeros(count), np.zeros(count)
@@ -145,10 +144,10 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
                 frames.append(renderer.frame(batch.simulator(0), float(actions[0])))
         done = live & (buffers.terminated | buffers.truncated)
         for i in np.flatnonzero(done):
-            laps = commanded_laps(paces[i], varphi0[i]) if commanded else float(info[i, col["laps"]])
+            laps = commanded_laps(paces[i], q0[i, 2]) if commanded else float(info[i, col["laps"]])
             theta_end = batch.state(i)[0][0]
             half = np.diff([0.0, *crossings[i]])
-            revolutions = abs(theta_end - theta0[i]) / (2.0 * np.pi)
+            revolutions = abs(theta_end - q0[i, 0]) / (2.0 * np.pi)
             duration = steps[i] * period
             success = bool(laps >= 3 and not buffers.terminated[i])
             results[i] = {
