@@ -89,10 +89,10 @@ def test_frame_identification_recovers_the_truth(frame_logs):
         assert 0.0 < se < math.inf and abs(v[name] - FRAME_TRUTH[name]) < 4.0 * se + 1e-3 * abs(FRAME_TRUTH[name]), name
 
 
-def rocking_ball_log(tmp_path):
+def rocking_ball_log(tmp_path, latency=0.012):
     """A log of the ball rocking in the waist while a position loop swings the frame."""
     truth = Robot(params=Params(plate_distance=26e-3, frame_inertia=8.8e-4), plate_cos=plates.MEASURED_COS,
-                  camera=Camera(latency=0.012, encoder_offset=0.02, noise=2e-5))
+                  camera=Camera(latency=latency, encoder_offset=0.02, noise=2e-5))
     swing = lambda t, q, qd: -0.05 * (q[0] - 0.08 * math.sin(3.0 * t)) - 0.004 * qd[0]  # noqa: E731
     start = Simulator(truth.params, truth.plate()).rest_state(0.0, 0.0)
     path = tmp_path / "ball.csv"
@@ -108,12 +108,31 @@ def test_geometry_identification_recovers_radius_encoder_zero_and_noise(tmp_path
     assert robot.camera.noise == pytest.approx(2e-5, rel=0.3)
 
 
-@pytest.mark.xfail(strict=True, reason="known: the geometry stage's latency is 2 ms off (beyond 4 standard errors) on a "
-                   "ball rocking in the waist, where the centre's distance hardly changes with its angle")
-def test_geometry_identification_recovers_the_latency_within_1_ms(tmp_path):
-    _, segments = rocking_ball_log(tmp_path)
-    robot, _ = identify_geometry(segments, Robot())
-    assert abs(robot.camera.latency - 0.012) < 1e-3
+@pytest.mark.parametrize("latency", [0.005, 0.012, 0.02])
+def test_geometry_identification_recovers_the_latency_within_1_ms(tmp_path, latency):
+    _, segments = rocking_ball_log(tmp_path, latency)
+    robot, est = identify_geometry(segments, Robot())
+    assert abs(robot.camera.latency - latency) < 1e-3
+    assert abs(robot.camera.latency - latency) < 3.0 * est.standard_errors["latency"]
+
+
+def test_smoothed_encoder_is_exact_on_a_quadratic_and_removes_the_encoders_steps():
+    from butterfly_gym.robot_logs import local_quadratic
+
+    rng = np.random.default_rng(0)
+    t = np.cumsum(rng.uniform(0.8e-3, 1.4e-3, 2000))
+    quadratic = 0.3 - 2.0 * t + 5.0 * t**2
+    np.testing.assert_allclose(local_quadratic(t, quadratic, 9), quadratic, rtol=0, atol=1e-12)
+    # a swing read through a 1e-3 rad encoder: between rows the steps err by up to half a step,
+    # the smoothed angle by less than half as much (RMS; at the swing's turns the encoder rests
+    # on one step, which no smoothing undoes)
+    swing = 0.08 * np.sin(3.0 * t)
+    steps = np.round(swing / 1e-3) * 1e-3
+    between = 0.5 * (t[1:] + t[:-1])
+    truth = 0.08 * np.sin(3.0 * between)
+    raw = np.abs(np.interp(between, t, steps) - truth)[20:-20]
+    smooth = np.abs(np.interp(between, t, local_quadratic(t, steps, 9)) - truth)[20:-20]
+    assert raw.max() > 4e-4 and smooth.max() <= raw.max() and np.sqrt(np.mean(smooth**2)) < 0.5 * np.sqrt(np.mean(raw**2))
 
 
 def test_validation_of_the_frame_tells_the_truth_from_the_published_inertia(frame_logs):

@@ -65,11 +65,12 @@ class Camera:
 
     def ball_angle(self, segment: LogSegment) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The camera's frames of ``segment`` in the simulator's terms: the times they show [s]
-        (their rows' less the latency), the ball's ``varphi`` there (unwrapped) [rad] and its
-        distance ``R_c`` from the axis [m]."""
+        (their rows' less the latency), the ball's ``varphi`` there (unwrapped; the encoder's
+        angle read there from :attr:`LogSegment.theta_smoothed`) [rad] and its distance ``R_c``
+        from the axis [m]."""
         t, xy = segment.camera()
         shown = t - self.latency
-        encoder = np.interp(shown, segment.time, segment.theta)
+        encoder = np.interp(shown, segment.time, segment.theta_smoothed)
         varphi = np.unwrap(np.arctan2(xy[:, 0], xy[:, 1]) + encoder - self.encoder_offset)
         return shown, varphi, np.hypot(xy[:, 0], xy[:, 1])
 

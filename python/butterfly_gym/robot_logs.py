@@ -31,11 +31,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["REQUIRED_COLUMNS", "BALL_COLUMNS", "LogReport", "LogSegment", "load", "read_columns"]
+__all__ = ["REQUIRED_COLUMNS", "BALL_COLUMNS", "ENCODER_SMOOTHING", "LogReport", "LogSegment", "load", "local_quadratic",
+           "read_columns"]
 
 #: Columns a log must have.
 REQUIRED_COLUMNS = ("t_s", "torque_Nm", "theta_rad")
@@ -47,6 +49,10 @@ GAP_FACTOR = 20.0
 BACKLOG_FACTOR = 0.5
 #: Fraction of a segment's rows at one torque magnitude above which that magnitude is a clip.
 CLIP_FRACTION = 0.005
+#: Half width [s] of the rows the encoder's angle is smoothed over where it is read between rows
+#: (:attr:`LogSegment.theta_smoothed`): wide enough to average out the encoder's steps, short
+#: against the frame's motion.
+ENCODER_SMOOTHING = 0.01
 
 
 @dataclass(frozen=True)
@@ -130,6 +136,15 @@ class LogSegment:
         """Whether the camera tracked a ball in this segment."""
         return self.ball is not None
 
+    @cached_property
+    def theta_smoothed(self) -> np.ndarray:
+        """The encoder's angle [rad] at each row from the least-squares quadratic in time through
+        the rows within about :data:`ENCODER_SMOOTHING` of it: free of the encoder's steps, which
+        read between rows would shift the angle by up to half a step."""
+        step = float(np.median(np.diff(self.time))) if len(self.time) > 1 else 0.0
+        half = max(2, round(ENCODER_SMOOTHING / step)) if step > 0.0 else 2
+        return local_quadratic(self.time, self.theta, half)
+
     @property
     def duration(self) -> float:
         """Length of the segment [s]."""
@@ -142,6 +157,25 @@ class LogSegment:
             return np.zeros(0), np.zeros((0, 2))
         rows = self.camera_rows[np.isfinite(self.ball[self.camera_rows, 0])]
         return self.time[rows], self.ball[rows]
+
+
+def local_quadratic(t: np.ndarray, y: np.ndarray, half_rows: int) -> np.ndarray:
+    """The value at each ``t[i]`` of the least-squares quadratic through the ``2 half_rows + 1``
+    rows around row ``i`` (the window kept inside the data at its ends; ``y`` itself where there
+    are fewer than 3 rows or the times do not separate them)."""
+    n, width = len(t), min(2 * half_rows + 1, len(t))
+    if width < 3:
+        return np.asarray(y, dtype=float).copy()
+    first = np.clip(np.arange(n) - half_rows, 0, n - width)
+    rows = first[:, None] + np.arange(width)[None, :]
+    dt = t[rows] - t[:, None]
+    basis = np.stack([np.ones_like(dt), dt, dt * dt], axis=-1)
+    normal = np.einsum("nki,nkj->nij", basis, basis)
+    ok = np.abs(np.linalg.det(normal)) > 0.0
+    out = np.asarray(y, dtype=float).copy()
+    rhs = np.einsum("nki,nk->ni", basis[ok], y[rows[ok]])
+    out[ok] = np.linalg.solve(normal[ok], rhs[..., None])[:, 0, 0]
+    return out
 
 
 def read_columns(path: str | Path) -> dict[str, np.ndarray]:
