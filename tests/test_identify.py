@@ -252,3 +252,85 @@ def test_the_ball_stage_weighs_each_log_by_its_own_fit():
     weighted = [np.sqrt(np.mean(np.concatenate([w[i] * blocks[i] for i in pair]) ** 2)) for pair in ((0, 1), (2, 3))]
     # after weighting every log's RMS is the pooled one
     np.testing.assert_allclose(weighted, pooled, rtol=1e-12)
+
+
+def dented_waist_log(tmp_path):
+    """A log of the ball swinging freely in a waist whose shape the measured outline's series
+    does not carry (a dent of a few tenths of a millimetre), the frame held (too heavy to move)."""
+    from butterfly_gym.identify.geometry import WAIST_SIZE, waist_outline
+
+    plain = Robot(params=Params(frame_inertia=1e3), camera=Camera(noise=1e-5))
+    dent = np.zeros(WAIST_SIZE)
+    dent[1:-1] = [-0.8e-3, -0.3e-3, 0.05e-3, 0.0, 0.0, 0.05e-3, -0.3e-3, -0.9e-3]
+    cos, sin = waist_outline(plain, dent)
+    truth = Robot(params=plain.params, plate_cos=cos, plate_sin=sin, camera=plain.camera)
+    start = Simulator(truth.params, truth.plate()).rest_state(0.3, 0.0)
+    write_log(tmp_path / "free.csv", truth, lambda t, q, qd: 0.0, 8.0, start, Sensors(), seed=4)
+    return plain, truth, tmp_path / "free.csv"
+
+
+def test_waist_stage_recovers_a_local_dent_and_with_it_the_free_oscillations_period(tmp_path):
+    from butterfly_gym.identify import identify_waist
+    from butterfly_gym.validate import oscillation
+
+    plain, truth, path = dented_waist_log(tmp_path)
+    segments = load(path)
+    assert segments[0].frame_held
+    robot, est = identify_waist(segments, plain)
+    assert est.rms < 2e-5, "the centre's path is not matched to the camera's noise"
+    # the identified waist: the truth's radius within 0.02 mm over the angles the ball swept
+    phi = np.linspace(-0.25, 0.25, 51)
+    radius = lambda r: np.array([r.plate().radius(p) for p in phi])  # noqa: E731
+    np.testing.assert_allclose(radius(robot), radius(truth), rtol=0, atol=2e-5)
+    # the free oscillation's half period within 0.5% of the log's at every amplitude; without the
+    # waist's correction it is not
+    for r, bound in ((robot, 0.005), (plain, None)):
+        rows = oscillation(segments, r)[0]["half_cycles"]
+        errors = [abs(d["model_half_period"] / d["half_period"] - 1.0) for d in rows]
+        assert len(rows) >= 6
+        if bound is None:
+            assert max(errors) > 0.02, errors
+        else:
+            assert max(errors) < bound, errors
+
+
+def test_waist_stage_names_its_bad_input(tmp_path):
+    from butterfly_gym.identify import identify_waist
+
+    _, segments = rocking_ball_log(tmp_path)
+    with pytest.raises(ValueError, match="frame held still"):
+        identify_waist(segments, Robot())
+    with pytest.raises(ValueError, match="size"):
+        identify_waist(segments, Robot(), 2)
+
+
+def test_robot_step_bench_times_each_robot_file(tmp_path, capsys):
+    from bench.robots import main
+
+    Robot(params=Params(frame_inertia=8.8e-4)).save(tmp_path / "a.json")
+    main([str(tmp_path / "a.json"), "ntnu-2021", "--rounds", "1"])
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split(":")[0] for line in lines] == [str(tmp_path / "a.json"), "ntnu-2021"]
+    assert lines[0].endswith("(1.00 x the first)") and float(lines[1].split()[1]) > 0.0
+
+
+def test_identify_command_with_the_waist_writes_a_robot_that_carries_it(tmp_path, capsys):
+    from butterfly_gym.identify.__main__ import main
+
+    plain, _, path = dented_waist_log(tmp_path)
+    plain.save(tmp_path / "start.json")
+    with pytest.raises(SystemExit):
+        main([str(path), "--out", str(tmp_path / "bad.json"), "--waist", "2"])
+    assert "--waist 2 is invalid" in capsys.readouterr().err
+    main([str(path), "--robot", str(tmp_path / "start.json"), "--out", str(tmp_path / "robot.json"), "--waist",
+          "--ball-fields", "ball_inertia"])
+    assert "waist: " in capsys.readouterr().out
+    # the written robot traces the centre's path the camera saw to its noise (1e-5 m); the start
+    # robot misses it by the dent
+    from butterfly_gym.identify.geometry import centre_distance_residuals
+
+    def rms(r):
+        return np.sqrt(np.mean(np.concatenate(centre_distance_residuals(load(path), r.camera, r.plate(),
+                                                                        r.params.effective_radius)) ** 2))
+
+    assert rms(Robot.load(tmp_path / "robot.json")) < 2e-5 and rms(plain) > 1e-4

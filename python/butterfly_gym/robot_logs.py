@@ -136,6 +136,11 @@ class LogSegment:
         """Whether the camera tracked a ball in this segment."""
         return self.ball is not None
 
+    @property
+    def frame_held(self) -> bool:
+        """Whether the encoder never moves in this segment (the frame held still)."""
+        return bool(np.ptp(self.theta) == 0.0)
+
     @cached_property
     def theta_smoothed(self) -> np.ndarray:
         """The encoder's angle [rad] at each row from the least-squares quadratic in time through

@@ -10,34 +10,37 @@ Three stages, each over many short windows of the logs (docs/robot.md):
 3. the ball's dynamics (:data:`BALL_FIELDS`, the camera's tilt) from logs with the ball: each window
    replayed from the state the encoder and camera give at its start, the camera's frames matched.
 
+Between the second and the third, on request, a local correction of the waist's shape
+(:func:`identify_waist`, from the same frames as the geometry).
+
 Each estimate comes with a standard error from the sandwich (cluster-robust) covariance of its
 fit, the windows as clusters: residuals inside one window are correlated, across windows not.
-``python -m butterfly_gym.identify LOG... --out robot.json`` runs all three.
+``python -m butterfly_gym.identify LOG... --out robot.json`` runs all three (``--waist`` the
+waist's correction as well).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from butterfly_gym._native import Simulator
+from butterfly_gym.identify.fit import Estimate, fit
+from butterfly_gym.identify.geometry import MAX_LATENCY, camera_noise, identify_geometry, identify_waist
 from butterfly_gym.replay import BALL_FIT_HALF_WIDTH, frame_simulator, replay
 from butterfly_gym.robot import Robot
 from butterfly_gym.robot_logs import LogSegment
 
-__all__ = ["FRAME_FIELDS", "BALL_FIELDS", "BALL_DEFAULT", "Estimate", "frame_windows", "ball_windows", "identify", "identify_frame",
-           "identify_geometry", "identify_ball", "camera_noise", "ball_residual"]
+__all__ = ["FRAME_FIELDS", "BALL_FIELDS", "BALL_DEFAULT", "OUTLINE_HARMONICS", "Estimate", "frame_windows", "ball_windows",
+           "identify", "identify_frame", "identify_geometry", "identify_waist", "identify_ball", "camera_noise", "ball_residual"]
 
 #: The frame's parameters identified, with the scale of each [its unit] (the fit's unit step).
 FRAME_FIELDS = {"frame_inertia": 1e-4, "frame_coulomb": 1e-3, "frame_torque_bias": 1e-3, "frame_viscous": 1e-5}
 #: Residual [m] beyond which the ball stage's loss grows linearly, not quadratically: windows
 #: the model misses by centimetres (docs/robot.md) weigh as much as a few good ones.
 BALL_ROBUST_SCALE = 2e-3
-#: Largest camera latency [s] the ball stage tries.
-MAX_LATENCY = 0.05
 #: What the ball stage can identify: (scale, lowest, highest) of each, in its unit. The bounds
 #: are a real robot's: a rolling resistance's lever arm below 2% of the ball's radius, a camera
 #: levelled within 0.05 rad (a log of the ball under a controller alone trades the two against
@@ -62,25 +65,10 @@ FRAME_WINDOW = (0.5, 2.0)
 BALL_WINDOW = (0.6, 0.8)
 #: Weight [m/rad] of the encoder's angle beside the camera's position in the ball stage.
 ENCODER_WEIGHT = 0.05
-#: Most outline harmonics the geometry stage corrects.
-MAX_HARMONICS = 8
 #: Outline harmonics :func:`identify` corrects after the effective radius.
 OUTLINE_HARMONICS = 5
-#: The geometry stage uses every this many camera frames.
-GEOMETRY_STRIDE = 3
 #: Residual [m or rad] of a window whose replay failed (the ball refused or lost).
 FAILED = 1.0
-
-
-@dataclass(frozen=True)
-class Estimate:
-    """Identified values and their standard errors by name (SI), and the fit's RMS residual
-    [rad in the frame stage, m in the others] over its windows."""
-
-    values: dict[str, float]
-    standard_errors: dict[str, float]
-    rms: float
-    windows: int
 
 
 def frame_windows(segment: LogSegment) -> list[tuple[int, int]]:
@@ -100,39 +88,6 @@ def _windows(segment: LogSegment, length: float, spacing: float, first: float = 
     t = segment.time
     starts = np.arange(first, t[-1] - length - 0.1, spacing)
     return [(int(np.searchsorted(t, s)), int(np.searchsorted(t, s + length))) for s in starts]
-
-
-def _fit(residuals: Callable[[np.ndarray], list[np.ndarray]], names: Sequence[str], x0: np.ndarray, scale: np.ndarray,
-         lower: np.ndarray, upper: np.ndarray, robust_scale: float | None = None) -> Estimate:
-    """Least squares in scaled units, with residuals beyond ``robust_scale`` (None: none) weighed
-    down by the soft-L1 loss; the sandwich covariance with the windows as clusters (on the
-    loss's reweighted residuals)."""
-
-    def stacked(z: np.ndarray) -> np.ndarray:
-        return np.concatenate(residuals(z * scale))
-
-    z0 = np.clip(x0 / scale, lower / scale, upper / scale)
-    loss = ("linear", 1.0) if robust_scale is None else ("soft_l1", robust_scale)
-    sol = least_squares(stacked, z0, bounds=(lower / scale, upper / scale), x_scale=1.0, diff_step=1e-4,
-                        loss=loss[0], f_scale=loss[1])
-    blocks = [len(r) for r in residuals(sol.x * scale)]
-    res = sol.fun
-    # soft L1: rho'(z) = (1 + z)^(-1/2) with z = (r / f)^2; least_squares' jac is already so weighed
-    weight = np.ones_like(res) if robust_scale is None else (1.0 + (res / robust_scale) ** 2) ** -0.25
-    jac, res = sol.jac, res * weight
-    bread = np.linalg.pinv(jac.T @ jac)
-    meat = np.zeros_like(bread)
-    at = 0
-    for n in blocks:
-        g = jac[at:at + n].T @ res[at:at + n]
-        meat += np.outer(g, g)
-        at += n
-    w, p = len(blocks), len(names)
-    cov = bread @ meat @ bread * (w / max(w - p, 1))
-    se = np.sqrt(np.clip(np.diag(cov), 0.0, None)) * scale
-    values = sol.x * scale
-    return Estimate(dict(zip(names, map(float, values))), dict(zip(names, map(float, se))),
-                    float(np.sqrt(np.mean(sol.fun**2))), w)
 
 
 def identify_frame(segments: Sequence[LogSegment], robot: Robot) -> tuple[Robot, Estimate]:
@@ -155,72 +110,8 @@ def identify_frame(segments: Sequence[LogSegment], robot: Robot) -> tuple[Robot,
     p = robot.params
     x0 = np.array([p.frame_inertia, p.frame_coulomb, p.frame_torque_bias, p.frame_viscous])
     scale = np.array(list(FRAME_FIELDS.values()))
-    est = _fit(residuals, names, x0, scale, np.array([1e-5, 0.0, -0.05, 0.0]), np.array([1e-1, 0.05, 0.05, 1e-2]))
+    est = fit(residuals, names, x0, scale, np.array([1e-5, 0.0, -0.05, 0.0]), np.array([1e-1, 0.05, 0.05, 1e-2]))
     return _with(robot, est), est
-
-
-def identify_geometry(segments: Sequence[LogSegment], robot: Robot, harmonics: int = 0) -> tuple[Robot, Estimate]:
-    """The encoder's zero and the camera's latency from the camera's frames of the segments with a
-    ball, and either (``harmonics`` 0) the ball's effective radius (as ``plate_distance``, the
-    ball's radius kept) on the robot's outline, or corrections of the outline's first
-    ``harmonics`` even cosine coefficients [m] (``cos[0]``, ``cos[2]``, ...) with the radius kept:
-    the two are one offset of the ball's centre curve, which is all the camera sees."""
-    with_ball = [s for s in segments if s.has_ball]
-    if not with_ball:
-        raise ValueError("identifying the geometry needs at least one log with the ball")
-    if not isinstance(harmonics, int) or not 0 <= harmonics <= MAX_HARMONICS:
-        raise ValueError(f"harmonics = {harmonics!r} is invalid: must be an integer in [0, {MAX_HARMONICS}]")
-    rb = robot.params.ball_radius
-    shape = [f"plate_cos{2 * k}" for k in range(harmonics)]
-    names = ["encoder_offset", "latency", *(shape or ["effective_radius"])]
-
-    def outline(x: np.ndarray) -> tuple[tuple[float, ...], float]:
-        if not shape:
-            return robot.plate_cos, float(x[2])
-        cos = list(robot.plate_cos) + [0.0] * max(0, 2 * harmonics - 1 - len(robot.plate_cos))
-        for k, dk in enumerate(x[2:]):
-            cos[2 * k] += float(dk)
-        return tuple(cos), robot.params.effective_radius
-
-    def residuals(x: np.ndarray) -> list[np.ndarray]:
-        camera = replace(robot.camera, encoder_offset=float(x[0]), latency=float(x[1]))
-        cos, radius = outline(x)
-        plate = replace(robot, plate_cos=cos).plate()
-        out = []
-        for s in with_ball:
-            _, varphi, rc = camera.ball_angle(s)
-            varphi, rc = varphi[::GEOMETRY_STRIDE], rc[::GEOMETRY_STRIDE]
-            predicted = np.array([plate.center_of_ball(plate.contact_angle(v, radius), radius)[0] for v in varphi])
-            # one cluster per second of camera frames
-            out.extend(np.array_split(rc - predicted, max(1, int(s.duration))))
-        return out
-
-    c = robot.camera
-    x0 = np.array([c.encoder_offset, c.latency, *([0.0] * harmonics or [robot.params.effective_radius])])
-    scale = np.array([1e-3, 1e-3, *([1e-4] * harmonics or [1e-4])])
-    lower = np.array([-0.5, -0.02, *([-5e-3] * harmonics or [0.2 * rb])])
-    upper = np.array([0.5, MAX_LATENCY, *([5e-3] * harmonics or [0.999 * rb])])
-    est = _fit(residuals, names, x0, scale, lower, upper)
-    cos, radius = outline(np.array(list(est.values.values())))
-    params = robot.params.replace(plate_distance=2.0 * float(np.sqrt(rb**2 - radius**2)))
-    camera = replace(c, encoder_offset=est.values["encoder_offset"], latency=est.values["latency"],
-                     noise=camera_noise(with_ball), rate=float(np.median([s.report.camera_rate for s in with_ball])),
-                     encoder_resolution=float(np.median([s.report.encoder_step for s in with_ball if s.report.encoder_step > 0]
-                                                        or [0.0])))
-    return replace(robot, params=params, plate_cos=cos, camera=camera,
-                   uncertainty={**robot.uncertainty, **est.standard_errors}), est
-
-
-def camera_noise(segments: Sequence[LogSegment]) -> float:
-    """The camera's noise per axis [m]: the spread of second differences of consecutive frames
-    (the motion's own part is far smaller at the camera's rate), over sqrt(6)."""
-    diffs = []
-    for s in segments:
-        _, xy = s.camera()
-        diffs.append((xy[2:] - 2.0 * xy[1:-1] + xy[:-2]).ravel())
-    d = np.concatenate(diffs)
-    # the median absolute deviation, robust to the frames the motion or a glitch moves far
-    return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(6.0))
 
 
 def identify_ball(segments: Sequence[LogSegment], robot: Robot, fields: Sequence[str] = BALL_DEFAULT
@@ -245,13 +136,13 @@ def identify_ball(segments: Sequence[LogSegment], robot: Robot, fields: Sequence
 
     x0 = np.array([_value(robot, n) for n in names])
     scale, lower, upper = (np.array([BALL_FIELDS[n][k] for n in names]) for k in range(3))
-    est = _fit(residuals, names, x0, scale, lower, upper, robust_scale=BALL_ROBUST_SCALE)
+    est = fit(residuals, names, x0, scale, lower, upper, robust_scale=BALL_ROBUST_SCALE)
     if len({id(s) for s, _ in jobs}) > 1:
         # weighted by each log's fit: the logs the model misses by centimetres (a ball under a
         # controller, docs/robot.md) cannot outweigh the parameters a log it fits tells
         first = np.array([est.values[n] for n in names])
         weights[:] = _log_weights([s for s, _ in jobs], residuals(first))
-        est = _fit(residuals, names, first, scale, lower, upper, robust_scale=BALL_ROBUST_SCALE)
+        est = fit(residuals, names, first, scale, lower, upper, robust_scale=BALL_ROBUST_SCALE)
     return _with(robot, est), est
 
 
@@ -298,11 +189,11 @@ def _with(robot: Robot, est: Estimate) -> Robot:
     return replace(_with_values(robot, est.values), uncertainty={**robot.uncertainty, **est.standard_errors})
 
 
-def identify(segments: Sequence[LogSegment], robot: Robot | None = None, ball_fields: Sequence[str] = BALL_DEFAULT
-             ) -> tuple[Robot, dict[str, Estimate]]:
+def identify(segments: Sequence[LogSegment], robot: Robot | None = None, ball_fields: Sequence[str] = BALL_DEFAULT,
+             waist: int = 0) -> tuple[Robot, dict[str, Estimate]]:
     """All three stages on ``segments`` from ``robot`` (default: the default parameters on the
-    measured outline), the ball stage fitting ``ball_fields``; the stages whose logs are missing
-    are skipped."""
+    measured outline), the ball stage fitting ``ball_fields``, with the waist's correction of
+    ``waist`` coefficients before it (0: none); the stages whose logs are missing are skipped."""
     robot = robot or Robot()
     estimates = {}
     if any(not s.has_ball for s in segments):
@@ -310,9 +201,8 @@ def identify(segments: Sequence[LogSegment], robot: Robot | None = None, ball_fi
     if any(s.has_ball for s in segments):
         robot, estimates["geometry"] = identify_geometry(segments, robot)
         robot, estimates["outline"] = identify_geometry(segments, robot, OUTLINE_HARMONICS)
+        if waist:
+            robot, estimates["waist"] = identify_waist(segments, robot, waist)
         robot, estimates["ball"] = identify_ball(segments, robot, ball_fields)
     names = tuple(dict.fromkeys(s.name.split("#")[0] for s in segments))
     return replace(robot, logs=names), estimates
-
-
-

@@ -195,7 +195,7 @@ def oscillation(segments: Sequence[LogSegment], robot: Robot, engine: Engine = S
     sim = engine(robot.params, robot.plate())
     out = []
     for s in segments:
-        if not s.has_ball or np.ptp(s.theta) > 0.0:
+        if not s.has_ball or not s.frame_held:
             continue
         shown, varphi, _ = robot.camera.ball_angle(s)
         te, ye = extrema(shown, varphi)
