@@ -312,8 +312,17 @@ def test_command_cases_hold_each_speed_both_ways_and_tabulate_the_speed(tmp_path
                                        for d in ("forward", "backward")]
     rows = evaluate.corners("zero", 1, tmp_path, cases=cases[:2], max_episode_steps=20, name="commands")
     rows[0]["half_lap_s"], rows[1]["half_lap_s"] = np.pi / 1.8, np.pi / 2.2
+    rows[0]["rolling_half_lap_s"], rows[1]["rolling_half_lap_s"] = np.pi / 1.9, np.pi / 2.4
     lines = evaluate.command_speed_rows(rows, (2.0,))
-    assert lines[2].endswith("| 1.80 | 0.90 |") and lines[3].endswith("| 2.20 | 1.10 |")
+    assert lines[2].endswith("| 1.80 | 0.90 | 0.95 |") and lines[3].endswith("| 2.20 | 1.10 | 1.20 |")
+
+
+def test_rolling_half_laps_leave_out_the_launch():
+    from evaluation import run_episodes
+
+    (e,) = run_episodes(evaluate.make_agent("transverse_lqr", None), 1, {}, max_episode_steps=1000)
+    # the first half lap holds the launch from rest: longer than the half laps after it
+    assert e["laps"] >= 1.5 and e["half_lap_s"] > e["rolling_half_lap_s"] > 0.0, e
 
 
 def test_follow_times_measure_how_soon_a_change_of_command_is_followed():

@@ -174,12 +174,13 @@ def command_switch_rows(row: dict[str, Any]) -> list[str]:
 
 def command_speed_rows(rows: list[dict[str, Any]], speeds: tuple[float, ...] = COMMAND_SPEEDS) -> list[str]:
     """The table of :func:`command_cases`' rows: success, the ball's mean speed (pi over the
-    mean half-lap time) and its ratio to the command."""
-    lines = ["| command | success | mean speed [rad/s] | speed / command |", "|---|---|---|---|"]
+    mean half-lap time) and its ratio to the command, over the episode (the launch from rest in
+    its first half lap) and rolling (the half laps after the first)."""
+    lines = ["| command | success | mean speed [rad/s] | speed / command | rolling: speed / command |", "|---|---|---|---|---|"]
     commands = [v for v in speeds for _ in ("forward", "backward")]
     for row, v in zip(rows, commands):
-        speed = np.pi / row["half_lap_s"] if row["half_lap_s"] > 0 else float("nan")
-        lines.append(f"| {row['agent']} | {100 * row['success']:.0f}% | {speed:.2f} | {speed / v:.2f} |")
+        speed, rolling = (np.pi / row[k] if row[k] > 0 else float("nan") for k in ("half_lap_s", "rolling_half_lap_s"))
+        lines.append(f"| {row['agent']} | {100 * row['success']:.0f}% | {speed:.2f} | {speed / v:.2f} | {rolling / v:.2f} |")
     return lines
 
 

@@ -156,6 +156,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
                 "clean_success": bool(success and flight[i] == 0 and slipping[i] <= CLEAN_SLIP_FRACTION * steps[i]),
                 "laps": laps,
                 "half_lap_s": float(half.mean()) if len(half) else float("nan"),
+                "rolling_half_lap_s": float(half[1:].mean()) if len(half) > 1 else float("nan"),
                 "drop": bool(buffers.terminated[i]),
                 "mean_abs_u": float(sum_u[i] / steps[i]),
                 "max_abs_u": float(max_u[i]),
@@ -215,8 +216,8 @@ def summarize(name: str, episodes: list[dict[str, Any]]) -> dict[str, Any]:
         return float(np.mean(values)) if values else float("nan")
 
     row = {"agent": name, "episodes": len(episodes)}
-    for key in ("success", "clean_success", "laps", "half_lap_s", "drop", "mean_abs_u", "slip_fraction", "flight_fraction",
-                "impacts_per_lap", "frame_revolution_s"):
+    for key in ("success", "clean_success", "laps", "half_lap_s", "rolling_half_lap_s", "drop", "mean_abs_u", "slip_fraction",
+                "flight_fraction", "impacts_per_lap", "frame_revolution_s"):
         row[key] = mean(key)
     row["max_abs_u"] = float(np.max([e["max_abs_u"] for e in episodes]))
     follows = [t for e in episodes for t in e.get("follow_s", [])]
