@@ -28,8 +28,9 @@ ROBOT_ENVELOPE = {"half_lap_s": (1.4, 2.1), "frame_revolution_s": (2.9, 4.4), "m
 STRESS = {"domain_randomization": "robot",
           "robot_ranges": {"latency": (2, 2), "friction_static": (0.2, 0.4), "friction_kinetic": (0.2, 0.3)}}
 FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
-#: Clean success: success (>= 3 laps, no drop) with no step in flight and at most this share of
-#: the time slipping.
+#: Success: at least this many laps [laps] and no drop.
+SUCCESS_LAPS = 3
+#: Clean success: success with no step in flight and at most this share of the time slipping.
 CLEAN_SLIP_FRACTION = 0.05
 #: A change of command is followed once the ball's speed over the last FOLLOW_WINDOW [s] is within
 #: FOLLOW_TOLERANCE of the new command.
@@ -149,7 +150,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
             half = np.diff([0.0, *crossings[i]])
             revolutions = abs(theta_end - q0[i, 0]) / (2.0 * np.pi)
             duration = steps[i] * period
-            success = bool(laps >= 3 and not buffers.terminated[i])
+            success = bool(laps >= SUCCESS_LAPS and not buffers.terminated[i])
             results[i] = {
                 "seed": int(seed + i),
                 "success": success,

@@ -12,8 +12,7 @@ from butterfly_gym._native import BUTTERFLY_A, BUTTERFLY_B, Plate
 
 __all__ = ["Butterfly", "Circle", "Ellipse", "Fourier", "Measured", "MEASURED_COS"]
 
-#: Cosine coefficients [m] of the outline measured on a real robot (from the core):
-#: 0.1148 - 0.04023 cos 2p - 0.001535 cos 4p + 0.001152 cos 6p + 0.0008215 cos 8p.
+#: Cosine coefficients [m] of the outline measured on a real robot (the core's ``MEASURED_COS``).
 MEASURED_COS = tuple(_native.MEASURED_COS)
 
 
