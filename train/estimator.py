@@ -27,7 +27,7 @@ import numpy as np
 from butterfly_gym import CONTACT_MODES, MAX_EPISODE_STEPS
 from butterfly_gym.controllers import OnObservation, TransverseLQR, transverse_design
 from butterfly_gym.estimation import PROCESS_NOISE
-from evaluation import TEST_SEED, VALIDATION_SEED
+from evaluation import SUCCESS_LAPS, TEST_SEED, VALIDATION_SEED
 
 NAMES = ("theta", "varphi", "theta_rate", "varphi_rate")
 #: Process noises (the frame's jerk [rad/s^3], the ball's acceleration [rad/s^2]) the validation tries.
@@ -64,7 +64,7 @@ def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps:
             obs, _, terminated, truncated, info = env.step([action])
             u.append(abs(info["torque"]))
             k += 1
-        success.append(bool(info["laps"] >= 3 and not terminated))
+        success.append(bool(info["laps"] >= SUCCESS_LAPS and not terminated))
         torque.append(float(np.mean(u)))
     e = np.abs(np.array(errors)) if errors else np.full((1, 4), np.nan)
     return {"episodes": episodes, "success": float(np.mean(success)), "mean_abs_u": float(np.mean(torque)),

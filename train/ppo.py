@@ -31,6 +31,7 @@ from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNorma
 
 from butterfly_gym import MAX_EPISODE_STEPS, mirror, policies
 from butterfly_gym.sb3 import ButterflyVecEnv, PrivilegedCriticPolicy, VecActionHistory, VecMirror, VecPhysics
+from evaluation import SUCCESS_LAPS
 from target import Stopwatch, TimeToTarget
 
 DEFAULT_CONFIG = Path(__file__).parent / "configs" / "ppo_default.yaml"
@@ -69,7 +70,7 @@ def make_env(config: dict[str, Any], num_envs: int, seed: int, kwargs: dict[str,
 class Curriculum(BaseCallback):
     """Widens the robot distribution as the policy succeeds: it starts at width ``start`` and
     grows by ``step`` (up to 1) each time ``threshold`` of the last ``window`` training episodes
-    were successes (3 laps without a drop). Then, if ``target_speeds`` [rad/s] are given, each
+    were successes (``SUCCESS_LAPS`` laps without a drop). Then, if ``target_speeds`` [rad/s] are given, each
     further such window moves the reward's target speed to the next of them (a slower gait,
     learned once rolling at the config's speed is)."""
 
@@ -89,7 +90,7 @@ class Curriculum(BaseCallback):
     def _on_step(self) -> bool:
         infos = self.locals["infos"]
         for i in np.flatnonzero(self.locals["dones"]):
-            self.outcomes.append(bool(infos[i].get("TimeLimit.truncated", False) and infos[i]["laps"] >= 3))
+            self.outcomes.append(bool(infos[i].get("TimeLimit.truncated", False) and infos[i]["laps"] >= SUCCESS_LAPS))
         widening = self.scale < 1.0
         if (widening or self.target_speeds) and len(self.outcomes) >= self.window:
             if sum(self.outcomes[-self.window:]) >= self.threshold * self.window:
