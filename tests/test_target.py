@@ -148,3 +148,18 @@ def test_a_bench_rate_table_gives_each_rate_over_its_base():
 
     lines = rate_table({"base": 40_000.0, "faster": 100_000.0}, "base", ("what", "steps/s", "/ base"))
     assert lines == ["| what | steps/s | / base |", "|---|---|---|", "| base | 40,000 | 1.00 |", "| faster | 100,000 | 2.50 |"]
+
+
+def test_update_split_times_sbx_whole_update_and_its_compiled_step():
+    pytest.importorskip("sbx")
+    import yaml
+
+    from bench.train import TRAINERS
+    from bench.update import update_split
+
+    config = yaml.safe_load(TRAINERS["sbx"].read_text())
+    config["env"]["num_envs"] = 8
+    config["ppo"].update(n_steps=16, batch_size=32, n_epochs=2)
+    split = update_split(config, rounds=1, steps=3)
+    assert split["minibatches per rollout"] == 2 * (8 * 16 // 32) and split["samples per rollout"] == 128
+    assert 0.0 < split["compiled step"] < float("inf") and 0.0 < split["train"] < float("inf")
