@@ -371,3 +371,26 @@ def test_clean_success_is_success_without_flight_and_with_little_slip():
         assert e["clean_success"] == clean
     assert all(e["clean_success"] for e in rolled)
     assert not any(e["clean_success"] for e in flung)
+
+
+def test_a_controller_told_the_sensors_estimates_with_each_episodes_own():
+    from butterfly_gym.envs.config import BatchBuffers, RollConfig
+    from evaluation import ControllerAgent, run_episodes
+
+    kwargs = {"observation_mode": "sensors", "domain_randomization": "robot"}
+    told, nominal = ControllerAgent("transverse_lqr", 0.002), ControllerAgent("transverse_lqr")
+    for agent in (told, nominal):
+        run_episodes(agent, 3, kwargs, seed=7, max_episode_steps=3)
+    # the same episodes' draws, as run_episodes seeds them
+    config = RollConfig(**kwargs)
+    batch = config.batch(3, max_episode_steps=3, autoreset="next_step")
+    buffers = BatchBuffers(batch, config.observation_space().dtype)
+    for i in range(3):
+        buffers.reset(i, 7 + i, None)
+        drawn, estimator = batch.sensors(i), told.controllers[i].estimator
+        assert estimator.camera_latency == pytest.approx(drawn["camera_latency"] + 0.002, abs=1e-15)
+        assert estimator.camera_noise == drawn["camera_noise"] and estimator.encoder_resolution == drawn["encoder_resolution"]
+        assert nominal.controllers[i].estimator.camera_latency == config.camera_latency != drawn["camera_latency"]
+    # only a controller's estimator can be told them
+    with pytest.raises(SystemExit):
+        evaluate.main(["--controller", "transverse_lqr", "--known-sensors"])

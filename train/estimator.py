@@ -27,7 +27,7 @@ import numpy as np
 from butterfly_gym import CONTACT_MODES, MAX_EPISODE_STEPS
 from butterfly_gym.controllers import OnObservation, TransverseLQR, transverse_design
 from butterfly_gym.estimation import PROCESS_NOISE
-from evaluation import SUCCESS_LAPS, TEST_SEED, VALIDATION_SEED
+from evaluation import KNOWN_LATENCY_ERROR, SUCCESS_LAPS, TEST_SEED, VALIDATION_SEED, told_sensors
 
 NAMES = ("theta", "varphi", "theta_rate", "varphi_rate")
 #: Process noises (the frame's jerk [rad/s^3], the ball's acceleration [rad/s^2]) the validation tries.
@@ -36,17 +36,19 @@ GRID = [(10.0, 1.0), (10.0, 0.5), (30.0, 1.0), (30.0, 0.5), (30.0, 0.25), (30.0,
 
 
 def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps: int = MAX_EPISODE_STEPS, open_loop: bool = False,
-        **estimator: Any) -> dict[str, Any]:
+        latency_error: float | None = None, **estimator: Any) -> dict[str, Any]:
     """Episodes seeded ``seed + i``, the controller on the estimate (closed loop) or, with
     ``open_loop``, on the true state with the estimator beside it; the estimate's errors while
-    rolling and the gait."""
+    rolling and the gait. With ``latency_error`` [s] the estimator is told each episode's
+    sensors (``evaluation.told_sensors``); without it, the nominal ones."""
     env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_episode_steps, **env_kwargs)
     config = env.unwrapped.config
     design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
     errors, success, torque = [], [], []
     for i in range(episodes):
-        controller = OnObservation.for_env(env, TransverseLQR(design=design), **estimator)
         obs, info = env.reset(seed=seed + i)
+        told = {} if latency_error is None else told_sensors(env.unwrapped.sensors, latency_error)
+        controller = OnObservation.for_env(env, TransverseLQR(design=design), **{**told, **estimator})
         controller.reset(obs)
         u, terminated, truncated, k = [], False, False, 0
         while not (terminated or truncated):
@@ -91,6 +93,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=TEST_SEED)
     parser.add_argument("--validate", action="store_true", help="the process-noise grid on the validation seeds")
     parser.add_argument("--open-loop", action="store_true", help="the controller on the true state, the estimator beside")
+    parser.add_argument("--known-sensors", type=float, nargs="?", const=KNOWN_LATENCY_ERROR, default=None, metavar="ERROR",
+                        help="tell the estimator each episode's sensors, the camera's latency ERROR s late (default "
+                             f"{KNOWN_LATENCY_ERROR}: the identification's bound on synthetic logs)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     args = parser.parse_args(argv)
     kwargs: dict[str, Any] = {"robot": args.robot} if args.robot else {}
@@ -103,8 +108,10 @@ def main(argv: list[str] | None = None) -> None:
                 r = run({**kwargs, **dist}, args.episodes, VALIDATION_SEED, open_loop=args.open_loop, process_noise=noise)
                 print(row(f"process noise {noise}{', distribution' if dist else ''}", r), flush=True)
         return
-    r = run(kwargs, args.episodes, args.seed, open_loop=args.open_loop)
+    r = run(kwargs, args.episodes, args.seed, open_loop=args.open_loop, latency_error=args.known_sensors)
     label = f"{args.robot or 'default robot'}{', distribution' if args.distribution else ''}{', open loop' if args.open_loop else ''}"
+    if args.known_sensors is not None:
+        label += f", sensors known (latency {1e3 * args.known_sensors:g} ms late)"
     print(row(f"{label}, process noise {PROCESS_NOISE}", r))
     if args.json:
         print(json.dumps(r, indent=2))

@@ -42,6 +42,7 @@ from butterfly_gym import MAX_EPISODE_STEPS, TASK_DEFAULTS, Params, plates
 from butterfly_gym.randomization import CALIBRATED_SPREAD, ROBOT_RANGES
 from butterfly_gym.robot import as_robot
 from evaluation import (
+    KNOWN_LATENCY_ERROR,
     ROBOT_ENVELOPE,
     STRESS,
     TEST_SEED,
@@ -216,12 +217,23 @@ def table_row(row: dict[str, Any]) -> str:
             f"{100 * row['flight_fraction']:.1f}% | {row['impacts_per_lap']:.2f} | {row['frame_revolution_s']:.2f} |")
 
 
-def make_agent(agent: str, policy: Path | None):
+#: An agent, or the name of one (:func:`make_agent`).
+Agent = str | PolicyAgent | ControllerAgent
+
+
+def make_agent(agent: str, policy: Path | None, latency_error: float | None = None):
+    """The saved policy at ``policy`` (``agent`` "ppo") or the named controller (its estimator
+    told each episode's sensors, the camera's latency ``latency_error`` [s] late, unless None)."""
     if agent == "ppo":
         if policy is None:
             raise ValueError("--policy FOLDER is needed for a PPO evaluation")
         return PolicyAgent(policy)
-    return ControllerAgent(agent)
+    return ControllerAgent(agent, latency_error)
+
+
+def as_agent(agent: Agent, policy: Path | None):
+    """``agent`` itself, or the agent of that name (:func:`make_agent`)."""
+    return make_agent(agent, policy) if isinstance(agent, str) else agent
 
 
 def plots(episodes: list[dict[str, Any]], out: Path, policy: Path | None) -> None:
@@ -321,12 +333,12 @@ def gait_against_log(episode: dict[str, Any], logs: list[Path], robot: str, out:
     return out / "gait_log.png"
 
 
-def evaluate(agent: str, episodes: int, out: Path, policy: Path | None = None, env_kwargs: dict[str, Any] | None = None,
+def evaluate(agent: Agent, episodes: int, out: Path, policy: Path | None = None, env_kwargs: dict[str, Any] | None = None,
              seed: int = TEST_SEED, gait_logs: list[Path] | None = None, log_robot: str = "ntnu-2021") -> dict[str, Any]:
     """Runs the episodes, prints the table row, writes results and pictures into ``out`` (with
     ``gait_logs``, the gait beside the real robot's too: :func:`gait_against_log`). A saved
     policy's task (:func:`policy_task`) is beneath ``env_kwargs``."""
-    brain = make_agent(agent, policy)
+    brain = as_agent(agent, policy)
     kwargs = {**policy_task(brain), **(env_kwargs or {})}
     max_episode_steps = kwargs.pop("max_episode_steps", MAX_EPISODE_STEPS)
     out.mkdir(parents=True, exist_ok=True)
@@ -357,14 +369,14 @@ def policy_task(agent: Any) -> dict[str, Any]:
     return {k: kwargs[k] for k in TASK_ARGUMENTS if k in kwargs}
 
 
-def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, max_episode_steps: int = MAX_EPISODE_STEPS,
+def corners(agent: Agent, episodes: int, out: Path, policy: Path | None = None, max_episode_steps: int = MAX_EPISODE_STEPS,
             cases: list[tuple[str, dict[str, Any]]] | None = None, seed: int = TEST_SEED,
             name: str = "corners", extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """One row per physics corner (``cases``, by default :data:`CORNERS`), episodes seeded
     ``seed + i``, each with the policy's task (:func:`policy_task`) beneath and the env arguments
     ``extra`` above; prints the table (and, over all rows, the mean and the worst success),
     writes ``<name>.json``."""
-    brain = make_agent(agent, policy)
+    brain = as_agent(agent, policy)
     task = policy_task(brain)
     rows = []
     print(HEADER.replace("| agent |", "| physics |"))
@@ -382,7 +394,7 @@ def corners(agent: str, episodes: int, out: Path, policy: Path | None = None, ma
     return rows
 
 
-def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max_episode_steps: int = MAX_EPISODE_STEPS,
+def curves(agent: Agent, episodes: int, out: Path, policy: Path | None = None, max_episode_steps: int = MAX_EPISODE_STEPS,
            extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """Success and mean laps against each quantity of :func:`curve_cases`: one PNG each."""
     import matplotlib
@@ -390,7 +402,7 @@ def curves(agent: str, episodes: int, out: Path, policy: Path | None = None, max
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    brain = make_agent(agent, policy)
+    brain = as_agent(agent, policy)
     out.mkdir(parents=True, exist_ok=True)
     data: dict[str, Any] = {}
     for name, (label, points) in curve_cases().items():
@@ -446,6 +458,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--latency", type=int, default=0, help="sensing delay [control steps]")
     parser.add_argument("--sensors", action="store_true",
                         help="every table on the sensor observation (observation_mode='sensors'; controllers through the estimator)")
+    parser.add_argument("--known-sensors", type=float, nargs="?", const=KNOWN_LATENCY_ERROR, default=None, metavar="ERROR",
+                        help="with a controller on --sensors: its estimator told each episode's sensors, the camera's "
+                             f"latency ERROR s late (default {KNOWN_LATENCY_ERROR}: the identification's bound on synthetic logs)")
     parser.add_argument("--calibrated", metavar="ROBOT",
                         help="every table on a calibrated robot (a preset such as ntnu-2021, or a robot file)")
     parser.add_argument("--gait-log", type=Path, nargs="+", metavar="LOG",
@@ -474,7 +489,9 @@ def main(argv: list[str] | None = None) -> None:
         kwargs["observation_noise"] = args.observation_noise
     if args.latency:
         kwargs["latency"] = args.latency
-    agent = "ppo" if args.policy else args.controller
+    if args.known_sensors is not None and (args.policy or not args.sensors):
+        parser.error("--known-sensors goes with a controller on --sensors")
+    agent = make_agent("ppo" if args.policy else args.controller, args.policy, args.known_sensors)
     out = args.out or Path("eval") / (args.policy.name if args.policy else args.controller)
     if args.corners:
         corners(agent, args.episodes, out, policy=args.policy, seed=args.seed, extra=extra, cases=cases)

@@ -7,6 +7,7 @@ results equal a loop over ``gym.make(...).reset(seed=s)`` episodes and cost a fr
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -56,7 +57,7 @@ class PolicyAgent:
         self.policy = policies.load(folder)
         self.name = f"policy ({folder.name})"
 
-    def start(self, obs: np.ndarray, config: RollConfig) -> None:
+    def start(self, obs: np.ndarray, config: RollConfig, sensors: Callable[[int], dict[str, float]]) -> None:
         """New episodes in every env: empty action histories and stacks."""
         self.policy.reset()
 
@@ -64,14 +65,29 @@ class PolicyAgent:
         return self.policy(obs)[:, 0].astype(np.float64)
 
 
+#: The error [s] of a camera latency the identification gives (its bound on synthetic logs,
+#: docs/robot.md): how late a controller's estimator told the episode's sensors assumes it.
+KNOWN_LATENCY_ERROR = 1e-3
+
+
+def told_sensors(sensors: dict[str, float], latency_error: float) -> dict[str, float]:
+    """The estimator's settings of an episode's ``sensors`` (``RollEnv.sensors``) as a lab that
+    has identified its own camera knows them: its noise and the encoder's resolution, and its
+    latency ``latency_error`` [s] late."""
+    return {"camera_noise": sensors["camera_noise"], "encoder_resolution": sensors["encoder_resolution"],
+            "camera_latency": sensors["camera_latency"] + latency_error}
+
+
 class ControllerAgent:
     """A named controller of ``butterfly_gym.controllers``, one instance per env, acting on the
     env's observation (:class:`butterfly_gym.controllers.OnObservation`: the exact-state
-    observations decoded, the sensors through an estimator of the env's nominal robot); the
-    transverse LQR is designed for that robot."""
+    observations decoded, the sensors through an estimator of the env's nominal robot, or with
+    ``latency_error`` [s] told each episode's sensors, :func:`told_sensors`); the transverse LQR
+    is designed for that robot."""
 
-    def __init__(self, name: str) -> None:
+    def __init__(self, name: str, latency_error: float | None = None) -> None:
         self.name, self.factory, self.controllers = name, CONTROLLERS[name], []
+        self.latency_error = latency_error
 
     def make(self, config: RollConfig):
         """A controller for an env of ``config``."""
@@ -79,8 +95,11 @@ class ControllerAgent:
             return TransverseLQR(design=transverse_design(params=config.params, plate=config.plate))
         return self.factory()
 
-    def start(self, obs: np.ndarray, config: RollConfig) -> None:
-        self.controllers = [OnObservation.for_env(config, self.make(config)) for _ in range(obs.shape[0])]
+    def start(self, obs: np.ndarray, config: RollConfig, sensors: Callable[[int], dict[str, float]]) -> None:
+        """New episodes in every env; ``sensors(i)`` the sensors of env ``i``'s episode."""
+        told = [{} if self.latency_error is None or config.observation_mode != "sensors"
+                else told_sensors(sensors(i), self.latency_error) for i in range(obs.shape[0])]
+        self.controllers = [OnObservation.for_env(config, self.make(config), **t) for t in told]
         for i, c in enumerate(self.controllers):
             c.reset(obs[i], TEST_SEED + i)
 
@@ -105,7 +124,7 @@ def run_episodes(agent, count: int, env_kwargs: dict[str, Any], seed: int = TEST
     col = {n: names.index(n) for n in ("mode", "laps", "torque", "impacts", "command")}
     commanded = config.command_speeds is not None
     paces: list[list[tuple[float, float]]] = [[] for _ in range(count)]
-    agent.start(buffers.obs, config)
+    agent.start(buffers.obs, config, batch.sensors)
     q0 = np.array([batch.state(i)[0] for i in range(count)])
     steps = np.zeros(count, dtype=int)
     flight, slipping, impacts = np.zeros(count), np.zeros(count), np.zeros(count)
