@@ -43,7 +43,8 @@ def update_split(config: dict[str, Any] | None = None, rounds: int = 5, steps: i
         whole.append((time.perf_counter() - start) / minibatches)
     data = next(model.rollout_buffer.get(model.batch_size))
     batch = {"observations": data.observations.numpy(), "actions": data.actions.numpy(), "advantages": data.advantages.numpy(),
-             "returns": data.returns.numpy(), "old_log_prob": data.old_log_prob.numpy(), "clip_range": 0.2,
+             "returns": data.returns.numpy(), "old_log_prob": data.old_log_prob.numpy(),
+             "clip_range": model.clip_range_schedule(model._current_progress_remaining),
              "ent_coef": model.ent_coef, "vf_coef": model.vf_coef, "normalize_advantage": model.normalize_advantage,
              "share_features_extractor": False}
     states = (model.policy.actor_state, model.policy.vf_state)

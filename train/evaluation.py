@@ -33,6 +33,9 @@ FLIGHT, SLIP = MODES.index("flight"), MODES.index("slip")
 SUCCESS_LAPS = 3
 #: Clean success: success with no step in flight and at most this share of the time slipping.
 CLEAN_SLIP_FRACTION = 0.05
+#: The error [s] of a camera latency the identification gives (its bound on synthetic logs,
+#: docs/robot.md): how late a controller's estimator told the episode's sensors assumes it.
+KNOWN_LATENCY_ERROR = 1e-3
 #: A change of command is followed once the ball's speed over the last FOLLOW_WINDOW [s] is within
 #: FOLLOW_TOLERANCE of the new command.
 FOLLOW_WINDOW, FOLLOW_TOLERANCE = 0.5, 0.1
@@ -63,11 +66,6 @@ class PolicyAgent:
 
     def act(self, obs: np.ndarray, states: Any) -> np.ndarray:
         return self.policy(obs)[:, 0].astype(np.float64)
-
-
-#: The error [s] of a camera latency the identification gives (its bound on synthetic logs,
-#: docs/robot.md): how late a controller's estimator told the episode's sensors assumes it.
-KNOWN_LATENCY_ERROR = 1e-3
 
 
 def told_sensors(sensors: dict[str, float], latency_error: float) -> dict[str, float]:

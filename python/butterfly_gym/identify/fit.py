@@ -54,5 +54,3 @@ def fit(residuals: Callable[[np.ndarray], list[np.ndarray]], names: Sequence[str
     values = sol.x * scale
     return Estimate(dict(zip(names, map(float, values))), dict(zip(names, map(float, se))),
                     float(np.sqrt(np.mean(sol.fun**2))), w)
-
-

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 from scipy.interpolate import BSpline
@@ -17,8 +18,7 @@ from butterfly_gym.robot import Camera, Robot
 from butterfly_gym.robot_logs import LogSegment
 
 __all__ = ["MAX_HARMONICS", "GEOMETRY_STRIDE", "MAX_LATENCY", "WAIST_HALF_WIDTH", "WAIST_HARMONICS", "WAIST_SIZE",
-           "MAX_WAIST_SIZE", "identify_geometry",
-           "identify_waist", "waist_outline", "camera_noise"]
+           "MAX_WAIST_SIZE", "centre_distance_residuals", "identify_geometry", "identify_waist", "waist_outline", "camera_noise"]
 
 #: Most outline harmonics the geometry stage corrects.
 MAX_HARMONICS = 8
@@ -110,12 +110,11 @@ def camera_noise(segments: Sequence[LogSegment]) -> float:
     return float(1.4826 * np.median(np.abs(d - np.median(d))) / np.sqrt(6.0))
 
 
-
-
+@lru_cache(maxsize=4)
 def _waist_basis(size: int) -> np.ndarray:
     """(samples, size) the waist's correction [m per m of coefficient] at :data:`_SAMPLES` polar
     angles from 0 to 2 pi: the cubic B-splines on ``size`` + 2 uniform knots across the waist but
-    the two at each end, so that the correction and its slope vanish there."""
+    the two at each end, so that the correction and its slope vanish there (read-only: cached)."""
     h, degree = WAIST_HALF_WIDTH, 3
     inner = np.linspace(-h, h, size + 2)
     t = np.concatenate([[-h] * degree, inner, [h] * degree])
@@ -125,7 +124,9 @@ def _waist_basis(size: int) -> np.ndarray:
     basis = np.zeros((_SAMPLES, size))
     for j, i in enumerate(range(2, count - 2)):
         basis[inside, j] = BSpline(t, np.eye(count)[i], degree, extrapolate=False)(phi[inside])
-    return np.nan_to_num(basis)
+    basis = np.nan_to_num(basis)
+    basis.flags.writeable = False
+    return basis
 
 
 def waist_outline(robot: Robot, coefficients: np.ndarray) -> tuple[tuple[float, ...], tuple[float, ...]]:
