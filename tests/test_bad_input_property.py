@@ -133,7 +133,8 @@ def test_plates(kind, a, b):
 
 #: Each state controller's settings, by class.
 CONTROLLER_SETTINGS = [(controllers.TransverseLQR, n) for n in ("half_lap", "direction", "launch_tilt", "launch_kp",
-                                                                "launch_kd", "launch_fraction", "max_torque")]
+                                                                "launch_kd", "launch_fraction", "max_torque", "hold",
+                                                                "last_torque")]
 CONTROLLER_SETTINGS += [(controllers.VirtualConstraint, f.name) for f in dataclasses.fields(controllers.VirtualConstraint)]
 
 
@@ -148,7 +149,8 @@ def test_controllers(setting, value):
         finite(controller(q, qd))
 
 
-@given(name=st.sampled_from(["control_period", "camera_latency", "camera_noise", "encoder_resolution", "process_noise"]),
+@given(name=st.sampled_from(["control_period", "camera_latency", "camera_noise", "encoder_resolution", "process_noise",
+                             "latency_spread"]),
        value=ANYTHING)
 @example(name="process_noise", value="")
 def test_estimator(name, value):

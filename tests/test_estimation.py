@@ -12,7 +12,8 @@ from butterfly_gym.estimation import RollingEstimator
 
 def estimate_along(steps: int = 250, seed: int = 2, **settings):
     """The estimator beside an episode the transverse LQR drives from the true state: the
-    estimate and the true (theta, varphi, theta', varphi') at each step while rolling."""
+    estimate and the true (theta, varphi, theta', varphi') at each step while rolling, and the
+    estimator."""
     env = gym.make("ButterflyRoll-v0", observation_mode="sensors", camera_noise=1e-4)
     estimator = RollingEstimator.for_env(env, **settings)
     controller = TransverseLQR()
@@ -26,11 +27,11 @@ def estimate_along(steps: int = 250, seed: int = 2, **settings):
         if CONTACT_MODES[info["mode"]] == "stick":
             estimates.append(estimator.x[:4])
             truth.append([info["q"][0], info["q"][2], info["qd"][0], info["qd"][2]])
-    return np.array(estimates)[50:], np.array(truth)[50:]
+    return np.array(estimates)[50:], np.array(truth)[50:], estimator
 
 
 def test_the_estimate_follows_the_true_state_while_rolling():
-    estimate, truth = estimate_along()
+    estimate, truth, _ = estimate_along()
     rms = np.sqrt(((estimate - truth) ** 2).mean(axis=0))
     # the encoder's step is 1e-3 rad, the camera's noise 1e-4 m over R_c ~ 0.08 m
     assert rms[0] < 1e-3 and rms[1] < 5e-3
@@ -41,11 +42,50 @@ def test_the_estimate_follows_the_true_state_while_rolling():
 def test_the_late_camera_is_taken_at_the_time_it_shows():
     """An estimator told the camera's real latency (27 ms) tracks varphi better than one that
     takes the frames as current."""
-    estimate, truth = estimate_along()
-    naive, naive_truth = estimate_along(camera_latency=0.0)
+    estimate, truth, _ = estimate_along()
+    naive, naive_truth, _ = estimate_along(camera_latency=0.0)
     right = np.sqrt(((estimate[:, 1] - truth[:, 1]) ** 2).mean())
     wrong = np.sqrt(((naive[:, 1] - naive_truth[:, 1]) ** 2).mean())
     assert right < 0.5 * wrong
+
+
+def test_the_camera_latency_is_learned_from_the_geometry():
+    """Told 15 +- 10 ms where the camera is 27 ms late, the estimator finds the latency within
+    1 ms in 2.5 s of rolling and tracks varphi within 1.5 times the error of one told the truth;
+    not learned, the same wrong latency costs more than twice the told error."""
+    told, truth, _ = estimate_along()
+    learned, learned_truth, estimator = estimate_along(camera_latency=0.015, latency_spread=0.01)
+    wrong, wrong_truth, _ = estimate_along(camera_latency=0.015)
+    assert estimator.camera_latency == pytest.approx(butterfly_gym.TASK_DEFAULTS["camera_latency"], abs=1e-3)
+    assert 0.0 < estimator.latency_sd < 1e-3
+
+    def error(estimate, state):
+        return np.sqrt(((estimate[:, 1] - state[:, 1]) ** 2).mean())
+
+    assert error(learned, learned_truth) < 1.5 * error(told, truth)
+    assert error(wrong, wrong_truth) > 2.0 * error(told, truth)
+
+
+def test_the_latency_prior_comes_back_at_reset():
+    env = gym.make("ButterflyRoll-v0", observation_mode="sensors")
+    estimator = RollingEstimator.for_env(env, camera_latency=0.015, latency_spread=0.01)
+    obs, _ = env.reset(seed=1)
+    estimator.reset(obs)
+    estimator.camera_latency = 0.02
+    estimator.reset(obs)
+    assert estimator.camera_latency == 0.015 and estimator.latency_sd == pytest.approx(0.01)
+
+
+def test_distribution_settings_are_the_distributions_moments():
+    from butterfly_gym.estimation import distribution_settings
+
+    env = gym.make("ButterflyRoll-v0", observation_mode="sensors", camera_latency=0.02, camera_noise=1e-5)
+    ranges = {"camera_latency": (0.5, 1.5), "camera_noise": (1.0, 3.0)}
+    settings = distribution_settings(env, ranges)
+    draws = np.random.default_rng(0).uniform(1.0, 3.0, 200_000)
+    assert settings["camera_latency"] == pytest.approx(0.02)
+    assert settings["latency_spread"] == pytest.approx(0.02 * np.std(np.random.default_rng(1).uniform(0.5, 1.5, 200_000)), rel=1e-2)
+    assert settings["camera_noise"] == pytest.approx(1e-5 * np.sqrt((draws**2).mean()), rel=1e-2)
 
 
 def test_controllers_on_observations_read_no_true_state():
@@ -94,5 +134,7 @@ def test_bad_use_is_named():
         RollingEstimator(camera_latency=-1.0)
     with pytest.raises(ValueError, match="process_noise"):
         RollingEstimator(process_noise=(1.0, 0.0))
+    with pytest.raises(ValueError, match="latency_spread"):
+        RollingEstimator(latency_spread=0.0)
     with pytest.raises(ValueError, match="estimator"):
         OnObservation(VirtualConstraint(), "sensors")

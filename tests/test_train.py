@@ -394,3 +394,22 @@ def test_a_controller_told_the_sensors_estimates_with_each_episodes_own():
     # only a controller's estimator can be told them
     with pytest.raises(SystemExit):
         evaluate.main(["--controller", "transverse_lqr", "--known-sensors"])
+
+
+def test_a_controller_for_the_distributions_sensors_is_told_none_and_learns_the_latency():
+    from butterfly_gym.envs.config import RollConfig
+    from butterfly_gym.estimation import distribution_settings
+    from evaluation import ControllerAgent, run_episodes
+
+    kwargs = {"observation_mode": "sensors", "domain_randomization": "robot"}
+    agent = ControllerAgent("transverse_lqr", distribution=True)
+    run_episodes(agent, 2, kwargs, seed=7, max_episode_steps=3)
+    expected = distribution_settings(RollConfig(**kwargs))
+    for controller in agent.controllers:
+        estimator = controller.estimator
+        assert estimator.camera_noise == expected["camera_noise"]
+        assert estimator.latency_spread == expected["latency_spread"]
+    with pytest.raises(ValueError, match="one of them"):
+        ControllerAgent("transverse_lqr", 0.001, distribution=True)
+    with pytest.raises(SystemExit):
+        evaluate.main(["--controller", "transverse_lqr", "--distribution-sensors"])

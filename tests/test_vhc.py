@@ -111,6 +111,50 @@ def test_transverse_lqr_stays_on_the_orbit_from_an_orbit_state(design):
     assert worst[1] < 0.01 and worst[0] < 0.1 * design.orbit.w.max(), worst
 
 
+def test_transverse_lqr_evaluates_the_torque_half_a_hold_ahead(design):
+    """``ahead`` is the rolling model's state half a hold later under the last torque: against
+    the model integrated finely (constant torque), within the error of constant accelerations
+    over h = 5 ms (the angles to h^3, the rates to h^2 times the jerk)."""
+    controller = TransverseLQR(design=design, hold=0.01)
+    controller.last_torque = 0.03
+    state = (0.4, 0.6, 1.2, 1.8)
+    ahead = np.array(controller.ahead(np.array([state[0], 0.1, state[1], 0.0]), np.array([state[2], 0.0, state[3], 0.0])))
+    x, h = np.array(state, dtype=float), 0.005 / 500
+    for _ in range(500):
+        acc = design.model.accelerations(x[0], x[1], x[2], x[3], 0.03)
+        x = x + h * np.array([x[2], x[3], acc[0], acc[1]])
+    assert np.allclose(ahead[:2], x[:2], atol=1e-5) and np.allclose(ahead[2:], x[2:], atol=2e-3), (ahead, x)
+    # the rates moved by the accelerations: the prediction is not the sampled state
+    assert abs(ahead[2] - state[2]) > 10 * 2e-3
+    still = TransverseLQR(design=design, hold=0.0)
+    assert still.ahead(np.array([0.4, 0.1, 0.6, 0.0]), np.array([1.2, 0.0, 1.8, 0.0])) == state
+
+
+def test_transverse_lqr_remembers_the_clipped_torque_and_forgets_it_at_reset(design):
+    controller = TransverseLQR(design=design)
+    theta, _, _ = design.constraint(0.3)
+    action = controller(np.array([float(theta) + 1.0, 0.1, 0.3, 0.0]), np.zeros(4))
+    assert abs(action) == 1.0 and controller.last_torque == action * controller.max_torque
+    controller.reset()
+    assert controller.last_torque == 0.0 and not controller.launched
+
+
+def test_transverse_lqr_rolls_the_calibrated_robot_on_its_exact_state_at_100_hz():
+    """The torque held for the control period from the state half a period ahead: the calibrated
+    robot (its light, nearly solid ball), on its exact state, rolls without a drop or flight."""
+    env = gym.make("ButterflyRoll-v0", robot="ntnu-2021")
+    config = env.unwrapped.config
+    controller = TransverseLQR(hold=config.control_period, design=transverse_design(params=config.params, plate=config.plate))
+    env.reset(seed=3)
+    for _ in range(600):
+        q, qd = env.unwrapped.simulator().state()
+        _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
+        assert not terminated
+        assert bg.CONTACT_MODES[info["mode"]] != "flight"
+    # 6 s at about 2.1 s a half lap, the launch included: more than a lap
+    assert info["laps"] > 1.0
+
+
 @pytest.mark.parametrize("direction", ["forward", "backward"])
 def test_transverse_lqr_launches_from_the_env_start_and_rolls_in_the_commanded_direction(direction):
     env = gym.make("ButterflyRoll-v0", direction=direction)

@@ -2,6 +2,7 @@
 
     python train/estimator.py [--robot ntnu-2021] [--distribution] [--episodes 20] [--seed 1000000]
     python train/estimator.py --validate [--robot ntnu-2021]    # chooses the process noise
+    python train/estimator.py --distribution --known-sensors | --distribution-sensors  # what it is told
 
 Runs ``TransverseLQR`` (designed for the env's nominal robot) on ``observation_mode="sensors"``
 through :class:`butterfly_gym.estimation.RollingEstimator` (closed loop: the controller sees only
@@ -26,7 +27,7 @@ import numpy as np
 
 from butterfly_gym import CONTACT_MODES, MAX_EPISODE_STEPS
 from butterfly_gym.controllers import OnObservation, TransverseLQR, transverse_design
-from butterfly_gym.estimation import PROCESS_NOISE
+from butterfly_gym.estimation import PROCESS_NOISE, distribution_settings
 from evaluation import KNOWN_LATENCY_ERROR, SUCCESS_LAPS, TEST_SEED, VALIDATION_SEED, told_sensors
 
 NAMES = ("theta", "varphi", "theta_rate", "varphi_rate")
@@ -36,11 +37,13 @@ GRID = [(10.0, 1.0), (10.0, 0.5), (30.0, 1.0), (30.0, 0.5), (30.0, 0.25), (30.0,
 
 
 def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps: int = MAX_EPISODE_STEPS, open_loop: bool = False,
-        latency_error: float | None = None, **estimator: Any) -> dict[str, Any]:
+        latency_error: float | None = None, distribution: bool = False, **estimator: Any) -> dict[str, Any]:
     """Episodes seeded ``seed + i``, the controller on the estimate (closed loop) or, with
     ``open_loop``, on the true state with the estimator beside it; the estimate's errors while
     rolling and the gait. With ``latency_error`` [s] the estimator is told each episode's
-    sensors (``evaluation.told_sensors``); without it, the nominal ones."""
+    sensors (``evaluation.told_sensors``); with ``distribution`` it is set for the robot
+    distribution's (``estimation.distribution_settings``: none told, the latency learned);
+    without either, the nominal ones."""
     env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_episode_steps, **env_kwargs)
     config = env.unwrapped.config
     design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
@@ -48,7 +51,9 @@ def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps:
     for i in range(episodes):
         obs, info = env.reset(seed=seed + i)
         told = {} if latency_error is None else told_sensors(env.unwrapped.sensors, latency_error)
-        controller = OnObservation.for_env(env, TransverseLQR(design=design), **{**told, **estimator})
+        if distribution:
+            told = distribution_settings(config)
+        controller = OnObservation.for_env(env, TransverseLQR(hold=config.control_period, design=design), **{**told, **estimator})
         controller.reset(obs)
         u, terminated, truncated, k = [], False, False, 0
         while not (terminated or truncated):
@@ -96,8 +101,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--known-sensors", type=float, nargs="?", const=KNOWN_LATENCY_ERROR, default=None, metavar="ERROR",
                         help="tell the estimator each episode's sensors, the camera's latency ERROR s late (default "
                              f"{KNOWN_LATENCY_ERROR}: the identification's bound on synthetic logs)")
+    parser.add_argument("--distribution-sensors", action="store_true",
+                        help="the estimator set for the robot distribution's sensors, none told (the latency learned)")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     args = parser.parse_args(argv)
+    if args.distribution_sensors and args.known_sensors is not None:
+        parser.error("--distribution-sensors and --known-sensors: give one of them")
     kwargs: dict[str, Any] = {"robot": args.robot} if args.robot else {}
     if args.distribution:
         kwargs["domain_randomization"] = "robot"
@@ -108,10 +117,13 @@ def main(argv: list[str] | None = None) -> None:
                 r = run({**kwargs, **dist}, args.episodes, VALIDATION_SEED, open_loop=args.open_loop, process_noise=noise)
                 print(row(f"process noise {noise}{', distribution' if dist else ''}", r), flush=True)
         return
-    r = run(kwargs, args.episodes, args.seed, open_loop=args.open_loop, latency_error=args.known_sensors)
+    r = run(kwargs, args.episodes, args.seed, open_loop=args.open_loop, latency_error=args.known_sensors,
+            distribution=args.distribution_sensors)
     label = f"{args.robot or 'default robot'}{', distribution' if args.distribution else ''}{', open loop' if args.open_loop else ''}"
     if args.known_sensors is not None:
         label += f", sensors known (latency {1e3 * args.known_sensors:g} ms late)"
+    if args.distribution_sensors:
+        label += ", the distribution's sensors (latency learned)"
     print(row(f"{label}, process noise {PROCESS_NOISE}", r))
     if args.json:
         print(json.dumps(r, indent=2))

@@ -23,7 +23,9 @@ other seeds (the validation seeds 2_000_000 + i to choose between models). ``--s
 every table on the sensor observation (controllers through the estimator), ``--calibrated ROBOT``
 on a calibrated robot (a preset or robot file; with ``--corners`` its own corners,
 :func:`calibrated_corners`); with ``--sensors`` the corners' delay and noise are the camera's
-(:func:`sensor_corners`). ``--gait-log LOG...`` draws ``gait_log.png``: the ball's speed and
+(:func:`sensor_corners`); a controller's estimator takes the nominal sensors, each episode's own
+with ``--known-sensors``, or with ``--distribution-sensors`` those of the robot distribution,
+none told (its latency learned). ``--gait-log LOG...`` draws ``gait_log.png``: the ball's speed and
 the torque against varphi beside the real robot's in its logs. Controllers act on the env's
 observation, never on the true state.
 """
@@ -221,14 +223,15 @@ def table_row(row: dict[str, Any]) -> str:
 Agent = str | PolicyAgent | ControllerAgent
 
 
-def make_agent(agent: str, policy: Path | None, latency_error: float | None = None):
+def make_agent(agent: str, policy: Path | None, latency_error: float | None = None, distribution: bool = False):
     """The saved policy at ``policy`` (``agent`` "ppo") or the named controller (its estimator
-    told each episode's sensors, the camera's latency ``latency_error`` [s] late, unless None)."""
+    told each episode's sensors, the camera's latency ``latency_error`` [s] late, unless None;
+    with ``distribution``, set for the robot distribution's sensors, none told)."""
     if agent == "ppo":
         if policy is None:
             raise ValueError("--policy FOLDER is needed for a PPO evaluation")
         return PolicyAgent(policy)
-    return ControllerAgent(agent, latency_error)
+    return ControllerAgent(agent, latency_error, distribution)
 
 
 def as_agent(agent: Agent, policy: Path | None):
@@ -461,6 +464,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--known-sensors", type=float, nargs="?", const=KNOWN_LATENCY_ERROR, default=None, metavar="ERROR",
                         help="with a controller on --sensors: its estimator told each episode's sensors, the camera's "
                              f"latency ERROR s late (default {KNOWN_LATENCY_ERROR}: the identification's bound on synthetic logs)")
+    parser.add_argument("--distribution-sensors", action="store_true",
+                        help="with a controller on --sensors: its estimator set for the robot distribution's sensors, "
+                             "none told (the camera's latency learned from its geometry, its noise the distribution's RMS)")
     parser.add_argument("--calibrated", metavar="ROBOT",
                         help="every table on a calibrated robot (a preset such as ntnu-2021, or a robot file)")
     parser.add_argument("--gait-log", type=Path, nargs="+", metavar="LOG",
@@ -491,7 +497,9 @@ def main(argv: list[str] | None = None) -> None:
         kwargs["latency"] = args.latency
     if args.known_sensors is not None and (args.policy or not args.sensors):
         parser.error("--known-sensors goes with a controller on --sensors")
-    agent = make_agent("ppo" if args.policy else args.controller, args.policy, args.known_sensors)
+    if args.distribution_sensors and (args.policy or not args.sensors or args.known_sensors is not None):
+        parser.error("--distribution-sensors goes with a controller on --sensors, without --known-sensors")
+    agent = make_agent("ppo" if args.policy else args.controller, args.policy, args.known_sensors, args.distribution_sensors)
     out = args.out or Path("eval") / (args.policy.name if args.policy else args.controller)
     if args.corners:
         corners(agent, args.episodes, out, policy=args.policy, seed=args.seed, extra=extra, cases=cases)

@@ -16,6 +16,7 @@ import numpy as np
 from butterfly_gym import MAX_EPISODE_STEPS, policies
 from butterfly_gym.controllers import OnObservation, RandomTorque, TransverseLQR, VirtualConstraint, ZeroTorque, transverse_design
 from butterfly_gym.envs.config import MODES, BatchBuffers, RollConfig, check_count
+from butterfly_gym.estimation import distribution_settings
 
 #: Test episodes use seeds TEST_SEED + i, validation episodes VALIDATION_SEED + i; training never
 #: uses either range (its envs are seeded from the config's small seeds).
@@ -79,24 +80,34 @@ def told_sensors(sensors: dict[str, float], latency_error: float) -> dict[str, f
 class ControllerAgent:
     """A named controller of ``butterfly_gym.controllers``, one instance per env, acting on the
     env's observation (:class:`butterfly_gym.controllers.OnObservation`: the exact-state
-    observations decoded, the sensors through an estimator of the env's nominal robot, or with
-    ``latency_error`` [s] told each episode's sensors, :func:`told_sensors`); the transverse LQR
+    observations decoded, the sensors through an estimator of the env's nominal robot: with its
+    nominal sensors, with ``latency_error`` [s] told each episode's sensors
+    (:func:`told_sensors`), or with ``distribution`` set for the robot distribution's sensors,
+    none told, the latency learned (``estimation.distribution_settings``)); the transverse LQR
     is designed for that robot."""
 
-    def __init__(self, name: str, latency_error: float | None = None) -> None:
+    def __init__(self, name: str, latency_error: float | None = None, distribution: bool = False) -> None:
+        if latency_error is not None and distribution:
+            raise ValueError("latency_error tells the sensors, distribution does not: give one of them")
         self.name, self.factory, self.controllers = name, CONTROLLERS[name], []
-        self.latency_error = latency_error
+        self.latency_error, self.distribution = latency_error, distribution
 
     def make(self, config: RollConfig):
         """A controller for an env of ``config``."""
-        if self.factory is TransverseLQR and config.robot is not None:
-            return TransverseLQR(design=transverse_design(params=config.params, plate=config.plate))
-        return self.factory()
+        if self.factory is not TransverseLQR:
+            return self.factory()
+        design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
+        return TransverseLQR(hold=config.control_period, design=design)
 
     def start(self, obs: np.ndarray, config: RollConfig, sensors: Callable[[int], dict[str, float]]) -> None:
         """New episodes in every env; ``sensors(i)`` the sensors of env ``i``'s episode."""
-        told = [{} if self.latency_error is None or config.observation_mode != "sensors"
-                else told_sensors(sensors(i), self.latency_error) for i in range(obs.shape[0])]
+        count = obs.shape[0]
+        if config.observation_mode != "sensors":
+            told: list[dict[str, float]] = [{}] * count
+        elif self.distribution:
+            told = [distribution_settings(config)] * count
+        else:
+            told = [{} if self.latency_error is None else told_sensors(sensors(i), self.latency_error) for i in range(count)]
         self.controllers = [OnObservation.for_env(config, self.make(config), **t) for t in told]
         for i, c in enumerate(self.controllers):
             c.reset(obs[i], TEST_SEED + i)

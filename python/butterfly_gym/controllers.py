@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from butterfly_gym import checks
-from butterfly_gym._native import ENCODED_RATES, ENCODED_RC, MAX_TORQUE, OBSERVATION_MODES, Params, Plate
+from butterfly_gym._native import ENCODED_RATES, ENCODED_RC, MAX_TORQUE, OBSERVATION_MODES, TASK_DEFAULTS, Params, Plate
 
 #: Largest magnitude of a controller's gains and settings (in their own units): far beyond any
 #: that rolls, and small enough that torques stay finite.
@@ -145,6 +145,12 @@ class TransverseLQR:
     orbit's speed there; ``y`` tracked with ``y'' = -launch_kp (y - y_launch) - launch_kd y'``,
     with the sign that rolls the ball in the commanded direction) until ``s`` reaches
     ``launch_fraction``; then the transverse controller takes over.
+
+    The torque is held for ``hold`` (the control period of a zero-order hold): it is the torque
+    of the state predicted half a hold ahead, the middle of the interval it acts over, by the
+    design's rolling model under the torque the controller gave last. Evaluated at the
+    sampled state instead (``hold = 0``), the feedback comes half a step late: on the calibrated
+    robot at 100 Hz that drops every ball (docs/control.md).
     """
 
     half_lap: float = 1.75  #: [s] commanded time of half a lap
@@ -154,8 +160,10 @@ class TransverseLQR:
     launch_kd: float = 20.0  #: [1/s]
     launch_fraction: float = 0.9  #: [-]
     max_torque: float = 0.1  #: [N m] torque of action 1
+    hold: float = TASK_DEFAULTS["control_period"]  #: [s] how long each torque is held (0: no prediction)
     design: object = None  #: a TransverseDesign (default: the default robot's)
     launched: bool = False
+    last_torque: float = 0.0  #: [N m] the torque given last (after the clip)
 
     def __post_init__(self) -> None:
         self.half_lap = checks.real("half_lap", self.half_lap, 0.0, 100.0, low_open=True, unit="s")
@@ -165,18 +173,32 @@ class TransverseLQR:
         self.launch_kd = checks.real("launch_kd", self.launch_kd, 0.0, GAIN_LIMIT, unit="1/s")
         self.launch_fraction = checks.real("launch_fraction", self.launch_fraction, 0.0, 1.0, low_open=True)
         self.max_torque = checks.real("max_torque", self.max_torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
+        self.hold = checks.real("hold", self.hold, 0.0, 1.0, unit="s")
         self.launched = checks.flag("launched", self.launched)
+        self.last_torque = checks.real("last_torque", self.last_torque, -MAX_TORQUE, MAX_TORQUE, unit="N m")
         if self.design is None:
             self.design = transverse_design(float(self.half_lap), float(self.direction))
 
     def reset(self, seed: int | None = None) -> None:
         """Starts the launch phase again."""
         self.launched = False
+        self.last_torque = 0.0
+
+    def ahead(self, q: np.ndarray, qd: np.ndarray) -> tuple[float, float, float, float]:
+        """``(theta, varphi, theta', varphi')`` half a hold after ``(q, qd)``, by the design's
+        rolling model under the last torque (constant accelerations over the half hold)."""
+        theta, phi, dtheta, dphi = float(q[0]), float(q[2]), float(qd[0]), float(qd[2])
+        h = 0.5 * self.hold
+        if h == 0.0:
+            return theta, phi, dtheta, dphi
+        ddtheta, ddphi = self.design.model.accelerations(theta, phi, dtheta, dphi, self.last_torque)
+        return (theta + h * (dtheta + 0.5 * h * ddtheta), phi + h * (dphi + 0.5 * h * ddphi),
+                dtheta + h * ddtheta, dphi + h * ddphi)
 
     def torque(self, q: np.ndarray, qd: np.ndarray) -> float:
-        """Motor torque [N m] at state ``(q, qd)``."""
+        """Motor torque [N m] to hold from state ``(q, qd)``."""
         d = self.design
-        theta, phi, dtheta, dphi = q[0], q[2], qd[0], qd[2]
+        theta, phi, dtheta, dphi = self.ahead(q, qd)
         progress = self.direction * dphi / abs(float(d.orbit.speed(phi)))
         self.launched = self.launched or progress >= self.launch_fraction
         if self.launched:
@@ -187,7 +209,9 @@ class TransverseLQR:
         return d.torque(theta, phi, dtheta, dphi, v=-self.launch_kp * (y - target) - self.launch_kd * dy)
 
     def __call__(self, q: np.ndarray, qd: np.ndarray) -> float:
-        return float(np.clip(self.torque(q, qd) / self.max_torque, -1.0, 1.0))
+        action = float(np.clip(self.torque(q, qd) / self.max_torque, -1.0, 1.0))
+        self.last_torque = action * self.max_torque
+        return action
 
 
 def decode(obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

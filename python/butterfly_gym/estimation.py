@@ -15,6 +15,14 @@ steps and, at each new frame, goes back to the step before the time the frame sh
 that time, updates, and predicts forward again through the encoder readings since (the exact
 delayed update, not an extrapolation of the measurement).
 
+With ``latency_spread`` the camera's latency is estimated as the episode goes, from the
+camera's geometry alone: the ball's centre sits on the plate's offset curve, ``R_c(varphi)``, so
+a frame's distance from the axis against ``R_c`` at the encoder's angle of the time the frame
+shows tells that time (a scalar Kalman filter on the latency, prior ``camera_latency`` with
+standard deviation ``latency_spread``; each frame weighs ``(dR_c/dvarphi theta')^2`` over the
+camera's noise plus :data:`OUTLINE_ERROR`). While the frame turns a frame pins the latency to
+about a millisecond; with the frame still it tells nothing.
+
 Measurements: the encoder's angle (noise of a uniform quantization step, ``res^2 / 12``) and the
 ball's inertial angle ``varphi - theta`` from the frame's position (noise ``camera_noise / R_c``).
 Process noise: a white jerk of the frame and a white acceleration of the ball, ``process_noise``
@@ -34,13 +42,37 @@ from butterfly_gym import checks
 from butterfly_gym._native import AGE_SCALE, CAMERA_SCALE, SENSORS_LIMITS, TASK_DEFAULTS, Params, Plate, SimulationError, Simulator
 from butterfly_gym.robot import Robot, as_robot
 
-__all__ = ["RollingEstimator", "PROCESS_NOISE"]
+__all__ = ["RollingEstimator", "PROCESS_NOISE", "OUTLINE_ERROR", "distribution_settings"]
 
 #: Default process noise: the frame's white jerk [rad/s^3] and the ball's white acceleration [rad/s^2].
 PROCESS_NOISE = (30.0, 0.25)
+#: [m] Standard deviation of the nominal outline's offset curve against a robot's, in the
+#: latency's measurement: about the deviation the robot distribution draws (0.5 mm peak).
+OUTLINE_ERROR = 3e-4
+#: Innovations beyond this many standard deviations leave the latency alone (the ball off the
+#: plate, slipping or at an impact).
+LATENCY_GATE = 4.0
 #: Finite-difference steps of the Jacobian: angles [rad], rates [rad/s], acceleration [rad/s^2].
 _STEPS = np.array([1e-6, 1e-6, 1e-4, 1e-4, 1e-2])
 _DIM = 5
+
+
+def distribution_settings(env: Any, ranges: dict[str, Any] | None = None) -> dict[str, float]:
+    """Estimator settings for a robot distribution's sensors when none is told: the camera's
+    latency learned, from a prior at the distribution's mean latency with its standard
+    deviation, and the camera's noise at the distribution's root mean square. ``env``: an env
+    (wrapped or not) or its ``RollConfig``, for the nominal camera; ``ranges``: the camera's
+    factor ranges (default :data:`butterfly_gym.randomization.ROBOT_RANGES`), drawn uniformly."""
+    from butterfly_gym.randomization import ROBOT_RANGES
+
+    config = getattr(getattr(env, "unwrapped", env), "config", env)
+    ranges = {**ROBOT_RANGES, **(ranges or {})}
+    lo, hi = ranges["camera_latency"]
+    noise_lo, noise_hi = ranges["camera_noise"]
+    rms = np.sqrt((noise_lo**2 + noise_lo * noise_hi + noise_hi**2) / 3.0)
+    spread = max((hi - lo) / np.sqrt(12.0), 1e-3)
+    return {"camera_latency": 0.5 * (lo + hi) * config.camera_latency, "latency_spread": spread * config.camera_latency,
+            "camera_noise": float(rms) * config.camera_noise}
 
 
 def _wrap(angle: float) -> float:
@@ -69,7 +101,8 @@ class RollingEstimator:
     (its sensors with it), :meth:`for_env` the nominal robot of an env (the robot it was given,
     not an episode's draw of a distribution). The settings are the env's: ``control_period`` [s],
     ``camera_latency`` [s], ``camera_noise`` [m], ``encoder_resolution`` [rad] (defaults
-    ``butterfly_gym.TASK_DEFAULTS``); ``process_noise`` as the module docstring says. Use::
+    ``butterfly_gym.TASK_DEFAULTS``); ``process_noise`` and ``latency_spread`` [s] (default
+    ``None``: the latency as given) as the module docstring says. Use::
 
         estimator.reset(obs)             # after env.reset
         q, qd = estimator.update(obs)    # after each env.step
@@ -84,7 +117,8 @@ class RollingEstimator:
                  camera_latency: float = TASK_DEFAULTS["camera_latency"],
                  camera_noise: float = TASK_DEFAULTS["camera_noise"],
                  encoder_resolution: float = TASK_DEFAULTS["encoder_resolution"],
-                 process_noise: tuple[float, float] = PROCESS_NOISE) -> None:
+                 process_noise: tuple[float, float] = PROCESS_NOISE,
+                 latency_spread: float | None = None) -> None:
         driven = (params or Params()).replace(frame_drive="velocity")
         self.sim = Simulator(driven, plate) if plate is not None else Simulator(driven)
         self.control_period = checks.real("control_period", control_period, 0.0, 1.0, low_open=True, unit="s")
@@ -96,6 +130,10 @@ class RollingEstimator:
             raise ValueError(f"process_noise = {process_noise!r} is invalid: must be the frame's jerk [rad/s^3] and the "
                              "ball's acceleration [rad/s^2], both > 0")
         self.process_noise = noise
+        self.latency_spread = None if latency_spread is None else checks.real(
+            "latency_spread", latency_spread, 0.0, 1.0, low_open=True, unit="s")
+        self._latency_prior = self.camera_latency
+        self._latency_variance = 0.0 if latency_spread is None else self.latency_spread**2
         self._records: list[_Record] = []
         self._age = 0.0
 
@@ -149,6 +187,8 @@ class RollingEstimator:
         angle_sd = max(self.camera_noise / max(rc, 1e-3), 1e-4)
         p = np.diag([self.encoder_resolution**2 / 12 + 1e-8, angle_sd**2 + 1e-6, 0.1**2, 0.1**2, 10.0**2])
         self._age = obs[4] * AGE_SCALE
+        self.camera_latency = self._latency_prior
+        self._latency_variance = 0.0 if self.latency_spread is None else self.latency_spread**2
         self._records = [_Record(0.0, np.array([theta, inertial + theta, 0.0, 0.0, 0.0]), p)]
         return self.state()
 
@@ -166,6 +206,8 @@ class RollingEstimator:
         age = obs[4] * AGE_SCALE
         start = len(self._records) - 2
         if age < self._age + dt - 1e-6:
+            if self.latency_spread is not None:
+                self._learn_latency(now - age, obs)
             shown = now - age - self.camera_latency
             start = self._place_frame(shown, obs)
         self._age = age
@@ -173,13 +215,43 @@ class RollingEstimator:
         self._forget()
         return self.state()
 
+    @property
+    def latency_sd(self) -> float:
+        """[s] The standard deviation of the latency's estimate (0 when it is not estimated)."""
+        return float(np.sqrt(self._latency_variance))
+
+    def _frame_angle(self, time: float) -> tuple[float, float]:
+        """The frame's angle [rad] and rate [rad/s] at ``time`` [s], from the step holding it."""
+        record = max((r for r in self._records if r.time <= time), key=lambda r: r.time, default=self._records[0])
+        t = time - record.time
+        theta, _, dtheta, _, accel = record.x
+        return theta + t * (dtheta + 0.5 * t * accel), dtheta + t * accel
+
+    def _learn_latency(self, arrived: float, obs: np.ndarray) -> None:
+        """One frame, arrived at ``arrived`` [s], in the latency's scalar Kalman filter."""
+        theta, dtheta = self._frame_angle(arrived - self.camera_latency)
+        varphi = float(np.arctan2(obs[2], obs[3])) + theta
+        h = 1e-5
+        radius = [self.sim.rolling_state(varphi + d, 0.0, 0.0, 0.0)[0][1] for d in (-h, 0.0, h)]
+        # the time shown moves back by the latency: the frame angle there by -theta' per second
+        slope = -(radius[2] - radius[0]) / (2.0 * h) * dtheta
+        innovation = float(np.hypot(obs[2], obs[3])) * CAMERA_SCALE - radius[1]
+        spread = slope**2 * self._latency_variance + self.camera_noise**2 + OUTLINE_ERROR**2
+        if abs(innovation) > LATENCY_GATE * np.sqrt(spread):
+            return
+        gain = self._latency_variance * slope / spread
+        self.camera_latency = min(max(self.camera_latency + gain * innovation, 0.0), 1.0)
+        self._latency_variance *= 1.0 - gain * slope
+
     def _place_frame(self, shown: float, obs: np.ndarray) -> int:
         """Files a new frame in the step holding the time it shows; returns that step's index."""
         index = max((i for i, r in enumerate(self._records[:-1]) if r.time <= shown), default=0)
         record = self._records[index]
         offset = min(max(shown - record.time, 0.0), self.control_period)
         rc = max(float(np.hypot(obs[2], obs[3])) * CAMERA_SCALE, 1e-3)
-        variance = (self.camera_noise / rc) ** 2 + 1e-10
+        # the time a frame shows is as uncertain as the latency: so is the angle, by the ball's rate
+        inertial_rate = record.x[3] - record.x[2]
+        variance = (self.camera_noise / rc) ** 2 + self._latency_variance * inertial_rate**2 + 1e-10
         record.frames.append((offset, float(np.arctan2(obs[2], obs[3])), variance))
         return index
 
