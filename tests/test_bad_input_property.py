@@ -132,9 +132,9 @@ def test_plates(kind, a, b):
 
 
 #: Each state controller's settings, by class.
-CONTROLLER_SETTINGS = [(controllers.TransverseLQR, n) for n in ("half_lap", "direction", "launch_tilt", "launch_kp",
-                                                                "launch_kd", "launch_fraction", "max_torque", "hold",
-                                                                "last_torque")]
+CONTROLLER_SETTINGS = [(controllers.TransverseLQR, n) for n in (
+    "half_lap", "direction", "launch_tilt", "launch_kp", "launch_kd", "launch_fraction", "relaunch_fraction",
+    "relaunch_after", "max_torque", "hold", "last_torque", "stopped_for")]
 CONTROLLER_SETTINGS += [(controllers.VirtualConstraint, f.name) for f in dataclasses.fields(controllers.VirtualConstraint)]
 
 

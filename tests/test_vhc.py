@@ -139,6 +139,28 @@ def test_transverse_lqr_remembers_the_clipped_torque_and_forgets_it_at_reset(des
     assert controller.last_torque == 0.0 and not controller.launched
 
 
+def test_transverse_lqr_launches_again_when_the_ball_stops(design):
+    """Held by the bearing's friction the ball can stop on the constraint with the feedback's
+    torque below the friction: below ``relaunch_fraction`` of the orbit's speed for
+    ``relaunch_after`` the launch starts again; a shorter dip, or the orbit, leaves it launched."""
+    theta, slope, _ = design.constraint(0.3)
+    speed = float(design.orbit.speed(0.3))
+    q = np.array([float(theta), 0.1, 0.3, 0.0])
+    stopped, rolling = np.array([0.0, 0.0, 0.1 * speed, 0.0]), np.array([float(slope) * speed, 0.0, speed, 0.0])
+    controller = TransverseLQR(design=design, hold=0.01, relaunch_after=0.05)
+    controller.launched = True
+    for _ in range(4):
+        controller(q, stopped)
+    assert controller.launched and controller.stopped_for == pytest.approx(0.04)
+    controller(q, rolling)
+    assert controller.launched and controller.stopped_for == 0.0
+    for _ in range(5):
+        controller(q, stopped)
+    assert not controller.launched and controller.stopped_for == 0.0
+    controller(q, np.array([0.0, 0.0, 0.5 * speed, 0.0]))
+    assert not controller.launched  # the launch hands over at launch_fraction only
+
+
 def test_transverse_lqr_rolls_the_calibrated_robot_on_its_exact_state_at_100_hz():
     """The torque held for the control period from the state half a period ahead: the calibrated
     robot (its light, nearly solid ball), on its exact state, rolls without a drop or flight."""

@@ -144,7 +144,10 @@ class TransverseLQR:
     ``launch_tilt`` times ``1 - s`` (``s``: the ball's speed in the commanded direction over the
     orbit's speed there; ``y`` tracked with ``y'' = -launch_kp (y - y_launch) - launch_kd y'``,
     with the sign that rolls the ball in the commanded direction) until ``s`` reaches
-    ``launch_fraction``; then the transverse controller takes over.
+    ``launch_fraction``; then the transverse controller takes over, until ``s`` has stayed
+    below ``relaunch_fraction`` for ``relaunch_after`` (the ball stopped, as the frame's bearing
+    friction can hold it where the feedback's torque is smaller; the time counted in holds):
+    then the launch starts again.
 
     The torque is held for ``hold`` (the control period of a zero-order hold): it is the torque
     of the state predicted half a hold ahead, the middle of the interval it acts over, by the
@@ -159,11 +162,14 @@ class TransverseLQR:
     launch_kp: float = 100.0  #: [1/s^2]
     launch_kd: float = 20.0  #: [1/s]
     launch_fraction: float = 0.9  #: [-]
+    relaunch_fraction: float = 0.2  #: [-]
+    relaunch_after: float = 0.5  #: [s]
     max_torque: float = 0.1  #: [N m] torque of action 1
     hold: float = TASK_DEFAULTS["control_period"]  #: [s] how long each torque is held (0: no prediction)
     design: object = None  #: a TransverseDesign (default: the default robot's)
     launched: bool = False
     last_torque: float = 0.0  #: [N m] the torque given last (after the clip)
+    stopped_for: float = 0.0  #: [s] how long the launched ball has been below relaunch_fraction
 
     def __post_init__(self) -> None:
         self.half_lap = checks.real("half_lap", self.half_lap, 0.0, 100.0, low_open=True, unit="s")
@@ -172,6 +178,9 @@ class TransverseLQR:
         self.launch_kp = checks.real("launch_kp", self.launch_kp, 0.0, GAIN_LIMIT, unit="1/s^2")
         self.launch_kd = checks.real("launch_kd", self.launch_kd, 0.0, GAIN_LIMIT, unit="1/s")
         self.launch_fraction = checks.real("launch_fraction", self.launch_fraction, 0.0, 1.0, low_open=True)
+        self.relaunch_fraction = checks.real("relaunch_fraction", self.relaunch_fraction, 0.0, self.launch_fraction)
+        self.relaunch_after = checks.real("relaunch_after", self.relaunch_after, 0.0, 100.0, low_open=True, unit="s")
+        self.stopped_for = checks.real("stopped_for", self.stopped_for, 0.0, 100.0, unit="s")
         self.max_torque = checks.real("max_torque", self.max_torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
         self.hold = checks.real("hold", self.hold, 0.0, 1.0, unit="s")
         self.launched = checks.flag("launched", self.launched)
@@ -183,6 +192,7 @@ class TransverseLQR:
         """Starts the launch phase again."""
         self.launched = False
         self.last_torque = 0.0
+        self.stopped_for = 0.0
 
     def ahead(self, q: np.ndarray, qd: np.ndarray) -> tuple[float, float, float, float]:
         """``(theta, varphi, theta', varphi')`` half a hold after ``(q, qd)``, by the design's
@@ -200,7 +210,10 @@ class TransverseLQR:
         d = self.design
         theta, phi, dtheta, dphi = self.ahead(q, qd)
         progress = self.direction * dphi / abs(float(d.orbit.speed(phi)))
-        self.launched = self.launched or progress >= self.launch_fraction
+        self.stopped_for = self.stopped_for + self.hold if self.launched and progress < self.relaunch_fraction else 0.0
+        self.launched = (self.launched and self.stopped_for < self.relaunch_after) or progress >= self.launch_fraction
+        if not self.launched:
+            self.stopped_for = 0.0
         if self.launched:
             return d.torque(theta, phi, dtheta, dphi)
         _, y, dy = d.transverse(theta, phi, dtheta, dphi)
