@@ -111,6 +111,17 @@ def test_transverse_lqr_stays_on_the_orbit_from_an_orbit_state(design):
     assert worst[1] < 0.01 and worst[0] < 0.1 * design.orbit.w.max(), worst
 
 
+def roll_on_the_state(env, controller, steps: int) -> dict:
+    """``steps`` of ``controller`` on the env's exact state, asserting no drop and no flight;
+    the last info."""
+    for _ in range(steps):
+        q, qd = env.unwrapped.simulator().state()
+        _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
+        assert not terminated
+        assert bg.CONTACT_MODES[info["mode"]] != "flight"
+    return info
+
+
 def test_transverse_lqr_evaluates_the_torque_half_a_hold_ahead(design):
     """``ahead`` is the rolling model's state half a hold later under the last torque: against
     the model integrated finely (constant torque), within the error of constant accelerations
@@ -168,13 +179,8 @@ def test_transverse_lqr_rolls_the_calibrated_robot_on_its_exact_state_at_100_hz(
     config = env.unwrapped.config
     controller = TransverseLQR(hold=config.control_period, design=transverse_design(params=config.params, plate=config.plate))
     env.reset(seed=3)
-    for _ in range(600):
-        q, qd = env.unwrapped.simulator().state()
-        _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
-        assert not terminated
-        assert bg.CONTACT_MODES[info["mode"]] != "flight"
     # 6 s at about 2.1 s a half lap, the launch included: more than a lap
-    assert info["laps"] > 1.0
+    assert roll_on_the_state(env, controller, 600)["laps"] > 1.0
 
 
 @pytest.mark.parametrize("direction", ["forward", "backward"])
@@ -184,12 +190,7 @@ def test_transverse_lqr_launches_from_the_env_start_and_rolls_in_the_commanded_d
     sign = 1.0 if direction == "forward" else -1.0
     controller = TransverseLQR(direction=sign)
     start = env.unwrapped.simulator().state()[0][2]
-    for _ in range(1000):
-        q, qd = env.unwrapped.simulator().state()
-        _, _, terminated, _, info = env.step(np.array([controller(q, qd)], dtype=np.float32))
-        assert not terminated
-        assert bg.CONTACT_MODES[info["mode"]] != "flight"
-    assert info["laps"] > 2.0
+    assert roll_on_the_state(env, controller, 1000)["laps"] > 2.0
     assert sign * (env.unwrapped.simulator().state()[0][2] - start) > 4 * np.pi
 
 
