@@ -146,8 +146,8 @@ class TransverseLQR:
     with the sign that rolls the ball in the commanded direction) until ``s`` reaches
     ``launch_fraction``; then the transverse controller takes over, until ``s`` has stayed
     below ``relaunch_fraction`` for ``relaunch_after`` (the ball stopped, as the frame's bearing
-    friction can hold it where the feedback's torque is smaller; the time counted in holds):
-    then the launch starts again.
+    friction can hold it where the feedback's torque is smaller; the time counted in holds,
+    so never with ``hold = 0``): then the launch starts again.
 
     The torque is held for ``hold`` (the control period of a zero-order hold): it is the torque
     of the state predicted half a hold ahead, the middle of the interval it acts over, by the
