@@ -27,8 +27,8 @@ import numpy as np
 
 from butterfly_gym import CONTACT_MODES, MAX_EPISODE_STEPS
 from butterfly_gym.controllers import OnObservation, TransverseLQR, transverse_design
-from butterfly_gym.estimation import PROCESS_NOISE, distribution_settings
-from evaluation import KNOWN_LATENCY_ERROR, SUCCESS_LAPS, TEST_SEED, VALIDATION_SEED, told_sensors
+from butterfly_gym.estimation import PROCESS_NOISE
+from evaluation import KNOWN_LATENCY_ERROR, SUCCESS_LAPS, TEST_SEED, VALIDATION_SEED, estimator_settings
 
 NAMES = ("theta", "varphi", "theta_rate", "varphi_rate")
 #: Process noises (the frame's jerk [rad/s^3], the ball's acceleration [rad/s^2]) the validation tries.
@@ -40,19 +40,15 @@ def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps:
         latency_error: float | None = None, distribution: bool = False, **estimator: Any) -> dict[str, Any]:
     """Episodes seeded ``seed + i``, the controller on the estimate (closed loop) or, with
     ``open_loop``, on the true state with the estimator beside it; the estimate's errors while
-    rolling and the gait. With ``latency_error`` [s] the estimator is told each episode's
-    sensors (``evaluation.told_sensors``); with ``distribution`` it is set for the robot
-    distribution's (``estimation.distribution_settings``: none told, the latency learned);
-    without either, the nominal ones."""
+    rolling and the gait. The estimator is told what ``evaluation.estimator_settings`` gives for
+    ``latency_error`` [s] and ``distribution`` (without either, the nominal sensors)."""
     env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_episode_steps, **env_kwargs)
     config = env.unwrapped.config
     design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
     errors, success, torque = [], [], []
     for i in range(episodes):
         obs, info = env.reset(seed=seed + i)
-        told = {} if latency_error is None else told_sensors(env.unwrapped.sensors, latency_error)
-        if distribution:
-            told = distribution_settings(config)
+        told = estimator_settings(config, env.unwrapped.sensors, latency_error, distribution)
         controller = OnObservation.for_env(env, TransverseLQR(hold=config.control_period, design=design), **{**told, **estimator})
         controller.reset(obs)
         u, terminated, truncated, k = [], False, False, 0

@@ -77,18 +77,33 @@ def told_sensors(sensors: dict[str, float], latency_error: float) -> dict[str, f
             "camera_latency": sensors["camera_latency"] + latency_error}
 
 
+def check_told(latency_error: float | None, distribution: bool) -> None:
+    """An estimator is told an episode's own sensors or set for the distribution's, not both."""
+    if latency_error is not None and distribution:
+        raise ValueError("latency_error tells the sensors, distribution does not: give one of them")
+
+
+def estimator_settings(config: RollConfig, sensors: dict[str, float], latency_error: float | None = None,
+                       distribution: bool = False) -> dict[str, float]:
+    """What a controller's estimator is told of an episode with ``sensors`` (``RollEnv.sensors``):
+    nothing (the nominal sensors), with ``latency_error`` [s] the episode's own
+    (:func:`told_sensors`), with ``distribution`` the robot distribution's
+    (``estimation.distribution_settings``: none told, the latency learned)."""
+    check_told(latency_error, distribution)
+    if distribution:
+        return distribution_settings(config)
+    return {} if latency_error is None else told_sensors(sensors, latency_error)
+
+
 class ControllerAgent:
     """A named controller of ``butterfly_gym.controllers``, one instance per env, acting on the
     env's observation (:class:`butterfly_gym.controllers.OnObservation`: the exact-state
-    observations decoded, the sensors through an estimator of the env's nominal robot: with its
-    nominal sensors, with ``latency_error`` [s] told each episode's sensors
-    (:func:`told_sensors`), or with ``distribution`` set for the robot distribution's sensors,
-    none told, the latency learned (``estimation.distribution_settings``)); the transverse LQR
-    is designed for that robot."""
+    observations decoded, the sensors through an estimator of the env's nominal robot, told
+    what :func:`estimator_settings` gives for ``latency_error`` and ``distribution``); the
+    transverse LQR is designed for that robot."""
 
     def __init__(self, name: str, latency_error: float | None = None, distribution: bool = False) -> None:
-        if latency_error is not None and distribution:
-            raise ValueError("latency_error tells the sensors, distribution does not: give one of them")
+        check_told(latency_error, distribution)
         self.name, self.factory, self.controllers = name, CONTROLLERS[name], []
         self.latency_error, self.distribution = latency_error, distribution
 
@@ -102,12 +117,8 @@ class ControllerAgent:
     def start(self, obs: np.ndarray, config: RollConfig, sensors: Callable[[int], dict[str, float]]) -> None:
         """New episodes in every env; ``sensors(i)`` the sensors of env ``i``'s episode."""
         count = obs.shape[0]
-        if config.observation_mode != "sensors":
-            told: list[dict[str, float]] = [{}] * count
-        elif self.distribution:
-            told = [distribution_settings(config)] * count
-        else:
-            told = [{} if self.latency_error is None else told_sensors(sensors(i), self.latency_error) for i in range(count)]
+        told = ([estimator_settings(config, sensors(i), self.latency_error, self.distribution) for i in range(count)]
+                if config.observation_mode == "sensors" else [{}] * count)
         self.controllers = [OnObservation.for_env(config, self.make(config), **t) for t in told]
         for i, c in enumerate(self.controllers):
             c.reset(obs[i], TEST_SEED + i)

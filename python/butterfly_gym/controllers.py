@@ -211,9 +211,9 @@ class TransverseLQR:
         theta, phi, dtheta, dphi = self.ahead(q, qd)
         progress = self.direction * dphi / abs(float(d.orbit.speed(phi)))
         self.stopped_for = self.stopped_for + self.hold if self.launched and progress < self.relaunch_fraction else 0.0
-        self.launched = (self.launched and self.stopped_for < self.relaunch_after) or progress >= self.launch_fraction
-        if not self.launched:
-            self.stopped_for = 0.0
+        if self.stopped_for >= self.relaunch_after:
+            self.launched, self.stopped_for = False, 0.0
+        self.launched = self.launched or progress >= self.launch_fraction
         if self.launched:
             return d.torque(theta, phi, dtheta, dphi)
         _, y, dy = d.transverse(theta, phi, dtheta, dphi)

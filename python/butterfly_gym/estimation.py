@@ -47,7 +47,8 @@ __all__ = ["RollingEstimator", "PROCESS_NOISE", "OUTLINE_ERROR", "distribution_s
 #: Default process noise: the frame's white jerk [rad/s^3] and the ball's white acceleration [rad/s^2].
 PROCESS_NOISE = (30.0, 0.25)
 #: [m] Standard deviation of the nominal outline's offset curve against a robot's, in the
-#: latency's measurement: about the deviation the robot distribution draws (0.5 mm peak).
+#: latency's measurement: a first choice below the peak of the outline deviation the robot
+#: distribution draws (``randomization.ROBOT_RANGES["outline_deviation"]``), not tuned.
 OUTLINE_ERROR = 3e-4
 #: Innovations beyond this many standard deviations leave the latency alone (the ball off the
 #: plate, slipping or at an impact).
@@ -70,6 +71,7 @@ def distribution_settings(env: Any, ranges: dict[str, Any] | None = None) -> dic
     lo, hi = ranges["camera_latency"]
     noise_lo, noise_hi = ranges["camera_noise"]
     rms = np.sqrt((noise_lo**2 + noise_lo * noise_hi + noise_hi**2) / 3.0)
+    # a range of one value still leaves the latency learnable (latency_spread must be > 0)
     spread = max((hi - lo) / np.sqrt(12.0), 1e-3)
     return {"camera_latency": 0.5 * (lo + hi) * config.camera_latency, "latency_spread": spread * config.camera_latency,
             "camera_noise": float(rms) * config.camera_noise}
@@ -133,7 +135,7 @@ class RollingEstimator:
         self.latency_spread = None if latency_spread is None else checks.real(
             "latency_spread", latency_spread, 0.0, 1.0, low_open=True, unit="s")
         self._latency_prior = self.camera_latency
-        self._latency_variance = 0.0 if latency_spread is None else self.latency_spread**2
+        self._restart_latency()
         self._records: list[_Record] = []
         self._age = 0.0
 
@@ -187,8 +189,7 @@ class RollingEstimator:
         angle_sd = max(self.camera_noise / max(rc, 1e-3), 1e-4)
         p = np.diag([self.encoder_resolution**2 / 12 + 1e-8, angle_sd**2 + 1e-6, 0.1**2, 0.1**2, 10.0**2])
         self._age = obs[4] * AGE_SCALE
-        self.camera_latency = self._latency_prior
-        self._latency_variance = 0.0 if self.latency_spread is None else self.latency_spread**2
+        self._restart_latency()
         self._records = [_Record(0.0, np.array([theta, inertial + theta, 0.0, 0.0, 0.0]), p)]
         return self.state()
 
@@ -214,6 +215,11 @@ class RollingEstimator:
         self._refilter(start)
         self._forget()
         return self.state()
+
+    def _restart_latency(self) -> None:
+        """The latency back at its prior."""
+        self.camera_latency = self._latency_prior
+        self._latency_variance = 0.0 if self.latency_spread is None else self.latency_spread**2
 
     @property
     def latency_sd(self) -> float:
