@@ -5,6 +5,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "train"))
@@ -72,6 +73,21 @@ def test_collecting_widens_the_ranges_it_is_given_and_reads_the_state_exactly():
         batch.reset(i, obs, seed=i)
     factors = np.array([batch.sensors(i)["camera_latency"] for i in range(64)]) / config.camera_latency
     assert factors.max() > 1.6 and factors.min() >= 0.5 - 1e-12 and factors.max() <= 2.0 + 1e-12, factors
+
+
+def test_collecting_widens_the_calibrated_spread_by_factors_on_the_robot():
+    from butterfly_gym.randomization import CALIBRATED_SPREAD
+    from butterfly_gym.robot import as_robot
+
+    kwargs = {"robot": "ntnu-2021", "domain_randomization": "robot", "observation_mode": "sensors"}
+    collecting = dagger.collecting_kwargs(kwargs, {"robot_spread": {"frame_inertia": [0.75, 1.25], "ball_mass": [0.6, 1.7]}})
+    inertia = as_robot("ntnu-2021").params.frame_inertia
+    ranges = collecting["robot_ranges"]
+    assert ranges["frame_inertia"] == pytest.approx((0.75 * inertia, 1.25 * inertia), rel=1e-12)
+    assert ranges["ball_mass"] == (0.6, 1.7)
+    assert "frame_coulomb" not in ranges and CALIBRATED_SPREAD["frame_inertia"] == (0.85, 1.15)
+    with pytest.raises(ValueError, match="spread"):
+        dagger.collecting_kwargs(kwargs, {"robot_spread": {"frame_mass": [0.5, 2.0]}})
 
 
 def test_a_saved_policy_is_evaluated_on_its_own_task(tmp_path):

@@ -18,7 +18,8 @@ that the teacher's labels are a function of the state alone (with the noise draw
 their variance was the teacher's reaction to noise no student can predict: validation loss
 2.3e-3 against 3e-5 without), and its ``latency`` is ``env.teacher_latency`` steps (default 0;
 3 reads the state about as late as the camera shows the ball); ``env.robot_ranges`` replaces
-ranges of the teacher's distribution while collecting (a wider camera latency, say), never in
+ranges of the teacher's distribution while collecting (a wider camera latency, say), and
+``env.robot_spread`` widens those of the calibrated robot's spread (factors on its values), never in
 validation or in the saved policy's task. Collected episodes end after
 ``env.collect_episode_steps`` steps (default the env's time limit): the launch from rest,
 where a student's first errors grow, is then a larger share of the data.
@@ -42,6 +43,8 @@ import torch
 import yaml
 
 from butterfly_gym import MAX_EPISODE_STEPS, policies
+from butterfly_gym.randomization import calibrated_ranges
+from butterfly_gym.robot import as_robot
 from butterfly_gym.sb3 import ButterflyVecEnv
 from evaluation import PolicyAgent, run_episodes, summarize
 
@@ -66,10 +69,16 @@ def as_policy(net: torch.nn.Sequential, normalization: dict[str, Any], frame_sta
 
 def collecting_kwargs(env_kwargs: dict[str, Any], env_config: dict[str, Any]) -> dict[str, Any]:
     """The env arguments episodes are collected with: the student's, with the ranges of
-    ``env_config["robot_ranges"]`` replaced, no observation noise and the teacher's latency."""
+    ``env_config["robot_ranges"]`` replaced, those of ``env_config["robot_spread"]`` (factors on
+    the calibrated robot's values, as ``randomization.CALIBRATED_SPREAD``) too, no observation
+    noise and the teacher's latency."""
     late = env_config.get("teacher_latency", 0)
     exact = {"observation_noise": (0.0, 0.0), "latency": (late, late)}
     wider = {name: tuple(pair) for name, pair in (env_config.get("robot_ranges") or {}).items()}
+    spread = env_config.get("robot_spread") or {}
+    if spread:
+        ranges = calibrated_ranges(as_robot(env_kwargs["robot"]).params, spread)
+        wider.update({name: ranges[name] for name in spread})
     return {**env_kwargs, "robot_ranges": {**(env_kwargs.get("robot_ranges") or {}), **wider, **exact}}
 
 

@@ -60,14 +60,19 @@ CALIBRATED_SPREAD: dict[str, Any] = {
 }
 
 
-def calibrated_ranges(params: Params) -> dict[str, Any]:
-    """:data:`ROBOT_RANGES` re-centred on a calibrated robot's ``params`` (:data:`CALIBRATED_SPREAD`)."""
+def calibrated_ranges(params: Params, spread: dict[str, Any] | None = None) -> dict[str, Any]:
+    """:data:`ROBOT_RANGES` re-centred on a calibrated robot's ``params``: :data:`CALIBRATED_SPREAD`,
+    with the entries of ``spread`` (the same keys) replacing its own."""
+    spread = {**CALIBRATED_SPREAD, **(spread or {})}
+    unknown = set(spread) - set(CALIBRATED_SPREAD)
+    if unknown:
+        raise ValueError(f"spread: unknown entries {sorted(unknown)}; valid: {sorted(CALIBRATED_SPREAD)}")
     ranges = dict(ROBOT_RANGES)
     for name in ("frame_inertia", "frame_coulomb"):
-        lo, hi = CALIBRATED_SPREAD[name]
+        lo, hi = spread[name]
         ranges[name] = (lo * getattr(params, name), hi * getattr(params, name))
-    ranges["ball_mass"] = CALIBRATED_SPREAD["ball_mass"]
-    ranges["latency"] = CALIBRATED_SPREAD["latency"]
+    ranges["ball_mass"] = tuple(spread["ball_mass"])
+    ranges["latency"] = tuple(spread["latency"])
     return ranges
 
 
