@@ -88,6 +88,8 @@ def test_collecting_widens_the_calibrated_spread_by_factors_on_the_robot():
     assert "frame_coulomb" not in ranges and CALIBRATED_SPREAD["frame_inertia"] == (0.85, 1.15)
     with pytest.raises(ValueError, match="spread"):
         dagger.collecting_kwargs(kwargs, {"robot_spread": {"frame_mass": [0.5, 2.0]}})
+    with pytest.raises(ValueError, match="robot_spread"):
+        dagger.collecting_kwargs(ENV_KWARGS, {"robot_spread": {"ball_mass": [0.6, 1.7]}})
 
 
 def test_a_saved_policy_is_evaluated_on_its_own_task(tmp_path):

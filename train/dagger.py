@@ -77,6 +77,8 @@ def collecting_kwargs(env_kwargs: dict[str, Any], env_config: dict[str, Any]) ->
     wider = {name: tuple(pair) for name, pair in (env_config.get("robot_ranges") or {}).items()}
     spread = env_config.get("robot_spread") or {}
     if spread:
+        if env_kwargs.get("robot") is None:
+            raise ValueError("env.robot_spread: factors on a calibrated robot's values need a teacher given robot=")
         ranges = calibrated_ranges(as_robot(env_kwargs["robot"]).params, spread)
         wider.update({name: ranges[name] for name in spread})
     return {**env_kwargs, "robot_ranges": {**(env_kwargs.get("robot_ranges") or {}), **wider, **exact}}
