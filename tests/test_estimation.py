@@ -121,6 +121,23 @@ def test_the_transverse_lqr_rolls_on_the_sensors_alone():
     assert not terminated and info["laps"] > 1.5
 
 
+def test_the_estimator_of_the_episode_models_its_draw():
+    """``episode=True`` models the robot the episode drew (its ball and outline), the default
+    the env's nominal robot."""
+    env = gym.make("ButterflyRoll-v0", observation_mode="sensors", domain_randomization="robot")
+    env.reset(seed=3)
+    drawn = env.unwrapped.simulator()
+    own = RollingEstimator.for_env(env, episode=True).sim
+    nominal = RollingEstimator.for_env(env).sim
+    assert own.params.ball_mass == drawn.params.ball_mass != nominal.params.ball_mass
+    angles = np.linspace(0.0, 2.0 * np.pi, 64)
+    radii = [[plate.radius(a) for a in angles] for plate in (own.plate, drawn.plate, nominal.plate)]
+    np.testing.assert_array_equal(radii[0], radii[1])
+    assert np.abs(np.subtract(radii[0], radii[2])).max() > 1e-5
+    with pytest.raises(TypeError, match="episode=True"):
+        RollingEstimator.for_env(env.unwrapped.config, episode=True)
+
+
 def test_bad_use_is_named():
     env = gym.make("ButterflyRoll-v0")
     with pytest.raises(ValueError, match="observation_mode='sensors'"):

@@ -3,6 +3,7 @@
     python train/estimator.py [--robot ntnu-2021] [--distribution] [--episodes 20] [--seed 1000000]
     python train/estimator.py --validate [--robot ntnu-2021]    # chooses the process noise
     python train/estimator.py --distribution --known-sensors | --distribution-sensors  # what it is told
+    python train/estimator.py --distribution --known-robot     # the episode's own robot modelled
 
 Runs ``TransverseLQR`` (designed for the env's nominal robot) on ``observation_mode="sensors"``
 through :class:`butterfly_gym.estimation.RollingEstimator` (closed loop: the controller sees only
@@ -11,7 +12,8 @@ it, which measures the estimator apart from what its errors do to the controller
 the estimate's error against the simulator's true state while the ball rolls (contact mode
 stick, after the first 0.5 s): RMS and 90th percentile of theta, varphi, theta' and varphi',
 with the controller's success and mean |u|. ``--distribution`` draws the robot per episode
-(``domain_randomization="robot"``, the estimator keeps the nominal robot). ``--validate`` runs
+(``domain_randomization="robot"``, the estimator keeps the nominal robot; ``--known-robot``
+models each episode's own draw, its parameters and outline, as a lab models its identified robot). ``--validate`` runs
 the validation seeds (2_000_000 + i) for each process noise of a grid and prints one row each;
 the package default was chosen there.
 """
@@ -37,11 +39,13 @@ GRID = [(10.0, 1.0), (10.0, 0.5), (30.0, 1.0), (30.0, 0.5), (30.0, 0.25), (30.0,
 
 
 def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps: int = MAX_EPISODE_STEPS, open_loop: bool = False,
-        latency_error: float | None = None, distribution: bool = False, **estimator: Any) -> dict[str, Any]:
+        latency_error: float | None = None, distribution: bool = False, known_robot: bool = False,
+        **estimator: Any) -> dict[str, Any]:
     """Episodes seeded ``seed + i``, the controller on the estimate (closed loop) or, with
     ``open_loop``, on the true state with the estimator beside it; the estimate's errors while
     rolling and the gait. The estimator is told what ``evaluation.estimator_settings`` gives for
-    ``latency_error`` [s] and ``distribution`` (without either, the nominal sensors)."""
+    ``latency_error`` [s] and ``distribution`` (without either, the nominal sensors); it models the
+    env's nominal robot, or with ``known_robot`` each episode's own."""
     env = gym.make("ButterflyRoll-v0", observation_mode="sensors", max_episode_steps=max_episode_steps, **env_kwargs)
     config = env.unwrapped.config
     design = transverse_design(params=config.params, plate=config.plate) if config.robot is not None else None
@@ -49,7 +53,8 @@ def run(env_kwargs: dict[str, Any], episodes: int, seed: int, max_episode_steps:
     for i in range(episodes):
         obs, info = env.reset(seed=seed + i)
         told = estimator_settings(config, env.unwrapped.sensors, latency_error, distribution)
-        controller = OnObservation.for_env(env, TransverseLQR(hold=config.control_period, design=design), **{**told, **estimator})
+        controller = OnObservation.for_env(env, TransverseLQR(hold=config.control_period, design=design), episode=known_robot,
+                                           **{**told, **estimator})
         controller.reset(obs)
         u, terminated, truncated, k = [], False, False, 0
         while not (terminated or truncated):
@@ -99,6 +104,8 @@ def main(argv: list[str] | None = None) -> None:
                              f"{KNOWN_LATENCY_ERROR}: the identification's bound on synthetic logs)")
     parser.add_argument("--distribution-sensors", action="store_true",
                         help="the estimator set for the robot distribution's sensors, none told (the latency learned)")
+    parser.add_argument("--known-robot", action="store_true",
+                        help="the estimator models each episode's own robot (a distribution's draw), not the nominal one")
     parser.add_argument("--json", action="store_true", help="print the results as JSON")
     args = parser.parse_args(argv)
     if args.distribution_sensors and args.known_sensors is not None:
@@ -114,12 +121,14 @@ def main(argv: list[str] | None = None) -> None:
                 print(row(f"process noise {noise}{', distribution' if dist else ''}", r), flush=True)
         return
     r = run(kwargs, args.episodes, args.seed, open_loop=args.open_loop, latency_error=args.known_sensors,
-            distribution=args.distribution_sensors)
+            distribution=args.distribution_sensors, known_robot=args.known_robot)
     label = f"{args.robot or 'default robot'}{', distribution' if args.distribution else ''}{', open loop' if args.open_loop else ''}"
     if args.known_sensors is not None:
         label += f", sensors known (latency {1e3 * args.known_sensors:g} ms late)"
     if args.distribution_sensors:
         label += ", the distribution's sensors (latency learned)"
+    if args.known_robot:
+        label += ", the episode's robot known"
     print(row(f"{label}, process noise {PROCESS_NOISE}", r))
     if args.json:
         print(json.dumps(r, indent=2))

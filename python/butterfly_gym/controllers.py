@@ -257,12 +257,13 @@ class OnObservation:
     @classmethod
     def for_env(cls, env: Any, controller: Any, **estimator_settings: Any) -> OnObservation:
         """``controller`` on the observation of ``env`` (an env, wrapped or not, or its
-        ``RollConfig``), with an estimator of its nominal robot for the sensor observation."""
+        ``RollConfig``), with an estimator of its nominal robot for the sensor observation
+        (``RollingEstimator.for_env``'s settings: ``episode=True`` the episode's robot)."""
         from butterfly_gym.estimation import RollingEstimator
 
         config = getattr(getattr(env, "unwrapped", env), "config", env)
         mode = config.observation_mode
-        estimator = RollingEstimator.for_env(config, **estimator_settings) if mode == "sensors" else None
+        estimator = RollingEstimator.for_env(env, **estimator_settings) if mode == "sensors" else None
         return cls(controller, mode, estimator)
 
     def reset(self, obs: Any, seed: int | None = None) -> None:

@@ -147,14 +147,24 @@ class RollingEstimator:
         return cls(robot.params, robot.plate(), **{**robot.camera.sensors(), **settings})
 
     @classmethod
-    def for_env(cls, env: Any, **settings: Any) -> RollingEstimator:
+    def for_env(cls, env: Any, *, episode: bool = False, **settings: Any) -> RollingEstimator:
         """The estimator of an env's nominal robot and settings (an env, wrapped or not, or its
-        ``RollConfig``)."""
-        config = getattr(getattr(env, "unwrapped", env), "config", env)
+        ``RollConfig``). With ``episode``, the robot of the env's current episode (an env after
+        ``reset``): a distribution's draw, its parameters and outline known as a lab knows the
+        robot it has identified."""
+        unwrapped = getattr(env, "unwrapped", env)
+        config = getattr(unwrapped, "config", env)
         if getattr(config, "observation_mode", None) != "sensors":
             raise ValueError("the estimator reads the sensor observation: make the env with observation_mode='sensors'")
         names = ("control_period", "camera_latency", "camera_noise", "encoder_resolution")
-        return cls(config.params, config.plate, **{**{n: getattr(config, n) for n in names}, **settings})
+        if episode:
+            if not hasattr(unwrapped, "simulator"):
+                raise TypeError("episode=True needs an env after reset, not its RollConfig: the episode's robot is the env's draw")
+            sim = unwrapped.simulator()
+            params, plate = sim.params, sim.plate
+        else:
+            params, plate = config.params, config.plate
+        return cls(params, plate, **{**{n: getattr(config, n) for n in names}, **settings})
 
     @property
     def x(self) -> np.ndarray:
