@@ -102,7 +102,7 @@ def test_committed_sensor_student_rolls_the_calibrated_robot_on_the_sensors(tmp_
 
 
 def test_committed_command_model_holds_and_follows_its_commands_on_the_calibrated_robot(tmp_path):
-    # docs/training.md: on test seeds of ntnu-2021, 1.5 rad/s held at 1.05-1.08 of the command,
+    # docs/training.md: on test seeds of ntnu-2021, 1.5 rad/s held at 1.00-1.03 of the command,
     # and every change of a command changing every 5 s followed within 2 s, with no drop
     folder = Path(__file__).resolve().parents[1] / "models" / "ppo_real_command"
     cases = [("1.5 rad/s backward", {"command_speeds": (1.5, 1.5), "direction": "backward"}), evaluate.SWITCH_CASE]

@@ -10,8 +10,8 @@ env:
   kwargs:
     command_period: 2.5
     command_speeds:
-    - 1.5
-    - 6.0
+    - 1.2
+    - 6.6
     direction: both
     domain_randomization: robot
     flight_cost: 0.5
@@ -26,8 +26,8 @@ eval:
   kwargs:
     command_period: 2.5
     command_speeds:
-    - 1.5
-    - 6.0
+    - 1.2
+    - 6.6
     direction: both
     domain_randomization: robot
     robot: ntnu-2021
